@@ -1,0 +1,49 @@
+# phm: prognostics and health management for active-active flight-control EMAs over DDS.
+cmake_minimum_required(VERSION 3.25)
+project(phm VERSION 0.1.0 DESCRIPTION "EMA prognostics and health management over DDS"
+        LANGUAGES C CXX)   # C: idlc generates .c type descriptors
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(PHM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(PHM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+add_compile_options(-Wall -Wextra)
+if(PHM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(CycloneDDS 0.10 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# SUNDIALS is found in plant_sim/, its only user.
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(GTest REQUIRED)
+if(PHM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+enable_testing()
+
+# Every part below owns its own CMakeLists.txt; see docs/architecture.md for the layout.
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(plant_sim)
+add_subdirectory(services)
+add_subdirectory(tests)
+if(PHM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+add_subdirectory(deploy)

@@ -1,0 +1,1 @@
+# common: DDS RAII layer, QoS profiles, service skeleton, state store.

@@ -1,0 +1,1 @@
+# Installation of units, configs and Cyclone configs (issue 8).

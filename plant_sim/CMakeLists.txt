@@ -1,0 +1,1 @@
+# plant_sim: the high-fidelity EMA pair model (issue 3).
