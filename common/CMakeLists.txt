@@ -1,1 +1,10 @@
-# common: DDS RAII layer, QoS profiles, service skeleton, state store.
+# common: the DDS RAII layer, named QoS profiles, topic bindings, the service skeleton and the
+# embedded state store, shared by every executable.
+add_library(phm_common STATIC
+  src/service.cpp
+  src/state_store.cpp
+  src/json_io.cpp)
+target_include_directories(phm_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(phm_common PUBLIC
+  phm_idl CycloneDDS::ddsc spdlog::spdlog CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE SQLite::SQLite3 PkgConfig::SYSTEMD)

@@ -1,0 +1,184 @@
+// service.hpp: the skeleton every phm executable shares.
+//
+// A service is a class whose constructor does the wiring (ROS 2 style) around a ServiceRuntime:
+// the runtime owns the participant, the waitset, the shutdown guard condition and the ServiceStatus
+// heartbeat, and runs the one loop of the process. Shutdown: SIGINT/SIGTERM are blocked in every
+// thread (ShutdownSignals must be created before any other thread exists) and a sigwait thread
+// triggers the waitset's guard condition, so no DDS call happens in a signal handler and the loop
+// wakes at once. systemd integration (Type=notify): READY=1 once ready() is called, WATCHDOG=1
+// from the loop, STOPPING=1 on shutdown. Exit codes: 0 ok, 1 runtime failure, 78 configuration.
+#pragma once
+
+#include "phm/common/dds.hpp"
+#include "phm/common/topics.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace phm::service {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitConfig = 78;  // EX_CONFIG; systemd units set RestartPreventExitStatus=78
+
+// A configuration the service cannot run with (bad file, bad value): exit 78, no restart.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Options every executable takes.
+struct CommonOptions {
+  uint32_t domain = 0;
+  std::string config_file;     // JSON service configuration (keys per docs/services/<name>.md)
+  std::string dds_config;      // Cyclone XML; empty: CYCLONEDDS_URI or Cyclone's defaults
+  std::string log_level = "info";
+  std::string instance;        // instance name on the bus; default: hostname
+  double heartbeat_period_s = 1.0;
+};
+
+void add_common_options(CLI::App& app, CommonOptions& options);
+
+// Reads the JSON configuration file named by --config (an empty object when none). The key
+// "dds_config" in it is honoured when --dds-config was not given. Throws ConfigError.
+nlohmann::json load_config(CommonOptions& options);
+
+// Typed read of an optional configuration key with a default; wrong types raise ConfigError
+// naming the key.
+template <typename T>
+T config_value(const nlohmann::json& config, const std::string& key, T fallback) {
+  if (!config.contains(key)) return fallback;
+  try {
+    return config.at(key).get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError("configuration key '" + key + "': " + e.what());
+  }
+}
+
+// Sets up spdlog (stderr, with the service name) at the given level; ConfigError on a bad level.
+void setup_logging(const std::string& service, const std::string& level);
+
+// Blocks SIGINT and SIGTERM in the calling thread (and so in every thread created after it) and
+// waits for them on a thread of its own. Create it first thing in main.
+class ShutdownSignals {
+ public:
+  ShutdownSignals();
+  ~ShutdownSignals();
+  ShutdownSignals(const ShutdownSignals&) = delete;
+  ShutdownSignals& operator=(const ShutdownSignals&) = delete;
+
+  // Called (on the signal thread) when a shutdown signal arrives; at most once.
+  void on_signal(std::function<void(int)> fn);
+  bool received() const noexcept { return received_.load(); }
+
+ private:
+  void loop();
+  std::mutex mutex_;
+  std::function<void(int)> callback_;
+  std::atomic<bool> received_{false};
+  std::atomic<int> pending_signal_{0};
+  std::thread thread_;
+};
+
+// Counts a service's input and output, published in its heartbeat.
+struct Counters {
+  uint64_t received = 0;
+  uint64_t rejected = 0;
+  uint64_t published = 0;
+  std::string last_rejection;
+};
+
+// Logs at most `burst` messages per `period` per key, then a summary of how many were suppressed.
+class RateLimitedLog {
+ public:
+  explicit RateLimitedLog(std::size_t burst = 5, std::chrono::seconds period = std::chrono::seconds(10))
+      : burst_(burst), period_(period) {}
+  void warn(const std::string& key, const std::string& message);
+
+ private:
+  struct Bucket {
+    std::chrono::steady_clock::time_point start{};
+    std::size_t count = 0;
+    std::size_t suppressed = 0;
+  };
+  std::size_t burst_;
+  std::chrono::seconds period_;
+  std::map<std::string, Bucket> buckets_;
+};
+
+class ServiceRuntime {
+ public:
+  using Handler = std::function<void()>;
+
+  ServiceRuntime(std::string service, const CommonOptions& options, ShutdownSignals& signals);
+  ~ServiceRuntime();
+  ServiceRuntime(const ServiceRuntime&) = delete;
+  ServiceRuntime& operator=(const ServiceRuntime&) = delete;
+
+  const dds::Participant& participant() const { return participant_; }
+  const std::string& service() const { return service_; }
+  const std::string& instance() const { return instance_; }
+
+  // Runs `handler` on the loop thread whenever `condition` triggers (a ReadCondition, typically).
+  void on_trigger(dds_entity_t condition, Handler handler);
+  // Runs `fn` on the loop thread every `period` (timers for sequencers, simulators, watchers).
+  void every(std::chrono::milliseconds period, Handler fn);
+
+  Counters& counters() { return counters_; }
+  void count_received() { ++counters_.received; }
+  void count_published() { ++counters_.published; }
+  void count_rejected(const std::string& reason);
+
+  // The service has joined the bus and restored its state: lifecycle ACTIVE, READY=1.
+  void ready();
+  // Runs the loop until a shutdown signal or request_stop(); returns the exit code.
+  int run();
+  // Ends the loop from the loop thread (or any thread) with this exit code.
+  void request_stop(int exit_code = kExitOk);
+  bool stopping() const noexcept { return stop_requested_.load(); }
+
+  void publish_status();
+
+ private:
+  std::string service_;
+  std::string instance_;
+  CommonOptions options_;
+  ShutdownSignals& signals_;
+  dds::Participant participant_;
+  dds::Topic<phm_ServiceStatus> status_topic_;
+  dds::Writer<phm_ServiceStatus> status_writer_;
+  dds::GuardCondition stop_guard_;
+  dds::WaitSet waitset_;
+  std::vector<Handler> handlers_;  // index = attach tag - 1 (tag 0 is the stop guard)
+  struct Timer {
+    std::chrono::milliseconds period;
+    std::chrono::steady_clock::time_point next;
+    Handler fn;
+  };
+  std::vector<Timer> timers_;
+  Counters counters_;
+  phm_LifecycleState state_ = phm_UNCONFIGURED;
+  std::chrono::steady_clock::time_point started_;
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<int> exit_code_{kExitOk};
+  uint64_t watchdog_usec_ = 0;
+};
+
+// Runs a service's main body with the project's error policy: ConfigError → 78, DdsError and any
+// other exception → 1, each logged once. `body` returns the exit code.
+int guarded_main(const std::string& service, const std::function<int()>& body);
+
+}  // namespace phm::service

@@ -1,0 +1,58 @@
+// state_store.hpp: the embedded store for state that took flights to build (SQLite, WAL mode).
+//
+// A key-value table per namespace (one per service) with blob values the services serialise
+// themselves, plus a "processed" set of (actuator, test id) so a sample replayed after a restart
+// is recognised and not counted twice. Writes of one sample's consequences go in one transaction,
+// so a SIGKILL leaves either the state before or the state after the sample, never a mix.
+// synchronous=FULL: a committed transaction survives a power cut, not only a process crash.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+struct sqlite3;
+
+namespace phm::state {
+
+class StateStoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class StateStore {
+ public:
+  // Opens (creating if needed) the database file; the directory must exist.
+  explicit StateStore(const std::filesystem::path& file);
+  ~StateStore();
+  StateStore(const StateStore&) = delete;
+  StateStore& operator=(const StateStore&) = delete;
+  StateStore(StateStore&& other) noexcept;
+  StateStore& operator=(StateStore&& other) noexcept;
+
+  std::optional<std::string> get(std::string_view ns, std::string_view key) const;
+  void put(std::string_view ns, std::string_view key, std::string_view value);
+  void erase(std::string_view ns, std::string_view key);
+  std::vector<std::pair<std::string, std::string>> list(std::string_view ns) const;
+
+  bool processed(std::string_view ns, std::string_view actuator, uint64_t test_id) const;
+  void mark_processed(std::string_view ns, std::string_view actuator, uint64_t test_id);
+
+  // Runs fn inside BEGIN IMMEDIATE ... COMMIT; rolls back and rethrows if fn throws.
+  void transaction(const std::function<void()>& fn);
+
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void exec(const char* sql) const;
+  std::filesystem::path path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace phm::state

@@ -1,0 +1,86 @@
+// topics.hpp: the named QoS profiles and the binding of every phm.idl type to its topic.
+//
+// One place decides how each topic behaves on the bus (docs/topics.md explains why):
+//  - kStream  (phase currents, features, anomaly, RUL): reliable, transient-local, KEEP_ALL on the
+//    writer so live readers lose nothing, and a durability-service depth so that a late joiner (a
+//    restarted service, a dashboard) gets the last kReplayDepth samples of every actuator.
+//  - kCommand (test commands): reliable, volatile, KEEP_ALL: a command is for who is there now.
+//  - kLockstep (force exchange): reliable, volatile, KEEP_ALL: every step matters and none is stale.
+//  - kStatus (heartbeats, ground truth): reliable, transient-local, last sample per key.
+#pragma once
+
+#include "phm.h"
+#include "phm/common/dds.hpp"
+
+#include <chrono>
+
+namespace phm::dds {
+
+namespace qos {
+
+// How many samples per actuator a transient-local stream topic replays to a late joiner.
+inline constexpr int32_t kReplayDepth = 32;
+
+inline Qos stream_writer() {
+  Qos q;
+  q.reliable(std::chrono::milliseconds(2000)).transient_local().keep_all().durability_service_keep_last(kReplayDepth);
+  return q;
+}
+// A processing service reads every sample of a stream.
+inline Qos stream_reader() {
+  Qos q;
+  q.reliable().transient_local().keep_all();
+  return q;
+}
+// A dashboard wants only the newest sample of every actuator.
+inline Qos latest_reader() {
+  Qos q;
+  q.reliable().transient_local().keep_last(1);
+  return q;
+}
+inline Qos command() {
+  Qos q;
+  q.reliable().volatile_durability().keep_all();
+  return q;
+}
+inline Qos lockstep() {
+  Qos q;
+  q.reliable().volatile_durability().keep_all();
+  return q;
+}
+inline Qos status_writer() {
+  Qos q;
+  q.reliable().transient_local().keep_last(1).durability_service_keep_last(1);
+  return q;
+}
+inline Qos status_reader() {
+  Qos q;
+  q.reliable().transient_local().keep_last(1);
+  return q;
+}
+
+}  // namespace qos
+
+#define PHM_TOPIC(CType, TopicName, TopicQos, WriterQos, ReaderQos)          \
+  template <>                                                                \
+  struct TopicTraits<CType> {                                                \
+    static constexpr const char* kName = TopicName;                          \
+    static const dds_topic_descriptor_t* descriptor() { return &CType##_desc; } \
+    static Qos qos() { return TopicQos(); }                                  \
+    static Qos writer_qos() { return WriterQos(); }                          \
+    static Qos reader_qos() { return ReaderQos(); }                          \
+  };
+
+// The topic QoS is the writer's (Cyclone uses it as the default for both ends).
+PHM_TOPIC(phm_TestCommand, "phm_test_command", qos::command, qos::command, qos::command)
+PHM_TOPIC(phm_PhaseCurrentWindow, "phm_phase_currents", qos::stream_writer, qos::stream_writer, qos::stream_reader)
+PHM_TOPIC(phm_ForceSample, "phm_force", qos::lockstep, qos::lockstep, qos::lockstep)
+PHM_TOPIC(phm_FeatureSample, "phm_feature", qos::stream_writer, qos::stream_writer, qos::stream_reader)
+PHM_TOPIC(phm_AnomalyStatus, "phm_anomaly", qos::stream_writer, qos::stream_writer, qos::stream_reader)
+PHM_TOPIC(phm_RulEstimate, "phm_rul", qos::stream_writer, qos::stream_writer, qos::stream_reader)
+PHM_TOPIC(phm_ServiceStatus, "phm_service_status", qos::status_writer, qos::status_writer, qos::status_reader)
+PHM_TOPIC(phm_SimTruth, "phm_sim_truth", qos::stream_writer, qos::stream_writer, qos::stream_reader)
+
+#undef PHM_TOPIC
+
+}  // namespace phm::dds

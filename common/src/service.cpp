@@ -1,0 +1,264 @@
+// service.cpp: the shared service skeleton (see service.hpp).
+#include "phm/common/service.hpp"
+
+#include "phm/common/idl_util.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <systemd/sd-daemon.h>
+
+#include <pthread.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <fstream>
+
+namespace phm::service {
+
+void add_common_options(CLI::App& app, CommonOptions& options) {
+  app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--config", options.config_file, "JSON configuration file");
+  app.add_option("--dds-config", options.dds_config,
+                 "Cyclone DDS XML configuration (default: CYCLONEDDS_URI)");
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, critical, off");
+  app.add_option("--instance", options.instance, "instance name on the bus (default: host name)");
+  app.add_option("--heartbeat", options.heartbeat_period_s, "ServiceStatus period, s")
+      ->check(CLI::Range(0.05, 60.0));
+}
+
+nlohmann::json load_config(CommonOptions& options) {
+  nlohmann::json config = nlohmann::json::object();
+  if (!options.config_file.empty()) {
+    std::ifstream in(options.config_file);
+    if (!in) throw ConfigError("cannot open configuration file '" + options.config_file + "'");
+    try {
+      config = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw ConfigError("configuration file '" + options.config_file + "': " + e.what());
+    }
+    if (!config.is_object()) throw ConfigError("configuration file '" + options.config_file + "' is not a JSON object");
+  }
+  if (options.dds_config.empty()) options.dds_config = config_value<std::string>(config, "dds_config", "");
+  if (!options.dds_config.empty() && options.dds_config.find('<') == std::string::npos &&
+      options.dds_config.rfind("file://", 0) != 0) {
+    if (!std::ifstream(options.dds_config)) throw ConfigError("cannot open DDS configuration '" + options.dds_config + "'");
+    options.dds_config = "file://" + options.dds_config;
+  }
+  return config;
+}
+
+void setup_logging(const std::string& service, const std::string& level) {
+  const spdlog::level::level_enum lvl = spdlog::level::from_str(level);
+  if (lvl == spdlog::level::off && level != "off") throw ConfigError("unknown log level '" + level + "'");
+  auto logger = spdlog::stderr_color_mt(service);
+  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %n[%P] %^%l%$: %v");
+  logger->set_level(lvl);
+  spdlog::set_default_logger(logger);
+}
+
+// --- ShutdownSignals ---------------------------------------------------------------------------
+
+namespace {
+sigset_t shutdown_set() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGUSR1);  // internal: wakes the thread for destruction
+  return set;
+}
+}  // namespace
+
+ShutdownSignals::ShutdownSignals() {
+  const sigset_t set = shutdown_set();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  thread_ = std::thread([this] { loop(); });
+}
+
+ShutdownSignals::~ShutdownSignals() {
+  pthread_kill(thread_.native_handle(), SIGUSR1);
+  thread_.join();
+}
+
+void ShutdownSignals::on_signal(std::function<void(int)> fn) {
+  std::lock_guard lock(mutex_);
+  callback_ = std::move(fn);
+  // A signal that arrived before the callback was set is delivered now.
+  if (received_.load() && callback_) callback_(pending_signal_.load());
+}
+
+void ShutdownSignals::loop() {
+  const sigset_t set = shutdown_set();
+  for (;;) {
+    int sig = 0;
+    if (sigwait(&set, &sig) != 0) continue;
+    if (sig == SIGUSR1) return;
+    if (received_.exchange(true)) continue;  // the first signal counts
+    pending_signal_ = sig;
+    std::lock_guard lock(mutex_);
+    if (callback_) callback_(sig);
+  }
+}
+
+// --- RateLimitedLog ----------------------------------------------------------------------------
+
+void RateLimitedLog::warn(const std::string& key, const std::string& message) {
+  const auto now = std::chrono::steady_clock::now();
+  Bucket& b = buckets_[key];
+  if (now - b.start >= period_) {
+    if (b.suppressed > 0) spdlog::warn("{} more '{}' messages suppressed", b.suppressed, key);
+    b = Bucket{now, 0, 0};
+  }
+  if (b.count < burst_) {
+    ++b.count;
+    spdlog::warn("{}", message);
+  } else {
+    ++b.suppressed;
+  }
+}
+
+// --- ServiceRuntime ----------------------------------------------------------------------------
+
+namespace {
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+}  // namespace
+
+ServiceRuntime::ServiceRuntime(std::string service, const CommonOptions& options, ShutdownSignals& signals)
+    : service_(std::move(service)),
+      instance_(options.instance.empty() ? host_name() : options.instance),
+      options_(options),
+      signals_(signals),
+      participant_(options.domain, options.dds_config),
+      status_topic_(participant_),
+      status_writer_(participant_, status_topic_),
+      stop_guard_(participant_),
+      waitset_(participant_),
+      started_(std::chrono::steady_clock::now()) {
+  if (instance_.size() >= phm_kMaxIdLength) throw ConfigError("instance name longer than 63 characters");
+  waitset_.attach(stop_guard_.handle(), 0);
+  signals_.on_signal([this](int sig) {
+    spdlog::info("signal {} received, shutting down", sig);
+    request_stop(kExitOk);
+  });
+  if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
+  state_ = phm_INACTIVE;
+  publish_status();
+}
+
+ServiceRuntime::~ServiceRuntime() {
+  signals_.on_signal(nullptr);  // no callback into a destroyed runtime
+  state_ = phm_FINALIZED;
+  try {
+    publish_status();
+    (void)status_writer_.wait_for_acks(std::chrono::milliseconds(200));
+  } catch (const std::exception& e) {
+    spdlog::debug("final status not published: {}", e.what());
+  }
+}
+
+void ServiceRuntime::on_trigger(dds_entity_t condition, Handler handler) {
+  handlers_.push_back(std::move(handler));
+  waitset_.attach(condition, static_cast<dds_attach_t>(handlers_.size()));
+}
+
+void ServiceRuntime::every(std::chrono::milliseconds period, Handler fn) {
+  timers_.push_back(Timer{period, std::chrono::steady_clock::now() + period, std::move(fn)});
+}
+
+void ServiceRuntime::count_rejected(const std::string& reason) {
+  ++counters_.rejected;
+  counters_.last_rejection = reason.substr(0, 255);
+}
+
+void ServiceRuntime::ready() {
+  state_ = phm_ACTIVE;
+  publish_status();
+  sd_notify(0, "READY=1");
+  spdlog::info("{} '{}' active on domain {}", service_, instance_, options_.domain);
+}
+
+void ServiceRuntime::request_stop(int exit_code) {
+  exit_code_ = exit_code;
+  if (!stop_requested_.exchange(true)) {
+    try {
+      stop_guard_.set(true);
+    } catch (const std::exception&) {
+      // The waitset is being torn down; the loop is not waiting any more.
+    }
+  }
+}
+
+void ServiceRuntime::publish_status() {
+  phm_ServiceStatus s{};
+  idl::set_string(s.service, service_);
+  idl::set_string(s.instance, instance_);
+  idl::set_string(s.host, host_name().substr(0, phm_kMaxIdLength - 1));
+  s.state = state_;
+  s.received = counters_.received;
+  s.rejected = counters_.rejected;
+  s.published = counters_.published;
+  idl::set_string(s.last_rejection, counters_.last_rejection.substr(0, 255));
+  s.pid = static_cast<uint32_t>(getpid());
+  s.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  status_writer_.write(s);
+}
+
+int ServiceRuntime::run() {
+  using clock = std::chrono::steady_clock;
+  const auto heartbeat = std::chrono::duration_cast<clock::duration>(
+      std::chrono::duration<double>(options_.heartbeat_period_s));
+  const auto watchdog = std::chrono::microseconds(watchdog_usec_ / 2);
+  auto next_heartbeat = clock::now() + heartbeat;
+  auto next_watchdog = clock::now();
+  while (!stop_requested_.load()) {
+    auto deadline = next_heartbeat;
+    for (const Timer& t : timers_) deadline = std::min(deadline, t.next);
+    if (watchdog_usec_ > 0) deadline = std::min(deadline, next_watchdog);
+    const auto timeout = std::max<clock::duration>(deadline - clock::now(), clock::duration::zero());
+    for (dds_attach_t tag : waitset_.wait(timeout)) {
+      if (tag == 0 || stop_requested_.load()) break;
+      handlers_.at(static_cast<std::size_t>(tag - 1))();
+    }
+    if (stop_requested_.load()) break;
+    const auto now = clock::now();
+    for (Timer& t : timers_) {
+      if (now >= t.next) {
+        t.next = now + t.period;
+        t.fn();
+        if (stop_requested_.load()) break;
+      }
+    }
+    if (now >= next_heartbeat) {
+      publish_status();
+      next_heartbeat = now + heartbeat;
+    }
+    if (watchdog_usec_ > 0 && now >= next_watchdog) {
+      sd_notify(0, "WATCHDOG=1");
+      next_watchdog = now + watchdog;
+    }
+  }
+  sd_notify(0, "STOPPING=1");
+  spdlog::info("{} stopping (received {}, rejected {}, published {})", service_, counters_.received,
+               counters_.rejected, counters_.published);
+  return exit_code_.load();
+}
+
+int guarded_main(const std::string& service, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    spdlog::error("{}: configuration error: {}", service, e.what());
+    return kExitConfig;
+  } catch (const dds::DdsError& e) {
+    spdlog::error("{}: DDS failure: {}", service, e.what());
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", service, e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace phm::service
