@@ -1,0 +1,62 @@
+// features.hpp: the health features of one monitored window.
+//
+//  f1 = (1/3) sum_p RMS_p                        (Eq. 14), RMS_p = sqrt((1/n_s) sum_j i_j^2)   (Eq. 15)
+//  f2 = (1/3) sum_k dRMS_k                       (Eq. 14), dRMS = [|R1-R2|, |R1-R3|, |R2-R3|]   (Eq. 16)
+//  f3 = max(dRMS) - min(dRMS)                    (Eq. 14)
+//  fv = std_p( RMS(i_p - ihat_p) / (RMS(v_p) + V_off) )                                          (Eq. 28)
+//  i_pos, i_neg: positive/negative-sequence current magnitudes, neg_seq_ratio = i_neg / i_pos,
+//  z_neg = |V2| / |I2| (symmetrical_components.hpp).
+// All in SI units (A, ohm). A value that cannot be computed from the window is NaN, never a guess.
+#pragma once
+
+#include <array>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "phm/feature/symmetrical_components.hpp"
+#include "phm/feature/window.hpp"
+
+namespace phm::feature {
+
+enum class StdKind {
+  kSample,      // divide by (3 - 1): MATLAB's std(), which the paper's Eq. 28 results were computed with
+  kPopulation,  // divide by 3
+};
+
+struct FeatureOptions {
+  double v_off_v = 0.1;       // V_off of Eq. 28: keeps the ratio finite at near-zero voltage
+  StdKind fv_std = StdKind::kSample;
+  double min_cycles = 1.0;    // fewer electrical cycles: sequence features are NaN
+  double min_neg_seq_current_a = 1e-9;  // below this |I2|, z_neg is NaN (division by ~0)
+};
+
+struct Features {
+  double f1 = 0.0;  // A
+  double f2 = 0.0;  // A
+  double f3 = 0.0;  // A
+  double fv = std::numeric_limits<double>::quiet_NaN();  // dimensionless (A/V scaled); NaN without v, î
+  double i_pos_a = std::numeric_limits<double>::quiet_NaN();  // peak amplitude of the positive sequence
+  double i_neg_a = std::numeric_limits<double>::quiet_NaN();  // peak amplitude of the negative sequence
+  double neg_seq_ratio = std::numeric_limits<double>::quiet_NaN();  // i_neg_a / i_pos_a
+  double z_neg_ohm = std::numeric_limits<double>::quiet_NaN();      // |V2| / |I2|; NaN without v
+  // Diagnostics of the phasor estimate.
+  std::array<double, 3> rms_a{};  // Eq. 15 per phase
+  SequenceStatus sequence_status = SequenceStatus::kNoAlternatingSignal;
+  double fundamental_hz = std::numeric_limits<double>::quiet_NaN();  // signed: < 0 for a-c-b rotation
+  double electrical_cycles = 0.0;
+};
+
+// Precondition: validate_window(window, limits) returned nothing (equal lengths >= 4, finite samples,
+// positive finite sample rate). Never throws; cost O(n) with a ~40-pass frequency refinement.
+Features compute_features(const WindowView& window, const FeatureOptions& options);
+
+// Names a configuration may select: "f1", "f2", "f3", "fv", "i_pos", "i_neg", "neg_seq_ratio", "z_neg".
+inline constexpr std::array<std::string_view, 8> kFeatureNames{"f1",    "f2",    "f3",
+                                                                "fv",    "i_pos", "i_neg",
+                                                                "neg_seq_ratio", "z_neg"};
+bool is_feature_name(std::string_view name);
+// The value of the named feature (may be NaN when not computable); nullopt for an unknown name.
+std::optional<double> feature_value(const Features& features, std::string_view name);
+
+}  // namespace phm::feature

@@ -1,0 +1,109 @@
+// features.cpp: Eq. 14-16 and Eq. 28 of the paper, and the symmetrical-component indicators.
+#include "phm/feature/features.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace phm::feature {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Eq. 15, accumulated in double so that float extremes cannot overflow.
+double rms(std::span<const float> x) {
+  double s = 0.0;
+  for (float v : x) s += static_cast<double>(v) * static_cast<double>(v);
+  return std::sqrt(s / static_cast<double>(x.size()));
+}
+
+double rms_difference(std::span<const float> x, std::span<const float> y) {
+  double s = 0.0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double d = static_cast<double>(x[k]) - static_cast<double>(y[k]);
+    s += d * d;
+  }
+  return std::sqrt(s / static_cast<double>(x.size()));
+}
+
+double std_of_three(const std::array<double, 3>& r, StdKind kind) {
+  const double m = (r[0] + r[1] + r[2]) / 3.0;
+  const double ss = (r[0] - m) * (r[0] - m) + (r[1] - m) * (r[1] - m) + (r[2] - m) * (r[2] - m);
+  return std::sqrt(ss / (kind == StdKind::kSample ? 2.0 : 3.0));
+}
+
+}  // namespace
+
+Features compute_features(const WindowView& w, const FeatureOptions& options) {
+  const std::size_t n = w.sample_count();
+  assert(w.i_b.size() == n && w.i_c.size() == n && n >= 4);
+  assert(std::isfinite(w.sample_rate_hz) && w.sample_rate_hz > 0.0);
+  Features f;
+
+  // Eq. 14-16.
+  f.rms_a = {rms(w.i_a), rms(w.i_b), rms(w.i_c)};
+  const std::array<double, 3> d_rms = {std::abs(f.rms_a[0] - f.rms_a[1]),
+                                       std::abs(f.rms_a[0] - f.rms_a[2]),
+                                       std::abs(f.rms_a[1] - f.rms_a[2])};
+  f.f1 = (f.rms_a[0] + f.rms_a[1] + f.rms_a[2]) / 3.0;
+  f.f2 = (d_rms[0] + d_rms[1] + d_rms[2]) / 3.0;
+  f.f3 = *std::max_element(d_rms.begin(), d_rms.end()) - *std::min_element(d_rms.begin(), d_rms.end());
+
+  const bool voltages = w.has_voltages() && w.v_a.size() == n && w.v_b.size() == n && w.v_c.size() == n;
+  const bool ihat = w.has_theoretical_currents() && w.ihat_a.size() == n && w.ihat_b.size() == n &&
+                    w.ihat_c.size() == n;
+
+  // Eq. 28: spread over the phases of the voltage-normalised residual RMS.
+  if (voltages && ihat) {
+    const std::array<double, 3> r = {
+        rms_difference(w.i_a, w.ihat_a) / (rms(w.v_a) + options.v_off_v),
+        rms_difference(w.i_b, w.ihat_b) / (rms(w.v_b) + options.v_off_v),
+        rms_difference(w.i_c, w.ihat_c) / (rms(w.v_c) + options.v_off_v)};
+    f.fv = std_of_three(r, options.fv_std);
+  }
+
+  // Symmetrical components of the fundamental.
+  const FundamentalFit fund = estimate_fundamental(w.i_a, w.i_b, w.i_c, options.min_cycles);
+  f.sequence_status = fund.status;
+  f.electrical_cycles = fund.cycles;
+  if (fund.status == SequenceStatus::kNoAlternatingSignal) return f;
+  f.fundamental_hz = (fund.forward_rotation ? 1.0 : -1.0) * fund.omega_rad_per_sample *
+                     w.sample_rate_hz / (2.0 * std::numbers::pi);
+  if (fund.status != SequenceStatus::kOk) return f;
+
+  const SequenceComponents is = sequence_components(
+      fit_phasors(w.i_a, w.i_b, w.i_c, fund.omega_rad_per_sample), fund.forward_rotation);
+  f.i_pos_a = std::abs(is.positive);
+  f.i_neg_a = std::abs(is.negative);
+  f.neg_seq_ratio = f.i_pos_a > 0.0 ? f.i_neg_a / f.i_pos_a : kNaN;
+  if (voltages && f.i_neg_a > options.min_neg_seq_current_a) {
+    const SequenceComponents vs = sequence_components(
+        fit_phasors(w.v_a, w.v_b, w.v_c, fund.omega_rad_per_sample), fund.forward_rotation);
+    f.z_neg_ohm = std::abs(vs.negative) / f.i_neg_a;
+  }
+  // Guard the published values: a degenerate fit must read as "not computable", not as a number.
+  for (double* v : {&f.i_pos_a, &f.i_neg_a, &f.neg_seq_ratio, &f.z_neg_ohm}) {
+    if (!std::isfinite(*v)) *v = kNaN;
+  }
+  return f;
+}
+
+bool is_feature_name(std::string_view name) {
+  return std::find(kFeatureNames.begin(), kFeatureNames.end(), name) != kFeatureNames.end();
+}
+
+std::optional<double> feature_value(const Features& f, std::string_view name) {
+  if (name == "f1") return f.f1;
+  if (name == "f2") return f.f2;
+  if (name == "f3") return f.f3;
+  if (name == "fv") return f.fv;
+  if (name == "i_pos") return f.i_pos_a;
+  if (name == "i_neg") return f.i_neg_a;
+  if (name == "neg_seq_ratio") return f.neg_seq_ratio;
+  if (name == "z_neg") return f.z_neg_ohm;
+  return std::nullopt;
+}
+
+}  // namespace phm::feature
