@@ -1,0 +1,21 @@
+# phm_prognostics_core: pure prognostics of paper §6 (Eq. 20–25): Eq. 24 model tuned over a moving window,
+# SIR particle filter, long-term prediction to the failure threshold, exact state persistence.
+# phm_prognostics_metrics: §6.2 metrics (Eq. 26–27, α-λ, prognostic horizon, interval coverage).
+# No DDS, no database.
+add_library(phm_prognostics_core STATIC
+  src/degradation_model.cpp
+  src/particle_filter.cpp
+  src/predictor.cpp
+  src/prognoser.cpp
+  src/prognoser_config.cpp
+  src/uncertainty.cpp)
+add_library(phm::prognostics_core ALIAS phm_prognostics_core)
+target_include_directories(phm_prognostics_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(phm_prognostics_core PUBLIC cxx_std_20)
+# Eigen types appear in the public headers.
+target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+add_library(phm_prognostics_metrics STATIC src/metrics.cpp)
+add_library(phm::prognostics_metrics ALIAS phm_prognostics_metrics)
+target_include_directories(phm_prognostics_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(phm_prognostics_metrics PUBLIC cxx_std_20)

@@ -1,0 +1,135 @@
+// SIR particle filter (paper Eq. 20–22); model and noise choices are documented in particle_filter.hpp.
+#include "phm/prognostics/particle_filter.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <sstream>
+
+namespace phm::prognostics {
+
+ParticleFilter::ParticleFilter(const ParticleFilterOptions& options)
+    : options_(options),
+      rng_(options.seed),
+      level_(Eigen::ArrayXd::Zero(options.particle_count)),
+      rate_(Eigen::ArrayXd::Ones(options.particle_count)),
+      weight_(Eigen::ArrayXd::Constant(options.particle_count, 1.0 / options.particle_count)),
+      noise_(options.particle_count),
+      log_lik_(options.particle_count),
+      level_tmp_(options.particle_count),
+      rate_tmp_(options.particle_count) {
+  assert(options.particle_count > 0);
+}
+
+double ParticleFilter::uniform01() {
+  // 53 random bits → [0, 1); independent of the library's distribution implementations.
+  return static_cast<double>(rng_() >> 11) * 0x1.0p-53;
+}
+
+void ParticleFilter::fill_normal(Eigen::ArrayXd& out) {
+  // Marsaglia polar method: each accepted pair (u, v) gives two independent N(0, 1) variates.
+  const Eigen::Index n = out.size();
+  for (Eigen::Index i = 0; i < n; i += 2) {
+    double u = 0.0;
+    double v = 0.0;
+    double s = 0.0;
+    do {
+      u = 2.0 * uniform01() - 1.0;
+      v = 2.0 * uniform01() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    out(i) = u * f;
+    if (i + 1 < n) out(i + 1) = v * f;
+  }
+}
+
+void ParticleFilter::initialize(double level, double level_std) {
+  fill_normal(noise_);
+  level_ = level + level_std * noise_;
+  fill_normal(noise_);
+  rate_ = (options_.initial_rate_spread * noise_).exp();
+  weight_.setConstant(1.0 / static_cast<double>(weight_.size()));
+}
+
+FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double y, double noise_std) {
+  assert(noise_std > 0.0 && dt_h > 0.0);
+  const double sqrt_dt = std::sqrt(dt_h);
+  // Prediction (Eq. 20): the tuned Eq. 24 increment scaled per particle, plus process noise.
+  fill_normal(noise_);
+  level_ += rate_ * model_increment + (options_.level_noise_ratio * noise_std * sqrt_dt) * noise_;
+  fill_normal(noise_);
+  rate_ *= ((options_.rate_noise_per_sqrt_h * sqrt_dt) * noise_).exp();
+
+  // Update (Eq. 22) with the Student-t likelihood, in the log domain.
+  const double nu = options_.student_t_dof;
+  const double inv_scale = 1.0 / (nu * noise_std * noise_std);
+  log_lik_ = (-0.5 * (nu + 1.0)) * ((y - level_).square() * inv_scale).log1p();
+  log_lik_ -= log_lik_.maxCoeff();
+  weight_ *= log_lik_.exp();
+  const double total = weight_.sum();
+  if (total > 0.0 && std::isfinite(total)) {
+    weight_ /= total;
+  } else {
+    weight_.setConstant(1.0 / static_cast<double>(weight_.size()));  // cannot happen after max-shift; safe
+  }
+
+  FilterStepStats stats;
+  stats.effective_sample_size = effective_sample_size(weight_);
+  if (stats.effective_sample_size < options_.ess_resample_fraction * static_cast<double>(weight_.size())) {
+    resample_systematic();
+    stats.resampled = true;
+  }
+  return stats;
+}
+
+void ParticleFilter::resample_systematic() {
+  const Eigen::Index n = weight_.size();
+  const double step = 1.0 / static_cast<double>(n);
+  const double u0 = uniform01() * step;
+  double cum = weight_(0);
+  Eigen::Index i = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double target = u0 + static_cast<double>(j) * step;
+    while (target > cum && i + 1 < n) cum += weight_(++i);
+    level_tmp_(j) = level_(i);
+    rate_tmp_(j) = rate_(i);
+  }
+  level_.swap(level_tmp_);
+  rate_.swap(rate_tmp_);
+  weight_.setConstant(step);
+}
+
+StateEstimate ParticleFilter::estimate() const {
+  StateEstimate out;
+  const WeightedSamplesView levels{level_, weight_};
+  out.level_mean = levels.mean();
+  out.level = levels.percentiles();
+  out.rate_mean = (rate_ * weight_).sum();
+  out.effective_sample_size = effective_sample_size(weight_);
+  return out;
+}
+
+std::string ParticleFilter::rng_state() const {
+  std::ostringstream os;
+  os << rng_;
+  return os.str();
+}
+
+bool ParticleFilter::restore(const Eigen::ArrayXd& level, const Eigen::ArrayXd& rate,
+                             const Eigen::ArrayXd& weight, const std::string& rng_text) {
+  const Eigen::Index n = level_.size();
+  if (level.size() != n || rate.size() != n || weight.size() != n) return false;
+  if (!level.allFinite() || !rate.allFinite() || !weight.allFinite()) return false;
+  if ((rate <= 0.0).any() || (weight < 0.0).any() || !(weight.sum() > 0.0)) return false;
+  std::mt19937_64 rng;
+  std::istringstream is(rng_text);
+  is >> rng;
+  if (is.fail()) return false;
+  level_ = level;
+  rate_ = rate;
+  weight_ = weight;
+  rng_ = rng;
+  return true;
+}
+
+}  // namespace phm::prognostics

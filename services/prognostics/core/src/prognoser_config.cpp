@@ -1,0 +1,125 @@
+// Parsing and validation of PrognoserConfig.
+#include "phm/prognostics/prognoser_config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <sstream>
+
+namespace phm::prognostics {
+
+std::optional<std::string> PrognoserConfig::validate() const {
+  std::ostringstream err;
+  const auto bad = [&err](const char* key, const char* why) { err << key << ": " << why << "; "; };
+  const auto finite_pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (window_size < 5) bad("window_size", "must be >= 5 (4 parameters)");
+  if (min_fit_points < 5 || min_fit_points > window_size) bad("min_fit_points", "must be in [5, window_size]");
+  if (!finite_pos(min_noise_std)) bad("min_noise_std", "must be finite and > 0");
+  if (!finite_pos(fit.time_scale_h)) bad("time_scale_h", "must be finite and > 0");
+  if (!finite_pos(fit.max_exp_rate_per_h)) bad("max_exp_rate_per_h", "must be finite and > 0");
+  if (!(std::isfinite(fit.ridge) && fit.ridge >= 0.0)) bad("ridge", "must be finite and >= 0");
+  if (fit.lm_iterations < 0 || fit.lm_iterations > 50) bad("lm_iterations", "must be in [0, 50]");
+  if (fit.grid_points < 2 || fit.grid_points > 1000) bad("grid_points", "must be in [2, 1000]");
+  if (fit.grid_search_every < 0) bad("grid_search_every", "must be >= 0");
+  if (filter.particle_count < 10 || filter.particle_count > 1000000) bad("particle_count", "must be in [10, 1e6]");
+  if (!(filter.ess_resample_fraction >= 0.0 && filter.ess_resample_fraction <= 1.0))
+    bad("ess_resample_fraction", "must be in [0, 1]");
+  if (!finite_pos(filter.student_t_dof)) bad("student_t_dof", "must be finite and > 0");
+  if (!(std::isfinite(filter.level_noise_ratio) && filter.level_noise_ratio >= 0.0))
+    bad("level_noise_ratio", "must be finite and >= 0");
+  if (!(std::isfinite(filter.rate_noise_per_sqrt_h) && filter.rate_noise_per_sqrt_h >= 0.0))
+    bad("rate_noise_per_sqrt_h", "must be finite and >= 0");
+  if (!(std::isfinite(filter.initial_rate_spread) && filter.initial_rate_spread >= 0.0))
+    bad("initial_rate_spread", "must be finite and >= 0");
+  if (!std::isfinite(hazard.lower) || !std::isfinite(hazard.upper) || hazard.upper < hazard.lower)
+    bad("hazard_lower/hazard_upper", "must be finite with hazard_lower <= hazard_upper");
+  if (!finite_pos(prediction.step_h)) bad("prediction_step_h", "must be finite and > 0");
+  if (!finite_pos(prediction.horizon_h) || prediction.horizon_h < prediction.step_h ||
+      prediction.horizon_h / prediction.step_h > 1e7)
+    bad("prediction_horizon_h", "must be >= prediction_step_h and at most 1e7 steps");
+  const std::string s = err.str();
+  if (s.empty()) return std::nullopt;
+  return s.substr(0, s.size() - 2);
+}
+
+nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
+  return nlohmann::json{{"window_size", c.window_size},
+                        {"min_fit_points", c.min_fit_points},
+                        {"min_noise_std", c.min_noise_std},
+                        {"time_scale_h", c.fit.time_scale_h},
+                        {"max_exp_rate_per_h", c.fit.max_exp_rate_per_h},
+                        {"ridge", c.fit.ridge},
+                        {"lm_iterations", c.fit.lm_iterations},
+                        {"grid_points", c.fit.grid_points},
+                        {"grid_search_every", c.fit.grid_search_every},
+                        {"particle_count", c.filter.particle_count},
+                        {"ess_resample_fraction", c.filter.ess_resample_fraction},
+                        {"student_t_dof", c.filter.student_t_dof},
+                        {"level_noise_ratio", c.filter.level_noise_ratio},
+                        {"rate_noise_per_sqrt_h", c.filter.rate_noise_per_sqrt_h},
+                        {"initial_rate_spread", c.filter.initial_rate_spread},
+                        {"seed", c.filter.seed},
+                        {"hazard_lower", c.hazard.lower},
+                        {"hazard_upper", c.hazard.upper},
+                        {"prediction_step_h", c.prediction.step_h},
+                        {"prediction_horizon_h", c.prediction.horizon_h}};
+}
+
+ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
+  ConfigParseResult out;
+  if (!j.is_object()) {
+    out.error = "prognoser config must be a JSON object";
+    return out;
+  }
+  PrognoserConfig c;
+  try {
+    for (const auto& [key, v] : j.items()) {
+      const auto need_number = [&]() {
+        if (!v.is_number()) throw std::invalid_argument(key + ": must be a number");
+      };
+      const auto need_unsigned = [&]() {
+        if (!v.is_number_unsigned()) throw std::invalid_argument(key + ": must be a non-negative integer");
+      };
+      const auto need_integer = [&]() {
+        if (!v.is_number_integer()) throw std::invalid_argument(key + ": must be an integer");
+      };
+      if (key == "window_size") { need_unsigned(); c.window_size = v.get<std::size_t>(); }
+      else if (key == "min_fit_points") { need_unsigned(); c.min_fit_points = v.get<std::size_t>(); }
+      else if (key == "min_noise_std") { need_number(); c.min_noise_std = v.get<double>(); }
+      else if (key == "time_scale_h") { need_number(); c.fit.time_scale_h = v.get<double>(); }
+      else if (key == "max_exp_rate_per_h") { need_number(); c.fit.max_exp_rate_per_h = v.get<double>(); }
+      else if (key == "ridge") { need_number(); c.fit.ridge = v.get<double>(); }
+      else if (key == "lm_iterations") { need_integer(); c.fit.lm_iterations = v.get<int>(); }
+      else if (key == "grid_points") { need_integer(); c.fit.grid_points = v.get<int>(); }
+      else if (key == "grid_search_every") { need_integer(); c.fit.grid_search_every = v.get<int>(); }
+      else if (key == "particle_count") { need_integer(); c.filter.particle_count = v.get<int>(); }
+      else if (key == "ess_resample_fraction") { need_number(); c.filter.ess_resample_fraction = v.get<double>(); }
+      else if (key == "student_t_dof") { need_number(); c.filter.student_t_dof = v.get<double>(); }
+      else if (key == "level_noise_ratio") { need_number(); c.filter.level_noise_ratio = v.get<double>(); }
+      else if (key == "rate_noise_per_sqrt_h") { need_number(); c.filter.rate_noise_per_sqrt_h = v.get<double>(); }
+      else if (key == "initial_rate_spread") { need_number(); c.filter.initial_rate_spread = v.get<double>(); }
+      else if (key == "seed") { need_unsigned(); c.filter.seed = v.get<std::uint64_t>(); }
+      else if (key == "failure_threshold") { need_number(); c.with_threshold(v.get<double>()); }
+      else if (key == "hazard_lower") { need_number(); c.hazard.lower = v.get<double>(); }
+      else if (key == "hazard_upper") { need_number(); c.hazard.upper = v.get<double>(); }
+      else if (key == "prediction_step_h") { need_number(); c.prediction.step_h = v.get<double>(); }
+      else if (key == "prediction_horizon_h") { need_number(); c.prediction.horizon_h = v.get<double>(); }
+      else throw std::invalid_argument(key + ": unknown key");
+    }
+  } catch (const std::exception& e) {
+    out.error = e.what();
+    return out;
+  }
+  if (j.contains("failure_threshold") && (j.contains("hazard_lower") || j.contains("hazard_upper"))) {
+    out.error = "failure_threshold: give either failure_threshold or hazard_lower/hazard_upper";
+    return out;
+  }
+  if (std::optional<std::string> why = c.validate()) {
+    out.error = *why;
+    return out;
+  }
+  out.config = c;
+  return out;
+}
+
+}  // namespace phm::prognostics
