@@ -113,6 +113,32 @@ FitResult ModelFitter::solve_linear(const double* tau_ptr, const double* y_ptr, 
   return out;
 }
 
+double ModelFitter::grid_d(int i) const noexcept {
+  const int pts = std::max(options_.grid_points, 2);
+  const double ratio = std::log(d_max_ / d_min_) / (pts - 1);
+  return std::min(d_min_ * std::exp(ratio * i), d_max_);
+}
+
+void ModelFitter::profile(const double* tau, const double* y, std::size_t n, double noise_std,
+                          const ModelParameters& best, std::vector<ModelParameters>& params,
+                          Eigen::ArrayXd& probability) {
+  const int pts = std::max(options_.grid_points, 2);
+  params.clear();
+  probability.resize(pts + 1);
+  const FitResult best_fit = solve_linear(tau, y, n, best.d);
+  params.push_back(best_fit.params);
+  probability(0) = best_fit.ssr;
+  for (int i = 0; i < pts; ++i) {
+    const FitResult r = solve_linear(tau, y, n, grid_d(i));
+    params.push_back(r.params);
+    probability(i + 1) = r.ssr;
+  }
+  // Profile likelihood exp(−SSR(D) / 2σ²) under a prior uniform in log D (the grid is log-spaced).
+  const double inv = 1.0 / (2.0 * noise_std * noise_std);
+  probability = (-(probability - probability.minCoeff()) * inv).exp();
+  probability /= probability.sum();
+}
+
 FitResult ModelFitter::fit(const double* tau_ptr, const double* y_ptr, std::size_t n, double warm_d,
                            bool run_grid) {
   assert(n >= 5);
@@ -120,11 +146,9 @@ FitResult ModelFitter::fit(const double* tau_ptr, const double* y_ptr, std::size
   if (run_grid || !(warm_d >= d_min_ && warm_d <= d_max_)) {
     // Sane initial guess: the best of a log-spaced grid over [D_min, D_max].
     const int pts = std::max(options_.grid_points, 2);
-    const double ratio = std::log(d_max_ / d_min_) / (pts - 1);
     best.ssr = std::numeric_limits<double>::infinity();
     for (int i = 0; i < pts; ++i) {
-      const double d = std::min(d_min_ * std::exp(ratio * i), d_max_);
-      const FitResult cand = solve_linear(tau_ptr, y_ptr, n, d);
+      const FitResult cand = solve_linear(tau_ptr, y_ptr, n, grid_d(i));
       if (cand.ssr < best.ssr) best = cand;
     }
     if (run_grid && warm_d >= d_min_ && warm_d <= d_max_) {

@@ -21,6 +21,9 @@
 // on the first fit and every `grid_search_every` fits (to leave a local minimum); otherwise the previous D
 // warm-starts the search. Everything is deterministic.
 //
+// The same grid, weighted by the profile likelihood, is the model-form uncertainty of the prediction
+// (ModelFitter::profile).
+//
 // Why the bounds: a turn-to-turn short only grows, so the feature is non-decreasing. With t ≥ 0, B ≥ 0,
 // C ≥ 0, D ≥ 0 we get f'(t) = 2Bt + CDe^{Dt} ≥ 0: the fitted model cannot predict a healing fault, the
 // long-term prediction is monotone (so "time to reach the threshold" is well defined), and the exponential
@@ -30,6 +33,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <vector>
 
 namespace phm::prognostics {
 
@@ -73,7 +77,7 @@ class DegradationModel {
 // Options of the window fit; part of PrognoserConfig.
 struct ModelFitOptions {
   double time_scale_h = 100.0;          // T_s
-  double max_exp_rate_per_h = 0.1;      // D_max / T_s: fastest e-folding 10 h
+  double max_exp_rate_per_h = 0.05;     // D_max / T_s: fastest e-folding 20 h
   double ridge = 1e-10;                 // Tikhonov term on the equilibrated normal equations
   int lm_iterations = 2;                // LM iterations on D per fit (warm start)
   int grid_points = 32;                 // log-spaced D grid for the initial guess
@@ -100,6 +104,14 @@ class ModelFitter {
   // Exact constrained linear solve for fixed D (exposed for tests).
   [[nodiscard]] FitResult solve_linear(const double* tau, const double* y, std::size_t n, double d);
 
+  // Model-form uncertainty for the long-term prediction: the constrained LS fit for the tuned D (entry 0)
+  // and for every D of the grid, with probabilities proportional to the profile likelihood
+  // exp(−SSR(D) / 2σ²) (prior uniform in log D over the bounds). Curves that fit the window almost equally
+  // well but extrapolate differently (quadratic-like vs exponential) keep their share of the mass.
+  void profile(const double* tau, const double* y, std::size_t n, double noise_std, const ModelParameters& best,
+               std::vector<ModelParameters>& params, Eigen::ArrayXd& probability);
+
+  [[nodiscard]] double grid_d(int i) const noexcept;  // i-th point of the log-spaced D grid
   [[nodiscard]] double d_min() const noexcept { return d_min_; }
   [[nodiscard]] double d_max() const noexcept { return d_max_; }
 

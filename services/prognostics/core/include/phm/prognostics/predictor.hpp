@@ -4,11 +4,18 @@
 //
 // Trajectory of particle i from the prediction time t_p (its level x_i and rate factor β_i frozen at t_p):
 //
-//     x_i(t) = x_i + β_i·[f(t) − f(t_p)]
+//     x_i(t) = x_i + β_i·[f_{j(i)}(t) − f_{j(i)}(t_p)]
+//
+// where f_j is one of the Eq. 24 curves of the model-form hypotheses (ModelFitter::profile: the tuned curve
+// and the constrained LS curves for every D of the grid) and j(i) is drawn i.i.d. from their profile-
+// likelihood probabilities. A 100-point window cannot tell a quadratic from an exponential growth with any
+// confidence, and a single tuned curve extrapolated over 3× the window gives intervals far too narrow; the
+// mixture carries that uncertainty into the RUL distribution. The draw uses its own generator seeded from
+// (seed, number of accepted samples), so predict() is a pure function of the state.
 //
 // No future process noise is added: in this model the level noise only gives the filter agility between
-// samples, while the long-horizon uncertainty is the spread of (x_i, β_i) in the posterior. Because B, C,
-// D ≥ 0 (degradation_model.hpp) and β_i > 0, every trajectory is non-decreasing.
+// samples, while the long-horizon uncertainty is the spread of (x_i, β_i, j(i)). Because B, C, D ≥ 0
+// (degradation_model.hpp) and β_i > 0, every trajectory is non-decreasing.
 //
 // Hazard zone (Eq. 23): p(failure | x) = 0 for x ≤ H_lb, 1 for x ≥ H_up, (x − H_lb)/(H_up − H_lb) in between
 // (a uniform hazard density on [H_lb, H_up]); H_lb = H_up is a hard threshold. The probability of failure
@@ -24,6 +31,9 @@
 #include "phm/prognostics/uncertainty.hpp"
 
 #include <Eigen/Core>
+
+#include <cstdint>
+#include <span>
 
 namespace phm::prognostics {
 
@@ -60,13 +70,17 @@ class Predictor {
   Predictor(const PredictorOptions& options, const HazardZone& hazard) noexcept
       : options_(options), hazard_(hazard) {}
 
+  // hypotheses: candidate curves; hypothesis_of(i) < hypotheses.size(): the curve of particle i.
   // level, rate, weight: the posterior cloud at t_p (weights normalised).
-  [[nodiscard]] Prediction predict(const DegradationModel& model, double t_p_h, const Eigen::ArrayXd& level,
-                                   const Eigen::ArrayXd& rate, const Eigen::ArrayXd& weight) const;
+  [[nodiscard]] Prediction predict(std::span<const DegradationModel> hypotheses, const Eigen::ArrayXi& hypothesis_of,
+                                   double t_p_h, const Eigen::ArrayXd& level, const Eigen::ArrayXd& rate,
+                                   const Eigen::ArrayXd& weight) const;
+
+  // i.i.d. draw of n hypothesis indices from `probability` (inverse CDF), with std::mt19937_64(seed).
+  [[nodiscard]] static Eigen::ArrayXi draw_hypotheses(const Eigen::ArrayXd& probability, Eigen::Index n,
+                                                      std::uint64_t seed);
 
  private:
-  [[nodiscard]] double failure_mass(const Eigen::ArrayXd& x, const Eigen::ArrayXd& weight) const;
-
   PredictorOptions options_;
   HazardZone hazard_;
 };
