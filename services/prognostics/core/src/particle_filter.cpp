@@ -14,6 +14,9 @@ ParticleFilter::ParticleFilter(const ParticleFilterOptions& options)
       rate_(Eigen::ArrayXd::Ones(options.particle_count)),
       weight_(Eigen::ArrayXd::Constant(options.particle_count, 1.0 / options.particle_count)),
       noise_(options.particle_count),
+      uniform_a_((options.particle_count + 1) / 2),
+      uniform_b_((options.particle_count + 1) / 2),
+      uniform_s_((options.particle_count + 1) / 2),
       log_lik_(options.particle_count),
       level_tmp_(options.particle_count),
       rate_tmp_(options.particle_count) {
@@ -26,21 +29,31 @@ double ParticleFilter::uniform01() {
 }
 
 void ParticleFilter::fill_normal(Eigen::ArrayXd& out) {
-  // Marsaglia polar method: each accepted pair (u, v) gives two independent N(0, 1) variates.
+  // Marsaglia polar method: draw (u, v) uniform in the unit disc by rejection (serial, engine only), then
+  // z1 = u·f, z2 = v·f with f = √(−2 ln s / s), s = u² + v², vectorised by Eigen over the whole batch.
   const Eigen::Index n = out.size();
-  for (Eigen::Index i = 0; i < n; i += 2) {
-    double u = 0.0;
-    double v = 0.0;
-    double s = 0.0;
+  const Eigen::Index pairs = (n + 1) / 2;
+  Eigen::ArrayXd::SegmentReturnType u = uniform_a_.head(pairs);
+  Eigen::ArrayXd::SegmentReturnType v = uniform_b_.head(pairs);
+  Eigen::ArrayXd::SegmentReturnType s = uniform_s_.head(pairs);
+  for (Eigen::Index i = 0; i < pairs; ++i) {
+    double a = 0.0;
+    double b = 0.0;
+    double r = 0.0;
     do {
-      u = 2.0 * uniform01() - 1.0;
-      v = 2.0 * uniform01() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double f = std::sqrt(-2.0 * std::log(s) / s);
-    out(i) = u * f;
-    if (i + 1 < n) out(i + 1) = v * f;
+      // One 64-bit draw gives both coordinates (32 bits each: ample for a normal variate).
+      const std::uint64_t bits = rng_();
+      a = static_cast<double>(bits >> 32) * 0x1.0p-31 - 1.0;
+      b = static_cast<double>(bits & 0xffffffffULL) * 0x1.0p-31 - 1.0;
+      r = a * a + b * b;
+    } while (r >= 1.0 || r == 0.0);
+    u(i) = a;
+    v(i) = b;
+    s(i) = r;
   }
+  s = (-2.0 * s.log() / s).sqrt();
+  out.head(n / 2) = u.head(n / 2) * s.head(n / 2);
+  out.segment(n / 2, pairs) = v * s;
 }
 
 void ParticleFilter::initialize(double level, double level_std) {
@@ -63,7 +76,7 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
   // Update (Eq. 22) with the Student-t likelihood, in the log domain.
   const double nu = options_.student_t_dof;
   const double inv_scale = 1.0 / (nu * noise_std * noise_std);
-  log_lik_ = (-0.5 * (nu + 1.0)) * ((y - level_).square() * inv_scale).log1p();
+  log_lik_ = (-0.5 * (nu + 1.0)) * (1.0 + (y - level_).square() * inv_scale).log();  // vectorised log
   log_lik_ -= log_lik_.maxCoeff();
   weight_ *= log_lik_.exp();
   const double total = weight_.sum();

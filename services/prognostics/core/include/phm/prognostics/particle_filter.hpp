@@ -21,8 +21,8 @@
 // cumulative weights); it has the lowest variance of the O(N) schemes and uses one random number.
 //
 // Randomness: a std::mt19937_64 owned by the filter (its state is part of the filter state and serialises);
-// normal variates are drawn with the Marsaglia polar method directly from the engine's 64-bit output, so the
-// sequence depends on the engine state only (no distribution object with a hidden cached value).
+// normal variates are drawn by the Marsaglia polar method from the engine's 64-bit output, so the sequence
+// depends on the engine state only (no distribution object with a hidden cached value).
 //
 // Memory: particles are Eigen arrays sized once; step() does not allocate.
 #pragma once
@@ -99,6 +99,9 @@ class ParticleFilter {
   Eigen::ArrayXd weight_;
   // Scratch, sized once.
   Eigen::ArrayXd noise_;
+  Eigen::ArrayXd uniform_a_;
+  Eigen::ArrayXd uniform_b_;
+  Eigen::ArrayXd uniform_s_;
   Eigen::ArrayXd log_lik_;
   Eigen::ArrayXd level_tmp_;
   Eigen::ArrayXd rate_tmp_;
