@@ -1,1 +1,26 @@
-# plant_sim: the high-fidelity EMA pair model (issue 3).
+# plant_sim: the high-fidelity EMA pair model (issue 3). Pure library, no DDS.
+find_package(SUNDIALS 6 REQUIRED)
+
+add_library(phm_plant_sim STATIC
+  src/params.cpp
+  src/test_plan.cpp
+  src/actuator_model.cpp
+  src/sundials_solvers.cpp
+  src/plant_system.cpp
+  src/pair_test.cpp
+  src/cosim.cpp
+  src/thermal.cpp)
+target_include_directories(phm_plant_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(phm_plant_sim
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared nlohmann_json::nlohmann_json)
+target_compile_features(phm_plant_sim PUBLIC cxx_std_20)
+set_target_properties(phm_plant_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Location of the documented parameter file, for tools and tests.
+set(PHM_PLANT_PARAMS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/params CACHE INTERNAL "plant_sim parameter files")
+
+# W_f study tool (docs/plant-model.md): sweeps the fault ratio for both fault models.
+add_executable(phm_plant_sweep tools/plant_sweep.cpp)
+target_link_libraries(phm_plant_sweep PRIVATE phm_plant_sim)

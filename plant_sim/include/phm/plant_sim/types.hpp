@@ -1,0 +1,115 @@
+// Value types of the plant model's offline API: health state, test options, acquired windows,
+// ground truth and the per-step co-simulation exchange.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "phm/plant_sim/params.hpp"
+
+namespace phm::plant {
+
+// Eq. 1 at two fidelity levels behind one interface.
+enum class InverterLevel { kAveraged, kSwitching };
+// Turn-to-turn short: the paper's Eq. 5 or the standard inter-turn model (shorted turns as their
+// own loop through R_f, one more state).
+enum class FaultModel { kPaperEq5, kInterTurn };
+// §4: the monitored actuator follows a position ramp, the opposing one is force-controlled;
+// kActiveActive is normal operation (both in position, force-fighting compensation on).
+enum class ActuatorRole { kMonitored, kOpposing, kActiveActive };
+enum class ExecutionMode { kMonolithic, kCoSimulation };
+
+struct HealthState {
+  std::array<double, 3> fault_ratio{0.0, 0.0, 0.0};  // W_f = 1 - w_f per phase (Eq. 5)
+  double magnet_health = 1.0;                         // §7: uniform magnet degradation (1 = new)
+  double efficiency_factor = 1.0;                     // §7: screw efficiency loss (1 = new)
+};
+
+// Integrator of the averaged level (the switching level always uses ARKODE ERK, edge to edge).
+enum class AveragedIntegrator { kArkodeErk, kCvodeBdf };
+
+struct SolverOptions {
+  AveragedIntegrator averaged = AveragedIntegrator::kArkodeErk;
+  double rtol = 1.0e-4;  // halving it changes the currents' RMS by far less than 0.1 % (tested)
+  double atol_scale = 1.0;             // multiplies the per-state absolute tolerances
+  bool reinit_each_macro_step = false; // restart CVODE at every outer-loop sample
+};
+
+struct TestOptions {
+  std::uint64_t seed = 1;
+  InverterLevel inverter = InverterLevel::kAveraged;
+  FaultModel fault_model = FaultModel::kInterTurn;
+  double ambient_temp_c = std::numeric_limits<double>::quiet_NaN();  // NaN: drawn U[-40, 40]
+  double initial_winding_temp_c = std::numeric_limits<double>::quiet_NaN();  // NaN: ambient
+  bool voltage_sensors = true;
+  ExecutionMode execution = ExecutionMode::kMonolithic;
+  SolverOptions solver;
+  bool energy_audit = false;  // averaged level only: integrate every power flow over the test
+};
+
+// One actuator's acquired channels over the window (sensor chain: LPF, noise, quantization).
+struct AcquisitionWindow {
+  double sample_rate_hz = 0.0;
+  double start_time_s = 0.0;
+  std::vector<float> i_a, i_b, i_c;
+  std::vector<float> v_a, v_b, v_c;           // empty without voltage sensors
+  std::vector<float> ihat_a, ihat_b, ihat_c;  // theoretical currents from the d-q references (§7)
+  double winding_temp_c = 0.0;                // mean winding temperature over the window
+};
+
+struct LoadStep {
+  double time_s = 0.0;
+  double force_n = 0.0;
+};
+
+struct ActuatorTruth {
+  std::array<double, 3> phase_current_rms_a{};  // noise-free, over the window (ripple included)
+  double fault_current_rms_a = 0.0;             // shorted-turn loop (inter-turn model)
+  double mean_winding_temp_c = 0.0;
+  double mean_rod_force_n = 0.0;                // over the window
+  double rms_position_error_m = 0.0;            // monitored role: LVDT truth vs command
+  double mean_motor_speed_rad_s = 0.0;
+};
+
+// Energy over the whole test (J). Balance: input = losses + stored_change + load_work.
+struct EnergyAudit {
+  double electrical_input_j = 0.0;   // sum of pole voltage x phase current, both motors
+  double copper_loss_j = 0.0;        // windings incl. the fault resistor
+  double friction_loss_j = 0.0;      // Eq. 9 and Eq. 12
+  double efficiency_loss_j = 0.0;    // eta_gb and eta_rs
+  double damping_loss_j = 0.0;       // backlash contact and surface attachments
+  double stored_change_j = 0.0;      // magnetic, kinetic, springs
+  double load_work_j = 0.0;          // work done on the aerodynamic load F_A
+  double residual_relative() const;  // |input - (losses + stored + work)| / input
+};
+
+struct SolverStats {
+  long steps = 0;
+  long rhs_evals = 0;
+  long restarts = 0;
+};
+
+struct PairTestResult {
+  AcquisitionWindow monitored, opposing;
+  ActuatorTruth monitored_truth, opposing_truth;
+  HealthState monitored_health, opposing_health;
+  double ambient_temp_c = 0.0;
+  LoadStep load;
+  std::optional<EnergyAudit> energy;
+  SolverStats stats;
+  double wall_time_s = 0.0;
+};
+
+// Per macro step k the two actuators exchange their values at t_k (deterministic protocol:
+// advance(k) uses the partner's local_output(k)).
+struct Exchange {
+  std::uint64_t step = 0;
+  double force_sensor_n = 0.0;   // filtered, quantized load-cell reading
+  double rod_position_m = 0.0;   // rod state, for the partner's surface replica
+  double rod_velocity_mps = 0.0;
+};
+
+}  // namespace phm::plant

@@ -1,0 +1,264 @@
+// Problem solved: integrate the pair (or one co-simulation side) over one outer-loop macro step.
+//
+// State: [actuator 0 (kActuatorStates), (actuator 1), y, y'] with Eq. 13
+//   m_s y'' = sum_i [k_s (x_i - y) + c_s (x_i' - y')] - F_A,
+// where in replica mode the partner's x_2(t) = x_2(t_k) + x_2'(t_k) (t - t_k), x_2' = x_2'(t_k).
+//
+// How the discontinuities are handled:
+//  - controller samples (outer loops, 2 kHz): integrator stop at every t_k; the held current
+//    references change there; CVODE continues (optionally restarts, SolverOptions);
+//  - the §4.1 step load: on the macro grid, CVODE is restarted at that instant;
+//  - PWM edges (switching level): each carrier period is split at its 2 x 3 x n_act edges
+//    (regular-sampled triangular carrier: edges at t0 + d T/2 and t0 + T - d T/2) and every smooth
+//    piece is integrated by a restarted explicit RK (Bogacki-Shampine 3(2)) from edge to edge;
+//  - friction sign and the backlash dead zone are smooth (actuator_model.cpp), so no root finding.
+
+#include "plant_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <tuple>
+
+namespace phm::plant::detail {
+
+PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audit)
+    : acts_(std::move(actuators)), energy_audit_(energy_audit) {
+  if (acts_.empty() || acts_.size() > 2) throw std::invalid_argument("PlantSystem takes one or two actuators");
+  n_act_ = static_cast<int>(acts_.size());
+  n_ = n_act_ * kActuatorStates + 2;
+  const ActuatorTestSpec& s = acts_[0]->spec();
+  const PlantParams& p = s.nominal;
+  surface_ = p.surface;
+  level_ = s.inverter;
+  solver_opts_ = s.solver;
+  h_ = 1.0 / p.control.outer_loop_rate_hz;
+  load_step_index_ = static_cast<std::uint64_t>(std::llround(s.load.time_s / h_));
+  load_force_ = s.load.force_n;
+  f_acq_ = p.sensors.acquisition_rate_hz;
+  t_pwm_ = 1.0 / p.epu.pwm_frequency_hz;
+  acq_per_step_ = static_cast<int>(std::llround(f_acq_ * h_));
+  pwm_per_step_ = static_cast<int>(std::llround(p.epu.pwm_frequency_hz * h_));
+  pwm_per_acq_ = pwm_per_step_ / acq_per_step_;
+  acq_first_ = static_cast<std::uint64_t>(std::llround(p.test.acquisition_start_s * f_acq_));
+  acq_end_ = static_cast<std::uint64_t>(std::llround(p.test.duration_s * f_acq_));
+  if (energy_audit_ && (level_ != InverterLevel::kAveraged || n_act_ != 2))
+    throw std::invalid_argument("energy audit: monolithic averaged level only");
+
+  y_.assign(static_cast<std::size_t>(n_), 0.0);
+  std::vector<double> atol(static_cast<std::size_t>(n_));
+  for (int i = 0; i < n_act_; ++i) {
+    const ActuatorState x0 = acts_[i]->initial_state();
+    const ActuatorState a = acts_[i]->absolute_tolerances();
+    for (int j = 0; j < kActuatorStates; ++j) {
+      y_[static_cast<std::size_t>(i * kActuatorStates + j)] = x0[j];
+      atol[static_cast<std::size_t>(i * kActuatorStates + j)] = a[j];
+    }
+  }
+  y_[static_cast<std::size_t>(n_ - 2)] = p.test.initial_rod_position_m;  // springs unloaded at rest
+  y_[static_cast<std::size_t>(n_ - 1)] = 0.0;
+  atol[static_cast<std::size_t>(n_ - 2)] = 1e-10 * solver_opts_.atol_scale;
+  atol[static_cast<std::size_t>(n_ - 1)] = 1e-8 * solver_opts_.atol_scale;
+  if (level_ == InverterLevel::kAveraged && solver_opts_.averaged == AveragedIntegrator::kCvodeBdf)
+    cvode_ = std::make_unique<CvodeSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
+  else
+    erk_ = std::make_unique<ErkSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
+  if (energy_audit_) stored_initial_ = stored_energy(y_.data());
+}
+
+double PlantSystem::attachment(int i, const double* y) const {
+  const double* x = y + kActuatorStates * i;
+  return attachment_force(surface_, acts_[i]->rod_position_m(x), acts_[i]->rod_velocity_mps(x), y[n_ - 2], y[n_ - 1]);
+}
+
+double PlantSystem::rod_force(int i) const { return attachment(i, y_.data()); }
+
+int PlantSystem::rhs(double t, const double* y, double* yd, void* self) {
+  auto* s = static_cast<PlantSystem*>(self);
+  double total = 0.0;
+  for (int i = 0; i < s->n_act_; ++i) {
+    const double f = s->attachment(i, y);
+    total += f;
+    const int rc = s->acts_[i]->derivatives(y + kActuatorStates * i, f, yd + kActuatorStates * i);
+    if (rc != 0) return rc;
+  }
+  if (s->n_act_ == 1) {
+    const double xp = s->partner_.rod_position_m + s->partner_.rod_velocity_mps * (t - s->t_k_);
+    total += attachment_force(s->surface_, xp, s->partner_.rod_velocity_mps, y[s->n_ - 2], y[s->n_ - 1]);
+  }
+  yd[s->n_ - 2] = y[s->n_ - 1];
+  yd[s->n_ - 1] = surface_acceleration(s->surface_, total, s->aero_);  // Eq. 13
+  return std::isfinite(yd[s->n_ - 1]) ? 0 : 1;
+}
+
+void PlantSystem::sample_sensors(std::uint64_t k) {
+  const double t = static_cast<double>(k) * h_;
+  for (int i = 0; i < n_act_; ++i) acts_[i]->sample_outer_sensors(k, t, actuator_state(i), rod_force(i));
+}
+
+Exchange PlantSystem::output(int i, std::uint64_t k) const { return acts_[i]->local_output(k, actuator_state(i)); }
+
+void PlantSystem::set_partner(const Exchange& partner) {
+  if (n_act_ != 1) throw std::logic_error("set_partner: only a co-simulation side has a partner");
+  partner_ = partner;
+}
+
+void PlantSystem::advance(std::uint64_t k) {
+  t_k_ = static_cast<double>(k) * h_;
+  if (n_act_ == 1 && partner_.step != k) throw std::logic_error("advance: partner exchange is not for this step");
+  if (level_ == InverterLevel::kAveraged)
+    advance_averaged(k);
+  else
+    advance_switching(k);
+}
+
+void PlantSystem::advance_averaged(std::uint64_t k) {
+  const double t0 = t_k_, t1 = t_k_ + h_;
+  const double fa = k >= load_step_index_ ? load_force_ : 0.0;
+  const bool restart = first_ || fa != aero_ || solver_opts_.reinit_each_macro_step;
+  aero_ = fa;
+  if (cvode_ && restart && !first_) {
+    cvode_->reinit(t0, y_.data());
+    ++restarts_;
+  }
+  if (erk_) {
+    // One-step method: restarting at every controller sample is exact and cheap.
+    erk_->reset(t0, y_.data(), t1);
+    ++restarts_;
+  }
+  first_ = false;
+  std::vector<double> prev(y_);
+  double t_prev = t0;
+  for (int j = 0; j <= acq_per_step_; ++j) {
+    const std::uint64_t s = k * static_cast<std::uint64_t>(acq_per_step_) + static_cast<std::uint64_t>(j);
+    const double ts = static_cast<double>(s) / f_acq_;
+    if (j > 0) {
+      if (cvode_)
+        cvode_->advance(j == acq_per_step_ ? t1 : ts, t1, y_.data());
+      else
+        erk_->advance(j == acq_per_step_ ? t1 : ts, y_.data());
+      const double dt = (j == acq_per_step_ ? t1 : ts) - t_prev;
+      if (s - 1 >= acq_first_ && s <= acq_end_) {
+        for (int i = 0; i < n_act_; ++i)
+          acts_[i]->accumulate_truth(dt, prev.data() + kActuatorStates * i, y_.data() + kActuatorStates * i);
+      }
+      if (energy_audit_) energy_segment(dt, prev.data(), y_.data());
+      prev = y_;
+      t_prev = j == acq_per_step_ ? t1 : ts;
+    }
+    if (j < acq_per_step_ && s >= acq_first_ && s < acq_end_) {
+      for (int i = 0; i < n_act_; ++i) acts_[i]->acquire(ts, actuator_state(i), rod_force(i));
+    }
+  }
+  if (energy_audit_) energy_.stored_change_j = stored_energy(y_.data()) - stored_initial_;
+}
+
+void PlantSystem::advance_switching(std::uint64_t k) {
+  aero_ = k >= load_step_index_ ? load_force_ : 0.0;
+  struct Edge {
+    double t;
+    int act, phase;
+    double q;
+  };
+  std::vector<Edge> edges;
+  edges.reserve(12);
+  std::vector<double> left(y_);
+  for (int n = 0; n < pwm_per_step_; ++n) {
+    const std::uint64_t pwm_index = k * static_cast<std::uint64_t>(pwm_per_step_) + static_cast<std::uint64_t>(n);
+    const double tp0 = static_cast<double>(pwm_index) * t_pwm_;
+    const double tp1 = static_cast<double>(pwm_index + 1) * t_pwm_;
+    const bool in_window = pwm_index / static_cast<std::uint64_t>(pwm_per_acq_) >= acq_first_ &&
+                           pwm_index / static_cast<std::uint64_t>(pwm_per_acq_) < acq_end_;
+    if (pwm_index % static_cast<std::uint64_t>(pwm_per_acq_) == 0 && in_window) {
+      const double ts = static_cast<double>(pwm_index / static_cast<std::uint64_t>(pwm_per_acq_)) / f_acq_;
+      for (int i = 0; i < n_act_; ++i) acts_[i]->acquire(ts, actuator_state(i), rod_force(i));
+    }
+    edges.clear();
+    for (int i = 0; i < n_act_; ++i) {
+      const Vec3 d = acts_[i]->pwm_period_start(tp0, actuator_state(i));
+      std::array<double, 3> q0{};
+      for (int j = 0; j < 3; ++j) {
+        q0[static_cast<std::size_t>(j)] = d[j] > 0.0 ? 1.0 : 0.0;
+        if (d[j] > 0.0 && d[j] < 1.0) {
+          edges.push_back({tp0 + 0.5 * d[j] * t_pwm_, i, j, 0.0});
+          edges.push_back({tp1 - 0.5 * d[j] * t_pwm_, i, j, 1.0});
+        }
+      }
+      acts_[i]->set_pole_states(q0);
+    }
+    std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) {
+      return std::tie(a.t, a.act, a.phase) < std::tie(b.t, b.act, b.phase);
+    });
+    double t = tp0;
+    auto piece = [&](double te) {
+      if (te <= t) return;
+      left = y_;
+      erk_->integrate_piece(t, te, y_.data());
+      if (in_window)
+        for (int i = 0; i < n_act_; ++i)
+          acts_[i]->accumulate_truth(te - t, left.data() + kActuatorStates * i, y_.data() + kActuatorStates * i);
+      t = te;
+    };
+    for (const Edge& e : edges) {
+      piece(std::min(e.t, tp1));
+      acts_[e.act]->set_pole(e.phase, e.q);
+    }
+    piece(tp1);
+    restarts_ += static_cast<long>(edges.size()) + 1;
+  }
+}
+
+void PlantSystem::power_sample(const double* y, double& p_in, double& p_cu, double& p_fric, double& p_eff,
+                               double& p_damp, double& p_load) const {
+  p_in = p_cu = p_fric = p_eff = p_damp = 0.0;
+  for (int i = 0; i < n_act_; ++i) {
+    const double* x = y + kActuatorStates * i;
+    const PowerFlows f = acts_[i]->power_flows(x, attachment(i, y));
+    p_in += f.electrical_input_w;
+    p_cu += f.copper_w;
+    p_fric += f.friction_w;
+    p_eff += f.efficiency_w;
+    p_damp += f.backlash_damping_w;
+    const double dv = acts_[i]->rod_velocity_mps(x) - y[n_ - 1];
+    p_damp += surface_.damping_ns_per_m * dv * dv;
+  }
+  p_load = aero_ * y[n_ - 1];
+}
+
+double PlantSystem::stored_energy(const double* y) const {
+  double e = 0.5 * surface_.mass_kg * y[n_ - 1] * y[n_ - 1];
+  for (int i = 0; i < n_act_; ++i) {
+    const double* x = y + kActuatorStates * i;
+    e += acts_[i]->power_flows(x, attachment(i, y)).stored_j;
+    const double dx = acts_[i]->rod_position_m(x) - y[n_ - 2];
+    e += 0.5 * surface_.stiffness_n_per_m * dx * dx;
+  }
+  return e;
+}
+
+void PlantSystem::energy_segment(double dt, const double* yl, const double* yr) {
+  double a[6], b[6];
+  power_sample(yl, a[0], a[1], a[2], a[3], a[4], a[5]);
+  power_sample(yr, b[0], b[1], b[2], b[3], b[4], b[5]);
+  energy_.electrical_input_j += 0.5 * dt * (a[0] + b[0]);
+  energy_.copper_loss_j += 0.5 * dt * (a[1] + b[1]);
+  energy_.friction_loss_j += 0.5 * dt * (a[2] + b[2]);
+  energy_.efficiency_loss_j += 0.5 * dt * (a[3] + b[3]);
+  energy_.damping_loss_j += 0.5 * dt * (a[4] + b[4]);
+  energy_.load_work_j += 0.5 * dt * (a[5] + b[5]);
+}
+
+SolverStats PlantSystem::stats() const {
+  SolverStats s;
+  if (cvode_) {
+    s.steps = cvode_->steps();
+    s.rhs_evals = cvode_->rhs_evals();
+  } else {
+    s.steps = erk_->steps();
+    s.rhs_evals = erk_->rhs_evals();
+  }
+  s.restarts = restarts_;
+  return s;
+}
+
+}  // namespace phm::plant::detail

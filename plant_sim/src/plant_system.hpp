@@ -1,0 +1,68 @@
+// The ODE system shared by both execution modes: one or two ActuatorModels plus the surface
+// (Eq. 13). With two actuators it is the monolithic pair; with one it is a co-simulation side
+// whose surface is a local replica driven by the partner's exchanged rod position/velocity
+// (first-order extrapolated over the macro step). Internal to plant_sim.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "phm/plant_sim/actuator_model.hpp"
+#include "sundials_solvers.hpp"
+
+namespace phm::plant::detail {
+
+class PlantSystem {
+ public:
+  PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audit);
+
+  // Sensors of every actuator at t_k (outer-loop sample, start of macro step k).
+  void sample_sensors(std::uint64_t k);
+  Exchange output(int i, std::uint64_t k) const;
+  // Replica mode only: the partner's values at t_k, used over [t_k, t_k+1].
+  void set_partner(const Exchange& partner);
+  // Integrates macro step k, [t_k, t_k+1], with the controllers' references already updated.
+  void advance(std::uint64_t k);
+
+  double rod_force(int i) const;
+  const double* actuator_state(int i) const { return y_.data() + kActuatorStates * i; }
+  EnergyAudit energy() const { return energy_; }
+  SolverStats stats() const;
+
+ private:
+  static int rhs(double t, const double* y, double* yd, void* self);
+  double attachment(int i, const double* y) const;
+  void power_sample(const double* y, double& p_in, double& p_loss_cu, double& p_fric, double& p_eff,
+                    double& p_damp, double& p_load) const;
+  double stored_energy(const double* y) const;
+  void energy_segment(double dt, const double* yl, const double* yr);
+  void advance_averaged(std::uint64_t k);
+  void advance_switching(std::uint64_t k);
+
+  std::vector<ActuatorModel*> acts_;
+  int n_act_;
+  int n_;
+  SurfaceParams surface_;
+  InverterLevel level_;
+  SolverOptions solver_opts_;
+  double h_;
+  std::uint64_t load_step_index_;
+  double load_force_;
+  double aero_ = 0.0;
+  bool first_ = true;
+  bool energy_audit_;
+  Exchange partner_{};
+  double t_k_ = 0.0;
+  int acq_per_step_, pwm_per_step_, pwm_per_acq_;
+  std::uint64_t acq_first_, acq_end_;
+  double f_acq_, t_pwm_;
+  std::vector<double> y_;
+  std::unique_ptr<CvodeSolver> cvode_;
+  std::unique_ptr<ErkSolver> erk_;
+  long restarts_ = 0;
+  EnergyAudit energy_;
+  double stored_initial_ = 0.0;
+};
+
+}  // namespace phm::plant::detail

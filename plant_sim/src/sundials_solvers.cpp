@@ -1,0 +1,147 @@
+// SUNDIALS 6.x wrappers (see sundials_solvers.hpp).
+
+#include "sundials_solvers.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+namespace phm::plant::detail {
+
+void CvodeDeleter::operator()(void* m) const { CVodeFree(&m); }
+void ErkDeleter::operator()(void* m) const { ERKStepFree(&m); }
+
+void check(int rc, const char* call) {
+  if (rc < 0) throw std::runtime_error(std::string("SUNDIALS ") + call + " failed with code " + std::to_string(rc));
+}
+
+namespace {
+ContextPtr make_context() {
+  SUNContext ctx = nullptr;
+  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  return ContextPtr(ctx);
+}
+VectorPtr make_vector(int n, const double* init, SUNContext ctx) {
+  N_Vector v = N_VNew_Serial(n, ctx);
+  if (!v) throw std::runtime_error("N_VNew_Serial failed");
+  std::memcpy(N_VGetArrayPointer(v), init, sizeof(double) * static_cast<std::size_t>(n));
+  return VectorPtr(v);
+}
+}  // namespace
+
+int CvodeSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) {
+  auto* s = static_cast<Shim*>(shim);
+  return s->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
+}
+
+CvodeSolver::CvodeSolver(int n, RhsFn f, void* user, double t0, const double* y0, double rtol,
+                         const std::vector<double>& atol)
+    : n_(n), shim_{f, user}, ctx_(make_context()) {
+  y_ = make_vector(n, y0, ctx_.get());
+  atol_ = make_vector(n, atol.data(), ctx_.get());
+  mem_.reset(CVodeCreate(CV_BDF, ctx_.get()));
+  if (!mem_) throw std::runtime_error("CVodeCreate failed");
+  check(CVodeInit(mem_.get(), &CvodeSolver::rhs, t0, y_.get()), "CVodeInit");
+  check(CVodeSVtolerances(mem_.get(), rtol, atol_.get()), "CVodeSVtolerances");
+  check(CVodeSetUserData(mem_.get(), &shim_), "CVodeSetUserData");
+  a_.reset(SUNDenseMatrix(n, n, ctx_.get()));
+  ls_.reset(SUNLinSol_Dense(y_.get(), a_.get(), ctx_.get()));
+  if (!a_ || !ls_) throw std::runtime_error("dense matrix / linear solver creation failed");
+  check(CVodeSetLinearSolver(mem_.get(), ls_.get(), a_.get()), "CVodeSetLinearSolver");
+  check(CVodeSetMaxNumSteps(mem_.get(), 200000), "CVodeSetMaxNumSteps");
+  check(CVodeSetMaxOrd(mem_.get(), 5), "CVodeSetMaxOrd");
+}
+
+void CvodeSolver::reinit(double t, const double* y) {
+  std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
+  check(CVodeReInit(mem_.get(), t, y_.get()), "CVodeReInit");
+}
+
+void CvodeSolver::advance(double tout, double tstop, double* y) {
+  check(CVodeSetStopTime(mem_.get(), tstop), "CVodeSetStopTime");
+  double tret = 0.0;
+  check(CVode(mem_.get(), tout, y_.get(), &tret, CV_NORMAL), "CVode");
+  std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
+}
+
+long CvodeSolver::steps() const {
+  long v = 0;
+  CVodeGetNumSteps(mem_.get(), &v);
+  return v;
+}
+long CvodeSolver::rhs_evals() const {
+  long v = 0, j = 0;
+  CVodeGetNumRhsEvals(mem_.get(), &v);
+  CVodeGetNumLinRhsEvals(mem_.get(), &j);  // finite-difference Jacobian columns
+  return v + j;
+}
+
+int ErkSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) {
+  auto* s = static_cast<Shim*>(shim);
+  return s->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
+}
+
+ErkSolver::ErkSolver(int n, RhsFn f, void* user, double t0, const double* y0, double rtol,
+                     const std::vector<double>& atol)
+    : n_(n), shim_{f, user}, ctx_(make_context()) {
+  y_ = make_vector(n, y0, ctx_.get());
+  atol_ = make_vector(n, atol.data(), ctx_.get());
+  mem_.reset(ERKStepCreate(&ErkSolver::rhs, t0, y_.get(), ctx_.get()));
+  if (!mem_) throw std::runtime_error("ERKStepCreate failed");
+  check(ERKStepSVtolerances(mem_.get(), rtol, atol_.get()), "ERKStepSVtolerances");
+  check(ERKStepSetUserData(mem_.get(), &shim_), "ERKStepSetUserData");
+  check(ERKStepSetTableNum(mem_.get(), ARKODE_BOGACKI_SHAMPINE_4_2_3), "ERKStepSetTableNum");
+  check(ERKStepSetMaxNumSteps(mem_.get(), 100000), "ERKStepSetMaxNumSteps");
+}
+
+void ErkSolver::integrate_piece(double t0, double t1, double* y) {
+  if (!(t1 > t0)) return;
+  std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
+  const double dt = t1 - t0;
+  const double h0 = h_last_ > 0.0 ? std::min(dt, h_last_) : dt;
+  check(ERKStepSetInitStep(mem_.get(), h0), "ERKStepSetInitStep");
+  check(ERKStepReset(mem_.get(), t0, y_.get()), "ERKStepReset");
+  check(ERKStepSetStopTime(mem_.get(), t1), "ERKStepSetStopTime");
+  double tret = t0;
+  check(ERKStepEvolve(mem_.get(), t1, y_.get(), &tret, ARK_NORMAL), "ERKStepEvolve");
+  double hl = 0.0;
+  ERKStepGetLastStep(mem_.get(), &hl);
+  double hc = 0.0;
+  ERKStepGetCurrentStep(mem_.get(), &hc);
+  h_last_ = std::max(hl, hc);
+  std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
+}
+
+void ErkSolver::reset(double t, const double* y, double tstop) {
+  std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
+  if (h_last_ > 0.0) check(ERKStepSetInitStep(mem_.get(), std::min(h_last_, tstop - t)), "ERKStepSetInitStep");
+  check(ERKStepReset(mem_.get(), t, y_.get()), "ERKStepReset");
+  check(ERKStepSetStopTime(mem_.get(), tstop), "ERKStepSetStopTime");
+}
+
+void ErkSolver::advance(double tout, double* y) {
+  double tret = 0.0;
+  check(ERKStepEvolve(mem_.get(), tout, y_.get(), &tret, ARK_NORMAL), "ERKStepEvolve");
+  double hc = 0.0;
+  ERKStepGetCurrentStep(mem_.get(), &hc);
+  if (hc > 0.0) h_last_ = hc;
+  std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
+}
+
+long ErkSolver::steps() const {
+  long v = 0;
+  ERKStepGetNumSteps(mem_.get(), &v);
+  return v;
+}
+long ErkSolver::rhs_evals() const {
+  long v = 0;
+  ERKStepGetNumRhsEvals(mem_.get(), &v);
+  return v;
+}
+
+}  // namespace phm::plant::detail

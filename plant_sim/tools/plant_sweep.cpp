@@ -1,0 +1,169 @@
+// phm_plant_sweep: the W_f study of docs/plant-model.md. For each fault model, runs the §4 test
+// for W_f = 0 .. max in steps, on the same seeds (common random numbers), and prints the features
+// of the monitored actuator computed locally from the acquired window:
+//   f1 = mean RMS_i, f2 = mean |dRMS|, f3 = max dRMS - min dRMS (Eq. 14-16),
+//   fv = std_i( RMS(i_i - ihat_i) / (RMS(V_i) + V_off) ) (Eq. 28, V_off = 1 V),
+// plus the truth: faulted-phase RMS and the shorted-loop current. Usage:
+//   phm_plant_sweep [--params F] [--seeds N] [--first-seed S] [--inverter averaged|switching]
+//                   [--model eq5|interturn|both] [--max 0.7] [--step 0.05] [--phase 0|1|2]
+//                   [--cosim] [--csv FILE]
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "phm/plant_sim/plant_sim.hpp"
+
+namespace {
+
+using namespace phm::plant;
+
+struct Features {
+  double f1 = 0, f2 = 0, f3 = 0, fv = 0;
+};
+
+double rms(const std::vector<float>& v) {
+  double s = 0;
+  for (float x : v) s += static_cast<double>(x) * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+double rms_diff(const std::vector<float>& a, const std::vector<float>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return a.empty() ? 0.0 : std::sqrt(s / static_cast<double>(a.size()));
+}
+
+Features features(const AcquisitionWindow& w) {
+  Features f;
+  const double r[3] = {rms(w.i_a), rms(w.i_b), rms(w.i_c)};
+  f.f1 = (r[0] + r[1] + r[2]) / 3.0;
+  const double d[3] = {std::abs(r[0] - r[1]), std::abs(r[0] - r[2]), std::abs(r[1] - r[2])};
+  f.f2 = (d[0] + d[1] + d[2]) / 3.0;
+  f.f3 = *std::max_element(d, d + 3) - *std::min_element(d, d + 3);
+  if (!w.v_a.empty()) {
+    const double voff = 1.0;
+    const double q[3] = {rms_diff(w.i_a, w.ihat_a) / (rms(w.v_a) + voff), rms_diff(w.i_b, w.ihat_b) / (rms(w.v_b) + voff),
+                         rms_diff(w.i_c, w.ihat_c) / (rms(w.v_c) + voff)};
+    const double m = (q[0] + q[1] + q[2]) / 3.0;
+    f.fv = std::sqrt(((q[0] - m) * (q[0] - m) + (q[1] - m) * (q[1] - m) + (q[2] - m) * (q[2] - m)) / 3.0);
+  }
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    std::string params_path, model = "both", csv;
+    int seeds = 3, phase = 0;
+    std::uint64_t first_seed = 1;
+    double wf_max = 0.7, wf_step = 0.05;
+    InverterLevel inverter = InverterLevel::kAveraged;
+    bool cosim = false, verbose = false, reinit = false;
+    double rtol = 1e-6;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto next = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + a);
+        return argv[++i];
+      };
+      if (a == "--params") params_path = next();
+      else if (a == "--seeds") seeds = std::stoi(next());
+      else if (a == "--first-seed") first_seed = std::stoull(next());
+      else if (a == "--model") model = next();
+      else if (a == "--max") wf_max = std::stod(next());
+      else if (a == "--step") wf_step = std::stod(next());
+      else if (a == "--phase") phase = std::stoi(next());
+      else if (a == "--csv") csv = next();
+      else if (a == "--cosim") cosim = true;
+      else if (a == "--verbose") verbose = true;
+      else if (a == "--reinit") reinit = true;
+      else if (a == "--rtol") rtol = std::stod(next());
+      else if (a == "--inverter") {
+        const std::string v = next();
+        if (v == "averaged") inverter = InverterLevel::kAveraged;
+        else if (v == "switching") inverter = InverterLevel::kSwitching;
+        else throw std::invalid_argument("--inverter averaged|switching");
+      } else throw std::invalid_argument("unknown option " + a);
+    }
+    if (phase < 0 || phase > 2) throw std::invalid_argument("--phase 0|1|2");
+    const PlantParams params = params_path.empty() ? default_params() : load_params(params_path);
+    std::vector<FaultModel> models;
+    if (model == "eq5" || model == "both") models.push_back(FaultModel::kPaperEq5);
+    if (model == "interturn" || model == "both") models.push_back(FaultModel::kInterTurn);
+    if (models.empty()) throw std::invalid_argument("--model eq5|interturn|both");
+    FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
+    if (!csv.empty() && !out) throw std::runtime_error(csv + ": cannot open");
+    if (out) std::fprintf(out, "model,wf,seed,f1,f2,f3,fv,faulted_rms_true,fault_loop_rms,wall_s\n");
+    const int n_wf = static_cast<int>(std::floor(wf_max / wf_step + 1e-9)) + 1;
+    for (FaultModel fm : models) {
+      const char* name = fm == FaultModel::kPaperEq5 ? "eq5" : "interturn";
+      std::printf("# fault model %s, inverter %s, %d seed(s) from %llu, faulted phase %d\n", name,
+                  inverter == InverterLevel::kAveraged ? "averaged" : "switching", seeds,
+                  static_cast<unsigned long long>(first_seed), phase);
+      std::printf("%6s %9s %9s %9s %9s %11s %11s %8s\n", "W_f", "f1[A]", "f2[A]", "f3[A]", "fv", "i_ph,true", "i_f,rms",
+                  "wall[s]");
+      std::vector<Features> mean(static_cast<std::size_t>(n_wf));
+      for (int w = 0; w < n_wf; ++w) {
+        const double wf = w * wf_step;
+        Features acc;
+        double ph = 0, ifr = 0, wall = 0;
+        for (int s = 0; s < seeds; ++s) {
+          HealthState mon;
+          mon.fault_ratio[static_cast<std::size_t>(phase)] = wf;
+          TestOptions o;
+          o.seed = first_seed + static_cast<std::uint64_t>(s);
+          o.inverter = inverter;
+          o.fault_model = fm;
+          o.solver.rtol = rtol;
+          o.solver.reinit_each_macro_step = reinit;
+          o.execution = cosim ? ExecutionMode::kCoSimulation : ExecutionMode::kMonolithic;
+          const PairTestResult r = run_pair_test(params, mon, HealthState{}, o);
+          const Features f = features(r.monitored);
+          if (verbose)
+            std::printf("#  seed %llu: ambient %.1f C, load %.0f N at %.4f s; mon force %.0f N speed %.1f rad/s "
+                        "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld; wall %.3f s\n",
+                        static_cast<unsigned long long>(o.seed), r.ambient_temp_c, r.load.force_n, r.load.time_s,
+                        r.monitored_truth.mean_rod_force_n, r.monitored_truth.mean_motor_speed_rad_s,
+                        r.monitored_truth.rms_position_error_m, r.opposing_truth.mean_rod_force_n, r.stats.steps,
+                        r.stats.rhs_evals, r.stats.restarts, r.wall_time_s);
+          acc.f1 += f.f1 / seeds;
+          acc.f2 += f.f2 / seeds;
+          acc.f3 += f.f3 / seeds;
+          acc.fv += f.fv / seeds;
+          ph += r.monitored_truth.phase_current_rms_a[static_cast<std::size_t>(phase)] / seeds;
+          ifr += r.monitored_truth.fault_current_rms_a / seeds;
+          wall += r.wall_time_s / seeds;
+          if (out)
+            std::fprintf(out, "%s,%.3f,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f\n", name, wf,
+                         static_cast<unsigned long long>(o.seed), f.f1, f.f2, f.f3, f.fv,
+                         r.monitored_truth.phase_current_rms_a[static_cast<std::size_t>(phase)],
+                         r.monitored_truth.fault_current_rms_a, r.wall_time_s);
+        }
+        mean[static_cast<std::size_t>(w)] = acc;
+        std::printf("%6.3f %9.4f %9.4f %9.4f %9.5f %11.4f %11.4f %8.4f\n", wf, acc.f1, acc.f2, acc.f3, acc.fv, ph, ifr,
+                    wall);
+      }
+      const int i06 = static_cast<int>(std::lround(0.6 / wf_step));
+      if (i06 < n_wf) {
+        const Features& a = mean[0];
+        const Features& b = mean[static_cast<std::size_t>(i06)];
+        std::printf("# ratio W_f=0.6 / W_f=0: f1 %.3f  f2 %.3f  f3 %.3f  fv %.3f\n", b.f1 / a.f1, b.f2 / a.f2,
+                    b.f3 / a.f3, a.fv > 0 ? b.fv / a.fv : 0.0);
+      }
+    }
+    if (out) std::fclose(out);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "phm_plant_sweep: %s\n", e.what());
+    return 1;
+  }
+}
