@@ -1,6 +1,8 @@
 // Eq. 24 model and its windowed fit; see degradation_model.hpp for the equations, scaling and bounds.
 #include "phm/prognostics/degradation_model.hpp"
 
+#include "phm/prognostics/random.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 
@@ -9,6 +11,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace phm::prognostics {
 
@@ -77,6 +80,7 @@ FitResult ModelFitter::solve_linear(const double* tau_ptr, const double* y_ptr, 
                                                               {true, true, false},
                                                               {true, false, false}}};
   Vec3 best = Vec3::Zero();
+  Vec3 free_theta = Vec3::Zero();
   double best_obj = std::numeric_limits<double>::infinity();
   for (const std::array<bool, 3>& free : kFaces) {
     std::array<Eigen::Index, 3> idx{};
@@ -93,6 +97,7 @@ FitResult ModelFitter::solve_linear(const double* tau_ptr, const double* y_ptr, 
     const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> sol = sub.ldlt().solve(rhs);
     Vec3 theta = Vec3::Zero();
     for (Eigen::Index r = 0; r < k; ++r) theta(idx[static_cast<std::size_t>(r)]) = sol(r);
+    if (k == 3) free_theta = theta;
     if (!theta.allFinite() || theta(kB) < 0.0 || theta(kC) < 0.0) continue;
     const double obj = theta.dot(gs * theta) - 2.0 * theta.dot(hs);
     if (obj < best_obj) {
@@ -108,6 +113,9 @@ FitResult ModelFitter::solve_linear(const double* tau_ptr, const double* y_ptr, 
   out.params.c_ref = theta(kC);
   out.params.d = d;
   out.params.tau_ref = tau_ref;
+  out.theta_free = free_theta.array() / s.array();
+  const Mat3 inv_s = gs.ldlt().solve(Mat3::Identity());
+  out.cov_unit = inv_s.array() / (s * s.transpose()).array();
   out.ssr = (y - theta(kA) - theta(kB) * tau.square() - theta(kC) * e).square().sum();
   out.points = n;
   return out;
@@ -119,24 +127,69 @@ double ModelFitter::grid_d(int i) const noexcept {
   return std::min(d_min_ * std::exp(ratio * i), d_max_);
 }
 
-void ModelFitter::profile(const double* tau, const double* y, std::size_t n, double noise_std,
-                          const ModelParameters& best, std::vector<ModelParameters>& params,
-                          Eigen::ArrayXd& probability) {
+CurveSamples ModelFitter::sample_curves(const double* tau, const double* y, std::size_t n, double noise_std,
+                                        double tuned_d, double origin_h, Eigen::Index count, std::uint64_t seed) {
   const int pts = std::max(options_.grid_points, 2);
-  params.clear();
-  probability.resize(pts + 1);
-  const FitResult best_fit = solve_linear(tau, y, n, best.d);
-  params.push_back(best_fit.params);
-  probability(0) = best_fit.ssr;
-  for (int i = 0; i < pts; ++i) {
-    const FitResult r = solve_linear(tau, y, n, grid_d(i));
-    params.push_back(r.params);
-    probability(i + 1) = r.ssr;
+  std::vector<FitResult> fits;
+  fits.reserve(static_cast<std::size_t>(pts) + 1);
+  fits.push_back(solve_linear(tau, y, n, std::clamp(tuned_d, d_min_, d_max_)));
+  for (int i = 0; i < pts; ++i) fits.push_back(solve_linear(tau, y, n, grid_d(i)));
+  const Eigen::Index h = static_cast<Eigen::Index>(fits.size());
+
+  CurveSamples out;
+  out.tau_ref = fits[0].params.tau_ref;
+  out.origin_h = origin_h;
+  out.time_scale_h = options_.time_scale_h;
+  out.d.resize(h);
+  out.probability.resize(h);
+  for (Eigen::Index j = 0; j < h; ++j) {
+    out.d(j) = fits[static_cast<std::size_t>(j)].params.d;
+    out.probability(j) = fits[static_cast<std::size_t>(j)].ssr;
   }
-  // Profile likelihood exp(−SSR(D) / 2σ²) under a prior uniform in log D (the grid is log-spaced).
-  const double inv = 1.0 / (2.0 * noise_std * noise_std);
-  probability = (-(probability - probability.minCoeff()) * inv).exp();
-  probability /= probability.sum();
+  // Profile likelihood, prior uniform in log D (the grid is log-spaced).
+  const double var = noise_std * noise_std;
+  out.probability = (-(out.probability - out.probability.minCoeff()) / (2.0 * var)).exp();
+  out.probability /= out.probability.sum();
+
+  // Square roots of the conditional covariances σ²(ΦᵀΦ)⁻¹.
+  std::vector<Eigen::Matrix3d> chol(fits.size());
+  for (std::size_t j = 0; j < fits.size(); ++j) {
+    const Eigen::Matrix3d cov = var * fits[j].cov_unit;
+    const Eigen::LLT<Eigen::Matrix3d> llt(cov);
+    if (llt.info() == Eigen::Success && cov.allFinite()) {
+      chol[j] = llt.matrixL();
+    } else {
+      chol[j] = cov.diagonal().cwiseAbs().cwiseSqrt().asDiagonal();
+    }
+  }
+
+  std::mt19937_64 rng(seed);
+  NormalStream normal(rng);
+  Eigen::ArrayXd cdf(h);
+  double cum = 0.0;
+  for (Eigen::Index j = 0; j < h; ++j) cdf(j) = (cum += out.probability(j));
+  out.b.resize(count);
+  out.c_ref.resize(count);
+  out.hypothesis.resize(count);
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const double u = uniform01(rng) * cum;
+    Eigen::Index j = 0;
+    while (j + 1 < h && cdf(j) <= u) ++j;
+    const FitResult& f = fits[static_cast<std::size_t>(j)];
+    out.hypothesis(i) = static_cast<int>(j);
+    out.b(i) = f.params.b;
+    out.c_ref(i) = f.params.c_ref;
+    for (int attempt = 0; attempt < 16; ++attempt) {
+      const Eigen::Vector3d z(normal(), normal(), normal());
+      const Eigen::Vector3d theta = f.theta_free + chol[static_cast<std::size_t>(j)] * z;
+      if (theta(kB) >= 0.0 && theta(kC) >= 0.0 && theta.allFinite()) {
+        out.b(i) = theta(kB);
+        out.c_ref(i) = theta(kC);
+        break;
+      }
+    }
+  }
+  return out;
 }
 
 FitResult ModelFitter::fit(const double* tau_ptr, const double* y_ptr, std::size_t n, double warm_d,

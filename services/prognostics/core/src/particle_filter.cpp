@@ -14,52 +14,17 @@ ParticleFilter::ParticleFilter(const ParticleFilterOptions& options)
       rate_(Eigen::ArrayXd::Ones(options.particle_count)),
       weight_(Eigen::ArrayXd::Constant(options.particle_count, 1.0 / options.particle_count)),
       noise_(options.particle_count),
-      uniform_a_((options.particle_count + 1) / 2),
-      uniform_b_((options.particle_count + 1) / 2),
-      uniform_s_((options.particle_count + 1) / 2),
+      normal_batch_(options.particle_count),
       log_lik_(options.particle_count),
       level_tmp_(options.particle_count),
       rate_tmp_(options.particle_count) {
   assert(options.particle_count > 0);
 }
 
-double ParticleFilter::uniform01() {
-  // 53 random bits → [0, 1); independent of the library's distribution implementations.
-  return static_cast<double>(rng_() >> 11) * 0x1.0p-53;
-}
-
-void ParticleFilter::fill_normal(Eigen::ArrayXd& out) {
-  // Marsaglia polar method: draw (u, v) uniform in the unit disc by rejection (serial, engine only), then
-  // z1 = u·f, z2 = v·f with f = √(−2 ln s / s), s = u² + v², vectorised by Eigen over the whole batch.
-  const Eigen::Index n = out.size();
-  const Eigen::Index pairs = (n + 1) / 2;
-  Eigen::ArrayXd::SegmentReturnType u = uniform_a_.head(pairs);
-  Eigen::ArrayXd::SegmentReturnType v = uniform_b_.head(pairs);
-  Eigen::ArrayXd::SegmentReturnType s = uniform_s_.head(pairs);
-  for (Eigen::Index i = 0; i < pairs; ++i) {
-    double a = 0.0;
-    double b = 0.0;
-    double r = 0.0;
-    do {
-      // One 64-bit draw gives both coordinates (32 bits each: ample for a normal variate).
-      const std::uint64_t bits = rng_();
-      a = static_cast<double>(bits >> 32) * 0x1.0p-31 - 1.0;
-      b = static_cast<double>(bits & 0xffffffffULL) * 0x1.0p-31 - 1.0;
-      r = a * a + b * b;
-    } while (r >= 1.0 || r == 0.0);
-    u(i) = a;
-    v(i) = b;
-    s(i) = r;
-  }
-  s = (-2.0 * s.log() / s).sqrt();
-  out.head(n / 2) = u.head(n / 2) * s.head(n / 2);
-  out.segment(n / 2, pairs) = v * s;
-}
-
 void ParticleFilter::initialize(double level, double level_std) {
-  fill_normal(noise_);
+  normal_batch_.fill(rng_, noise_);
   level_ = level + level_std * noise_;
-  fill_normal(noise_);
+  normal_batch_.fill(rng_, noise_);
   rate_ = (options_.initial_rate_spread * noise_).exp();
   weight_.setConstant(1.0 / static_cast<double>(weight_.size()));
 }
@@ -68,9 +33,9 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
   assert(noise_std > 0.0 && dt_h > 0.0);
   const double sqrt_dt = std::sqrt(dt_h);
   // Prediction (Eq. 20): the tuned Eq. 24 increment scaled per particle, plus process noise.
-  fill_normal(noise_);
+  normal_batch_.fill(rng_, noise_);
   level_ += rate_ * model_increment + (options_.level_noise_ratio * noise_std * sqrt_dt) * noise_;
-  fill_normal(noise_);
+  normal_batch_.fill(rng_, noise_);
   rate_ *= ((options_.rate_noise_per_sqrt_h * sqrt_dt) * noise_).exp();
 
   // Update (Eq. 22) with the Student-t likelihood, in the log domain.
@@ -98,7 +63,7 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
 void ParticleFilter::resample_systematic() {
   const Eigen::Index n = weight_.size();
   const double step = 1.0 / static_cast<double>(n);
-  const double u0 = uniform01() * step;
+  const double u0 = uniform01(rng_) * step;
   double cum = weight_(0);
   Eigen::Index i = 0;
   for (Eigen::Index j = 0; j < n; ++j) {

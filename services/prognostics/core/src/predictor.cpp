@@ -4,7 +4,6 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <random>
 
 namespace phm::prognostics {
 
@@ -21,65 +20,65 @@ double failure_mass(const Eigen::ArrayBase<Levels>& x, const Eigen::ArrayXd& wei
 }
 }  // namespace
 
-Eigen::ArrayXi Predictor::draw_hypotheses(const Eigen::ArrayXd& probability, Eigen::Index n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  Eigen::ArrayXd cdf(probability.size());
-  double cum = 0.0;
-  for (Eigen::Index j = 0; j < probability.size(); ++j) cdf(j) = (cum += probability(j));
-  Eigen::ArrayXi out(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53 * cum;
-    Eigen::Index j = 0;
-    while (j + 1 < cdf.size() && cdf(j) <= u) ++j;
-    out(i) = static_cast<int>(j);
-  }
-  return out;
-}
-
-Prediction Predictor::predict(std::span<const DegradationModel> hypotheses, const Eigen::ArrayXi& hypothesis_of,
-                              double t_p_h, const Eigen::ArrayXd& level, const Eigen::ArrayXd& rate,
-                              const Eigen::ArrayXd& weight) const {
-  assert(level.size() == rate.size() && level.size() == weight.size() && level.size() == hypothesis_of.size());
-  assert(!hypotheses.empty());
+Prediction Predictor::predict(const CurveSamples& curves, double t_p_h, const Eigen::ArrayXd& level,
+                              const Eigen::ArrayXd& rate, const Eigen::ArrayXd& weight) const {
+  assert(level.size() == rate.size() && level.size() == weight.size());
+  assert(curves.b.size() == level.size() && curves.c_ref.size() == level.size() &&
+         curves.hypothesis.size() == level.size());
   static constexpr std::array<double, 3> kQ{0.05, 0.50, 0.95};
   std::array<double, 3> rul{options_.horizon_h, options_.horizon_h, options_.horizon_h};
   std::array<bool, 3> found{false, false, false};
 
   Prediction out;
-  double p_prev = failure_mass(level, weight, hazard_);
-  out.failure_probability_now = p_prev;
+  const double p_now = failure_mass(level, weight, hazard_);
+  out.failure_probability_now = p_now;
   int remaining = 3;
   for (std::size_t q = 0; q < kQ.size(); ++q) {
-    if (p_prev >= kQ[q]) {
+    if (p_now >= kQ[q]) {
       rul[q] = 0.0;
       found[q] = true;
       --remaining;
     }
   }
 
-  const Eigen::Index h = static_cast<Eigen::Index>(hypotheses.size());
-  Eigen::ArrayXd f_p(h);
-  Eigen::ArrayXd g(h);
-  for (Eigen::Index j = 0; j < h; ++j) f_p(j) = hypotheses[static_cast<std::size_t>(j)].value_at_h(t_p_h);
+  // Growth of particle i from t_p: b_i·(τ² − τ_p²) + c_i·(e^{D_j (τ − τ_r)} − e^{D_j (τ_p − τ_r)}), j = j(i).
+  const Eigen::Index h = curves.d.size();
+  const double tau_p = (t_p_h - curves.origin_h) / curves.time_scale_h;
+  const Eigen::ArrayXd e_p = ((tau_p - curves.tau_ref) * curves.d).min(700.0).exp();
+  Eigen::ArrayXd e_growth(h);
+  // β_i·b_i and β_i·c_i are fixed over the propagation.
+  const Eigen::ArrayXd rb = rate * curves.b;
+  const Eigen::ArrayXd rc = rate * curves.c_ref;
+  // P(t_p + dt): Eq. 23 summed over the cloud; x_i(t) = x_i + β_i [f_i(t) − f_i(t_p)].
+  int evaluations = 0;
+  const auto mass_at = [&](double dt) -> double {
+    ++evaluations;
+    const double tau = (t_p_h + dt - curves.origin_h) / curves.time_scale_h;
+    e_growth = ((tau - curves.tau_ref) * curves.d).min(700.0).exp() - e_p;
+    const double q_growth = tau * tau - tau_p * tau_p;
+    return failure_mass(level + rb * q_growth + rc * e_growth(curves.hypothesis), weight, hazard_);
+  };
   const int max_steps = static_cast<int>(std::ceil(options_.horizon_h / options_.step_h));
   int k = 1;
   for (; k <= max_steps && remaining > 0; ++k) {
-    const double dt = static_cast<double>(k) * options_.step_h;
-    for (Eigen::Index j = 0; j < h; ++j)
-      g(j) = hypotheses[static_cast<std::size_t>(j)].value_at_h(t_p_h + dt) - f_p(j);
-    // x_i(t) = x_i + β_i [f_j(t) − f_j(t_p)], j = j(i)
-    const double p = failure_mass(level + rate * g(hypothesis_of), weight, hazard_);
+    const double dt_hi = std::min(static_cast<double>(k) * options_.step_h, options_.horizon_h);
+    const double dt_lo = static_cast<double>(k - 1) * options_.step_h;
+    const double p = mass_at(dt_hi);
     for (std::size_t q = 0; q < kQ.size(); ++q) {
-      if (!found[q] && p >= kQ[q]) {
-        // Linear interpolation of P between t_{k−1} and t_k (P is non-decreasing, p > p_prev here).
-        const double frac = (kQ[q] - p_prev) / (p - p_prev);
-        rul[q] = std::min(dt - options_.step_h + frac * options_.step_h, options_.horizon_h);
-        found[q] = true;
-        --remaining;
+      if (found[q] || p < kQ[q]) continue;
+      // P is non-decreasing: bisect [dt_lo, dt_hi] (P(lo) < q ≤ P(hi)) down to resolution_h.
+      double lo = dt_lo;
+      double hi = dt_hi;
+      while (hi - lo > options_.resolution_h) {
+        const double mid = 0.5 * (lo + hi);
+        (mass_at(mid) >= kQ[q] ? hi : lo) = mid;
       }
+      rul[q] = hi;
+      found[q] = true;
+      --remaining;
     }
-    p_prev = p;
   }
+  out.evaluations = evaluations;
   out.steps = k - 1;
   out.rul_h = Percentiles{rul[0], rul[1], rul[2]};
   out.status = remaining == 0 ? PredictionStatus::kOk : PredictionStatus::kHorizonExceeded;

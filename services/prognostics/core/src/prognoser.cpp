@@ -191,22 +191,15 @@ RulEstimate Prognoser::predict() const {
   out.d = model_.d_per_h();
   out.noise_std = noise_std_;
   out.feature_estimate = filter_.level_mean();
-  // Model-form hypotheses over the current window (see predictor.hpp), drawn per particle.
+  // Per-particle growth curves over the current window (parameter and model-form uncertainty, see
+  // predictor.hpp), drawn with a generator derived from (seed, accepted samples): predict() stays const.
   const Eigen::Index n = static_cast<Eigen::Index>(window_count_);
   ModelFitter fitter(config_.fit, window_count_);
   const Eigen::ArrayXd tau = (window_t_h_.head(n) - origin_h_) / config_.fit.time_scale_h;
-  std::vector<ModelParameters> params;
-  Eigen::ArrayXd probability;
-  fitter.profile(tau.data(), window_y_.data(), window_count_, noise_std_, model_.parameters(), params, probability);
-  std::vector<DegradationModel> hypotheses;
-  hypotheses.reserve(params.size());
-  hypotheses.push_back(model_);  // entry 0: the tuned curve itself (same D, re-solved linear part equals it)
-  for (std::size_t j = 1; j < params.size(); ++j)
-    hypotheses.emplace_back(params[j], origin_h_, config_.fit.time_scale_h);
-  const Eigen::ArrayXi hypothesis_of = Predictor::draw_hypotheses(
-      probability, filter_.level().size(), splitmix64(config_.filter.seed ^ splitmix64(accepted_count_)));
-  const Prediction p =
-      predictor_.predict(hypotheses, hypothesis_of, last_t_h_, filter_.level(), filter_.rate(), filter_.weight());
+  const CurveSamples curves = fitter.sample_curves(
+      tau.data(), window_y_.data(), window_count_, noise_std_, model_.parameters().d, origin_h_,
+      filter_.level().size(), splitmix64(config_.filter.seed ^ splitmix64(accepted_count_)));
+  const Prediction p = predictor_.predict(curves, last_t_h_, filter_.level(), filter_.rate(), filter_.weight());
   out.failure_probability_now = p.failure_probability_now;
   out.rul_p05_h = p.rul_h.p05;
   out.rul_p50_h = p.rul_h.p50;

@@ -34,6 +34,8 @@ std::optional<std::string> PrognoserConfig::validate() const {
   if (!std::isfinite(hazard.lower) || !std::isfinite(hazard.upper) || hazard.upper < hazard.lower)
     bad("hazard_lower/hazard_upper", "must be finite with hazard_lower <= hazard_upper");
   if (!finite_pos(prediction.step_h)) bad("prediction_step_h", "must be finite and > 0");
+  if (!finite_pos(prediction.resolution_h) || prediction.resolution_h > prediction.step_h)
+    bad("prediction_resolution_h", "must be finite, > 0 and <= prediction_step_h");
   if (!finite_pos(prediction.horizon_h) || prediction.horizon_h < prediction.step_h ||
       prediction.horizon_h / prediction.step_h > 1e7)
     bad("prediction_horizon_h", "must be >= prediction_step_h and at most 1e7 steps");
@@ -62,6 +64,7 @@ nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
                         {"hazard_lower", c.hazard.lower},
                         {"hazard_upper", c.hazard.upper},
                         {"prediction_step_h", c.prediction.step_h},
+                        {"prediction_resolution_h", c.prediction.resolution_h},
                         {"prediction_horizon_h", c.prediction.horizon_h}};
 }
 
@@ -103,6 +106,7 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
       else if (key == "hazard_lower") { need_number(); c.hazard.lower = v.get<double>(); }
       else if (key == "hazard_upper") { need_number(); c.hazard.upper = v.get<double>(); }
       else if (key == "prediction_step_h") { need_number(); c.prediction.step_h = v.get<double>(); }
+      else if (key == "prediction_resolution_h") { need_number(); c.prediction.resolution_h = v.get<double>(); }
       else if (key == "prediction_horizon_h") { need_number(); c.prediction.horizon_h = v.get<double>(); }
       else throw std::invalid_argument(key + ": unknown key");
     }

@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace phm::prognostics {
@@ -86,9 +87,24 @@ struct ModelFitOptions {
 
 // Result of one fit over the window.
 struct FitResult {
-  ModelParameters params{};
+  ModelParameters params{};  // constrained (B, C_r ≥ 0) least-squares solution
   double ssr = 0.0;          // sum of squared residuals over the window
   std::size_t points = 0;    // window size used
+  Eigen::Vector3d theta_free = Eigen::Vector3d::Zero();  // unconstrained (A, B, C_r) for this D
+  Eigen::Matrix3d cov_unit = Eigen::Matrix3d::Zero();    // (ΦᵀΦ)⁻¹ (regularised): Cov = σ²·cov_unit
+};
+
+// Per-particle growth curves for the long-term prediction (all fitted on the same window, so they share
+// τ_r): particle i follows f_i(τ) = A + b(i)·τ² + c_ref(i)·e^{d(hypothesis(i))·(τ − τ_r)}.
+struct CurveSamples {
+  Eigen::ArrayXd b;
+  Eigen::ArrayXd c_ref;
+  Eigen::ArrayXi hypothesis;     // index into d
+  Eigen::ArrayXd d;              // D of each hypothesis
+  Eigen::ArrayXd probability;    // profile-likelihood probability of each hypothesis
+  double tau_ref = 0.0;
+  double origin_h = 0.0;
+  double time_scale_h = 1.0;
 };
 
 // Fits Eq. 24 over a window. Stateless apart from scratch buffers sized once (no allocation per fit once the
@@ -104,12 +120,16 @@ class ModelFitter {
   // Exact constrained linear solve for fixed D (exposed for tests).
   [[nodiscard]] FitResult solve_linear(const double* tau, const double* y, std::size_t n, double d);
 
-  // Model-form uncertainty for the long-term prediction: the constrained LS fit for the tuned D (entry 0)
-  // and for every D of the grid, with probabilities proportional to the profile likelihood
-  // exp(−SSR(D) / 2σ²) (prior uniform in log D over the bounds). Curves that fit the window almost equally
-  // well but extrapolate differently (quadratic-like vs exponential) keep their share of the mass.
-  void profile(const double* tau, const double* y, std::size_t n, double noise_std, const ModelParameters& best,
-               std::vector<ModelParameters>& params, Eigen::ArrayXd& probability);
+  // Parameter and model-form uncertainty for the long-term prediction, `count` curves drawn with
+  // std::mt19937_64(seed):
+  //  * hypotheses over D: the tuned D (entry 0) and every D of the grid, with probabilities proportional to
+  //    the profile likelihood exp(−(SSR(D) − SSR_min) / 2σ²) (prior uniform in log D over the bounds) —
+  //    curves that fit the window almost equally well but extrapolate differently (quadratic-like vs
+  //    exponential) keep their share of the mass;
+  //  * given D, (A, B, C_r) ~ N(θ_free, σ²(ΦᵀΦ)⁻¹) truncated to B, C_r ≥ 0 (rejection, 16 tries, then the
+  //    constrained LS solution): the flat-prior Gaussian posterior of the linear part.
+  [[nodiscard]] CurveSamples sample_curves(const double* tau, const double* y, std::size_t n, double noise_std,
+                                           double tuned_d, double origin_h, Eigen::Index count, std::uint64_t seed);
 
   [[nodiscard]] double grid_d(int i) const noexcept;  // i-th point of the log-spaced D grid
   [[nodiscard]] double d_min() const noexcept { return d_min_; }

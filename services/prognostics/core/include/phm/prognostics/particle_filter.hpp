@@ -27,6 +27,7 @@
 // Memory: particles are Eigen arrays sized once; step() does not allocate.
 #pragma once
 
+#include "phm/prognostics/random.hpp"
 #include "phm/prognostics/uncertainty.hpp"
 
 #include <Eigen/Core>
@@ -89,8 +90,6 @@ class ParticleFilter {
 
  private:
   void resample_systematic();
-  void fill_normal(Eigen::ArrayXd& out);
-  double uniform01();
 
   ParticleFilterOptions options_;
   std::mt19937_64 rng_;
@@ -99,9 +98,7 @@ class ParticleFilter {
   Eigen::ArrayXd weight_;
   // Scratch, sized once.
   Eigen::ArrayXd noise_;
-  Eigen::ArrayXd uniform_a_;
-  Eigen::ArrayXd uniform_b_;
-  Eigen::ArrayXd uniform_s_;
+  NormalBatch normal_batch_;
   Eigen::ArrayXd log_lik_;
   Eigen::ArrayXd level_tmp_;
   Eigen::ArrayXd rate_tmp_;
