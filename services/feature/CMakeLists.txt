@@ -1,1 +1,8 @@
+# phm-feature: core library (core/) and the service executable.
 add_subdirectory(core)
+add_library(phm_feature_node STATIC feature_node.cpp)
+target_include_directories(phm_feature_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(phm_feature_node PUBLIC phm_common phm_feature_core)
+add_executable(phm-feature main.cpp)
+target_link_libraries(phm-feature PRIVATE phm_feature_node)
+install(TARGETS phm-feature RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

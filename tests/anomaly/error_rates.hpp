@@ -39,10 +39,10 @@ inline std::unique_ptr<Detector> detector_for(DetectorConfig c, std::uint64_t k)
 }
 
 inline HealthyStats healthy_stats(const DetectorConfig& c, std::size_t series, std::size_t length,
-                                  std::uint64_t seed0) {
+                                  std::uint64_t seed0, SeriesSpec spec = {}) {
   HealthyStats s;
   std::size_t flagged = 0, alarmed = 0;
-  SeriesSpec spec;
+  spec.shape = FaultShape::kNone;
   spec.length = length;
   const std::size_t first_decision = c.baseline_size + c.window_size - 1;
   for (std::size_t k = 0; k < series; ++k) {
@@ -64,9 +64,8 @@ inline HealthyStats healthy_stats(const DetectorConfig& c, std::size_t series, s
 }
 
 inline StepStats step_stats(const DetectorConfig& c, std::size_t series, double step_fault_ratio,
-                            std::uint64_t seed0) {
+                            std::uint64_t seed0, SeriesSpec spec = {}) {
   StepStats s;
-  SeriesSpec spec;
   spec.shape = FaultShape::kStep;
   spec.step_fault_ratio = step_fault_ratio;
   spec.change_index = c.baseline_size + 100;
@@ -102,9 +101,9 @@ inline StepStats step_stats(const DetectorConfig& c, std::size_t series, double 
   return s;
 }
 
-inline GrowthStats growth_stats(const DetectorConfig& c, std::size_t series, std::uint64_t seed0) {
+inline GrowthStats growth_stats(const DetectorConfig& c, std::size_t series, std::uint64_t seed0,
+                                SeriesSpec spec = {}) {
   GrowthStats s;
-  SeriesSpec spec;
   spec.shape = FaultShape::kExponential;
   spec.change_index = c.baseline_size;
   spec.length = spec.change_index + 600;

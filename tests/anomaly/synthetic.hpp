@@ -5,7 +5,7 @@
 // 30 A per unit of W_f), offset ~ N(0, offset_spread) per series (the §4.1 actuator-to-actuator spread),
 // noise = scale * Student-t(dof) (heavy-tailed; std = scale sqrt(dof / (dof - 2)) = 1.03 A by default).
 // W_f: 0 (healthy), a step at change_index, or exponential growth W_f0 e^{gamma (k - change_index)}
-// (paper Eq. 7) from change_index on. Samples are 0.75 flight hours apart (two monitored windows per
+// (paper Eq. 7) from change_index on; optionally a seasonal swing of the healthy level. Samples are 0.75 flight hours apart (two monitored windows per
 // 1.5 h flight). All random numbers come from std::mt19937_64 with explicit conversions, so a seed
 // names the same series on every platform.
 #pragma once
@@ -33,6 +33,9 @@ struct SeriesSpec {
   int noise_dof = 5;
   double offset_spread_a = 0.5;
   double hours_per_sample = 0.75;
+  // Non-stationary healthy level (seasonal ambient temperature): + A sin(2 pi k / period).
+  double seasonal_amplitude_a = 0.0;
+  double seasonal_period = 800.0;  // samples: about a year of flights
   CubicMap map;
 };
 
@@ -77,7 +80,9 @@ inline Series make_series(const SeriesSpec& s, std::uint64_t seed) {
       }
     }
     out.fault_ratio.push_back(wf);
-    out.feature.push_back(s.map(1.0 - wf) + offset + s.noise_scale_a * rng.student_t(s.noise_dof));
+    const double season = s.seasonal_amplitude_a *
+                          std::sin(2.0 * std::numbers::pi * static_cast<double>(k) / s.seasonal_period);
+    out.feature.push_back(s.map(1.0 - wf) + offset + season + s.noise_scale_a * rng.student_t(s.noise_dof));
     out.flight_hours.push_back(s.hours_per_sample * static_cast<double>(k));
   }
   return out;

@@ -3,3 +3,29 @@ include(GoogleTest)
 add_executable(feature_core_test features_test.cpp window_validation_test.cpp test_id_tracker_test.cpp)
 target_link_libraries(feature_core_test PRIVATE phm_feature_core GTest::gtest_main)
 gtest_discover_tests(feature_core_test PROPERTIES LABELS feature)
+
+# libFuzzer over validation + features, built with clang at test time (the project compiler may be gcc).
+find_program(PHM_CLANGXX NAMES clang++ clang++-14 PATHS /usr/bin)
+if(PHM_CLANGXX)
+  get_property(_fuzz_sources GLOBAL PROPERTY PHM_FEATURE_CORE_SOURCES)
+  get_property(_fuzz_include GLOBAL PROPERTY PHM_FEATURE_CORE_INCLUDE_DIR)
+  get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  get_target_property(_json_inc nlohmann_json::nlohmann_json INTERFACE_INCLUDE_DIRECTORIES)
+  set(_fuzz_out ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+  set(_fuzz_script ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.cmake)
+  add_test(NAME feature_fuzz_build
+           COMMAND ${CMAKE_COMMAND} -DMODE=build -DCLANG=${PHM_CLANGXX} -DOUT_DIR=${_fuzz_out}
+                   "-DSOURCES=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/window_fuzz.cpp;${_fuzz_sources}"
+                   "-DINCLUDES=${_fuzz_include};${_eigen_inc};${_json_inc}"
+                   "-DHEADER_DIRS=${_fuzz_include}" -P ${_fuzz_script})
+  add_test(NAME feature_fuzz_run
+           COMMAND ${CMAKE_COMMAND} -DMODE=run -DOUT_DIR=${_fuzz_out} -DSECONDS=10 -P ${_fuzz_script})
+  add_test(NAME feature_fuzz_canary
+           COMMAND ${CMAKE_COMMAND} -DMODE=canary -DOUT_DIR=${_fuzz_out} -P ${_fuzz_script})
+  set_tests_properties(feature_fuzz_build PROPERTIES LABELS feature FIXTURES_SETUP feature_fuzz TIMEOUT 300)
+  set_tests_properties(feature_fuzz_run feature_fuzz_canary PROPERTIES LABELS feature
+                       FIXTURES_REQUIRED feature_fuzz TIMEOUT 120)
+else()
+  add_test(NAME feature_fuzz_run COMMAND sh -c "echo 'clang++ not found: libFuzzer test skipped'; exit 77")
+  set_tests_properties(feature_fuzz_run PROPERTIES LABELS feature SKIP_RETURN_CODE 77)
+endif()

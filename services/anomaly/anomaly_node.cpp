@@ -1,0 +1,125 @@
+// anomaly_node.cpp: see anomaly_node.hpp.
+#include "anomaly_node.hpp"
+
+#include "phm/anomaly/detector_factory.hpp"
+#include "phm/common/idl_util.hpp"
+
+#include <cmath>
+
+namespace phm::anomaly {
+
+namespace {
+constexpr const char* kNs = "anomaly";
+constexpr std::size_t kMaxActuators = 4096;
+
+// The FeatureSample fields a detector may run on.
+std::optional<double> select(const phm_FeatureSample& s, const std::string& name) {
+  if (name == "f1") return s.f1;
+  if (name == "f2") return s.f2;
+  if (name == "f3") return s.f3;
+  if (name == "fv") return s.fv;
+  if (name == "i_neg") return s.i_neg_a;
+  if (name == "i_pos") return s.i_pos_a;
+  if (name == "neg_seq_ratio") return s.neg_seq_ratio;
+  if (name == "z_neg") return s.z_neg_ohm;
+  return std::nullopt;
+}
+}  // namespace
+
+AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
+  AnomalyNodeConfig out;
+  out.feature = service::config_value<std::string>(c, "feature", out.feature);
+  out.state_dir = service::config_value<std::string>(c, "state_dir", "");
+  if (c.contains("detector")) {
+    Result<DetectorConfig> d = detector_config_from_json(c.at("detector"));
+    if (!d) throw service::ConfigError("detector: " + d.error);
+    out.detector = *d.value;
+  }
+  if (auto err = validate(out.detector)) throw service::ConfigError("detector: " + err->message);
+  phm_FeatureSample probe{};
+  if (!select(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
+  return out;
+}
+
+AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig config)
+    : rt_(runtime), config_(std::move(config)), features_(runtime.participant()), status_(runtime.participant()) {
+  if (!config_.state_dir.empty()) {
+    store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) / "anomaly.db");
+    for (const auto& [actuator, blob] : store_->list(kNs)) {
+      const nlohmann::json j = nlohmann::json::parse(blob);
+      Result<std::unique_ptr<Detector>> d = deserialize_detector(j.at("detector").get<std::string>());
+      if (!d) throw std::runtime_error("state store: corrupt detector of '" + actuator + "': " + d.error);
+      Track t;
+      t.detector = std::move(*d.value);
+      t.last_test_id = j.at("last_test_id").get<uint64_t>();
+      t.last_flight_hours = j.at("last_flight_hours").get<double>();
+      tracks_.emplace(actuator, std::move(t));
+    }
+    if (!tracks_.empty()) spdlog::info("restored the detectors of {} actuators", tracks_.size());
+  }
+  rt_.on_trigger(features_.condition(), [this] {
+    features_.reader().take_each([this](const phm_FeatureSample& s, const dds_sample_info_t&) { on_feature(s); });
+  });
+}
+
+std::string AnomalyNode::serialize(const Track& t) const {
+  nlohmann::json j{{"detector", t.detector->serialize()}, {"last_test_id", t.last_test_id},
+                   {"last_flight_hours", t.last_flight_hours}};
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::strict);
+}
+
+void AnomalyNode::reject(const std::string& actuator, const std::string& key, const std::string& why) {
+  rt_.count_rejected(key + ": " + why);
+  log_.warn(key, "rejected feature of '" + actuator + "': " + key + ": " + why);
+}
+
+void AnomalyNode::on_feature(const phm_FeatureSample& s) {
+  rt_.count_received();
+  const std::string actuator = idl::get_string(s.actuator_id);
+  if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
+  if (store_ && store_->processed(kNs, actuator, s.test_id)) return;  // replay or duplicate: done already
+  const double value = *select(s, config_.feature);
+  if (!std::isfinite(value)) return reject(actuator, "non_finite_feature", config_.feature + " is not finite");
+  if (!std::isfinite(s.flight_hours) || s.flight_hours < 0.0) {
+    return reject(actuator, "bad_flight_hours", "flight hours not finite or negative");
+  }
+  auto it = tracks_.find(actuator);
+  if (it == tracks_.end()) {
+    if (tracks_.size() >= kMaxActuators) return reject(actuator, "too_many_actuators", "actuator table full");
+    Result<std::unique_ptr<Detector>> d = make_detector(config_.detector);
+    if (!d) throw std::logic_error("validated detector config refused: " + d.error);
+    it = tracks_.emplace(actuator, Track{std::move(*d.value), 0, 0.0}).first;
+  } else {
+    if (s.test_id <= it->second.last_test_id) {
+      return reject(actuator, "out_of_order_test_id",
+                    "test id " + std::to_string(s.test_id) + " after " + std::to_string(it->second.last_test_id));
+    }
+    if (s.flight_hours < it->second.last_flight_hours) {
+      return reject(actuator, "time_went_backwards", "flight hours decreased");
+    }
+  }
+  Track& t = it->second;
+  const AnomalyResult r = t.detector->observe(value, s.flight_hours);
+  t.last_test_id = s.test_id;
+  t.last_flight_hours = s.flight_hours;
+
+  phm_AnomalyStatus out{};
+  idl::set_string(out.actuator_id, actuator);
+  out.test_id = s.test_id;
+  out.flight_hours = s.flight_hours;
+  out.confidence = r.confidence;
+  out.detected = r.detected;
+  out.detection_flight_hours = r.detection_flight_hours;
+  idl::set_string(out.detector, std::string(to_string(config_.detector.kind)));
+  idl::set_string(out.feature, config_.feature);
+  status_.write(out);
+  rt_.count_published();
+  if (store_) {
+    store_->transaction([&] {
+      store_->put(kNs, actuator, serialize(t));
+      store_->mark_processed(kNs, actuator, s.test_id);
+    });
+  }
+}
+
+}  // namespace phm::anomaly

@@ -1,0 +1,22 @@
+// phm-feature: computes the health features of every monitored acquisition window (§4, §7).
+#include "feature_node.hpp"
+
+int main(int argc, char** argv) {
+  phm::service::ShutdownSignals signals;
+  phm::service::CommonOptions common;
+  std::string state_dir;
+  CLI::App app{"phm-feature: phase-current windows in (phm_phase_currents), health features out (phm_feature)"};
+  phm::service::add_common_options(app, common);
+  app.add_option("--state-dir", state_dir, "directory of the embedded state store (overrides state_dir)");
+  CLI11_PARSE(app, argc, argv);
+  return phm::service::guarded_main("phm-feature", [&] {
+    const nlohmann::json config = phm::service::load_config(common);
+    phm::service::setup_logging("phm-feature", common.log_level);
+    auto node_config = phm::feature::FeatureNodeConfig::from_json(config);
+    if (!state_dir.empty()) node_config.state_dir = state_dir;
+    phm::service::ServiceRuntime rt("phm-feature", common, signals);
+    phm::feature::FeatureNode node(rt, std::move(node_config));
+    rt.ready();
+    return rt.run();
+  });
+}
