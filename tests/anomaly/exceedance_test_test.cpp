@@ -44,7 +44,9 @@ TEST(ExceedanceTest, ConfidenceIsTheCdfBelowTheCountAndRisesWithIt) {
     const double c = exceedance_confidence(k, 50, 100, 0.95);
     EXPECT_NEAR(c, beta_binomial_cdf(k - 1, 50, 5.0, 96.0), 1e-15);
     // Strictly rising until it saturates at 1 in double precision.
-    if (previous < 1.0 - 1e-12) EXPECT_GT(c, previous) << k;
+    if (previous < 1.0 - 1e-12) {
+      EXPECT_GT(c, previous) << k;
+    }
     EXPECT_GE(c, previous) << k;
     previous = c;
   }
