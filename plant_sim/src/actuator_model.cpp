@@ -19,7 +19,7 @@
 // and the screw, roller screw Eq. 11 with friction Eq. 12 carrying the rod (x = theta_s p/2pi)
 // loaded by its surface attachment F_s (Eq. 13 lives outside, in the pair/co-sim systems).
 // Discontinuities: Coulomb sign -> w/sqrt(w^2+eps^2) (stick-slip regularisation); the Eq. 10
-// dead zone -> hyperbolic smoothing of width smoothing_rad; efficiencies act on the power-flow
+// dead zone -> exact outside +/- smoothing_rad of each contact corner, C1 quadratic blend inside; efficiencies act on the power-flow
 // direction so that backdriving never creates energy; PWM edges and controller samples are
 // integrator stop points (see pair_system.cpp).
 //
@@ -39,12 +39,22 @@ constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSin120 = 0.86602540378443864676;  // sin(2 pi / 3)
 
 inline double smooth_sign(double w, double eps) { return w / std::sqrt(w * w + eps * eps); }
-// Smoothed ramp max(u, 0) and its antiderivative (for the backlash spring energy).
-inline double ramp(double u, double eps) { return 0.5 * (u + std::sqrt(u * u + eps * eps)); }
-inline double ramp_slope(double u, double eps) { return 0.5 * (1.0 + u / std::sqrt(u * u + eps * eps)); }
+// Smoothed ramp max(u, 0): exactly 0 below -eps and u above +eps, a C1 quadratic blend in
+// between; its slope and its antiderivative (for the backlash spring energy).
+inline double ramp(double u, double eps) {
+  if (u <= -eps) return 0.0;
+  if (u >= eps) return u;
+  return (u + eps) * (u + eps) / (4.0 * eps);
+}
+inline double ramp_slope(double u, double eps) {
+  if (u <= -eps) return 0.0;
+  if (u >= eps) return 1.0;
+  return (u + eps) / (2.0 * eps);
+}
 inline double ramp_integral(double u, double eps) {
-  const double r = std::sqrt(u * u + eps * eps);
-  return 0.5 * (0.5 * u * u + 0.5 * (u * r + eps * eps * std::asinh(u / eps)));
+  if (u <= -eps) return 0.0;
+  if (u >= eps) return 0.5 * u * u + eps * eps / 6.0;
+  return (u + eps) * (u + eps) * (u + eps) / (12.0 * eps);
 }
 // Eq. 9 / Eq. 12 Coulomb + Stribeck part: min(T_S, T_D + 1/(X_F |w|)) with a smooth sign.
 inline double stribeck_friction(double w, double ts, double td, double xf, double eps) {
@@ -72,7 +82,12 @@ struct ActuatorModel::Electrical {
   double xi_d_dot = 0.0, xi_q_dot = 0.0;
 };
 
-ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec) : spec_(spec), rng_(spec.noise_seed) {
+ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
+    : spec_(spec),
+      noise_outer_(spec.noise_seed),
+      noise_adc_(spec.noise_seed ^ 0x9E3779B97F4A7C15ull),
+      noise_acq_i_(spec.noise_seed ^ 0xC2B2AE3D27D4EB4Full),
+      noise_acq_v_(spec.noise_seed ^ 0x165667B19E3779F9ull) {
   const PlantParams& p = spec_.actual;
   const PlantParams& n = spec_.nominal;
   const HealthState& h = spec_.health;
@@ -349,7 +364,7 @@ int ActuatorModel::derivatives(const double* x, double rod_force_n, double* dx) 
   Electrical e;
   evaluate_electrical(x, e);
   const double wm = x[kOmegaM], wsc = x[kOmegaS];
-  // Eq. 10, smoothed dead zone on d = defl - centre: T_rs = k s(d) + c s'(d) d'.
+  // Eq. 10 on d = defl - centre: T_rs = k s(d) + c s'(d) d', s the dead zone with C1 corners.
   const double d = x[kDefl] - bl_center_;
   const double dd = wm / gear_ratio_ - wsc;
   const double s = ramp(d - bl_half_, bl_eps_) - ramp(-d - bl_half_, bl_eps_);
@@ -420,17 +435,16 @@ double ActuatorModel::quantize(double v, double range, int bits) const {
   return std::clamp(std::round(v / lsb) * lsb, -range, range);
 }
 
-double ActuatorModel::gauss() {
-  // Box-Muller on 53-bit uniforms: portable and bit-reproducible for a seed.
-  if (have_spare_) {
-    have_spare_ = false;
-    return spare_;
+double ActuatorModel::NoiseStream::next() {
+  if (have_spare) {
+    have_spare = false;
+    return spare;
   }
-  const double u1 = (static_cast<double>(rng_() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng_() >> 11) * 0x1.0p-53;
+  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
   const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(kTwoPi * u2);
-  have_spare_ = true;
+  spare = r * std::sin(kTwoPi * u2);
+  have_spare = true;
   return r * std::cos(kTwoPi * u2);
 }
 
@@ -439,9 +453,9 @@ void ActuatorModel::sample_outer_sensors(std::uint64_t step, double t, const dou
   const SensorParams& sp = spec_.nominal.sensors;
   // Resolver: absolute shaft angle with noise, 2^bits counts per revolution.
   const double counts = std::ldexp(1.0, sp.resolver_bits) / kTwoPi;
-  const double theta_meas = std::round((motor_angle(x) + sp.resolver_noise_rad * gauss()) * counts) / counts;
-  const double x_meas = quantize(rod_position_m(x) + sp.lvdt_noise_m * gauss(), sp.lvdt_range_m, sp.lvdt_bits);
-  const double f_meas = quantize(rod_force_n + sp.force_noise_n * gauss(), sp.force_range_n, sp.force_bits);
+  const double theta_meas = std::round((motor_angle(x) + sp.resolver_noise_rad * noise_outer_.next()) * counts) / counts;
+  const double x_meas = quantize(rod_position_m(x) + sp.lvdt_noise_m * noise_outer_.next(), sp.lvdt_range_m, sp.lvdt_bits);
+  const double f_meas = quantize(rod_force_n + sp.force_noise_n * noise_outer_.next(), sp.force_range_n, sp.force_bits);
   if (first_sample_) {
     theta_meas_prev_ = theta_meas;
     speed_est_ = 0.0;
@@ -500,7 +514,7 @@ Vec3 ActuatorModel::pwm_period_start(double t, const double* x) {
   const SensorParams& sp = spec_.nominal.sensors;
   Vec3 meas;
   for (int j = 0; j < 3; ++j)
-    meas[j] = quantize(x[kSensIa + j] + sp.current_noise_a * gauss(), sp.current_range_a, sp.current_bits);
+    meas[j] = quantize(x[kSensIa + j] + sp.current_noise_a * noise_adc_.next(), sp.current_range_a, sp.current_bits);
   const double th = electrical_angle(x);
   Vec3 sn, cs;
   three_phase(std::sin(th), std::cos(th), sn, cs);
@@ -528,13 +542,13 @@ Vec3 ActuatorModel::pwm_period_start(double t, const double* x) {
 void ActuatorModel::acquire(double t, const double* x, double rod_force_n) {
   const SensorParams& sp = spec_.nominal.sensors;
   auto push = [&](std::vector<float>& v, double value) { v.push_back(static_cast<float>(value)); };
-  push(window_.i_a, quantize(x[kSensIa] + sp.current_noise_a * gauss(), sp.current_range_a, sp.current_bits));
-  push(window_.i_b, quantize(x[kSensIb] + sp.current_noise_a * gauss(), sp.current_range_a, sp.current_bits));
-  push(window_.i_c, quantize(x[kSensIc] + sp.current_noise_a * gauss(), sp.current_range_a, sp.current_bits));
+  push(window_.i_a, quantize(x[kSensIa] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
+  push(window_.i_b, quantize(x[kSensIb] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
+  push(window_.i_c, quantize(x[kSensIc] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
   if (spec_.voltage_sensors) {
-    push(window_.v_a, quantize(x[kSensVa] + sp.voltage_noise_v * gauss(), sp.voltage_range_v, sp.voltage_bits));
-    push(window_.v_b, quantize(x[kSensVb] + sp.voltage_noise_v * gauss(), sp.voltage_range_v, sp.voltage_bits));
-    push(window_.v_c, quantize(x[kSensVc] + sp.voltage_noise_v * gauss(), sp.voltage_range_v, sp.voltage_bits));
+    push(window_.v_a, quantize(x[kSensVa] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
+    push(window_.v_b, quantize(x[kSensVb] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
+    push(window_.v_c, quantize(x[kSensVc] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
   }
   // Theoretical currents (§7): inverse Park of the controller's d-q references on the measured angle.
   const double th = electrical_angle(x);

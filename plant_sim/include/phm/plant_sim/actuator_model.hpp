@@ -103,7 +103,16 @@ class ActuatorModel {
   Vec3 pole_duty_averaged(const double* x, double& vd_unsat, double& vq_unsat, double& vd,
                           double& vq, double& ed, double& eq) const noexcept;
   double quantize(double v, double range, int bits) const;
-  double gauss();
+
+  // Independent, portable Gaussian streams (Box-Muller on 53-bit uniforms), one per sensor
+  // group, so that enabling one sensor group does not shift the others' noise.
+  struct NoiseStream {
+    explicit NoiseStream(std::uint64_t seed) : rng(seed) {}
+    double next();
+    std::mt19937_64 rng;
+    bool have_spare = false;
+    double spare = 0.0;
+  };
 
   ActuatorTestSpec spec_;
   // Electrical network (windings a, b, c and the shorted part of the faulted phase).
@@ -147,10 +156,8 @@ class ActuatorModel {
   double xi_d_dig_ = 0.0, xi_q_dig_ = 0.0;
   Vec3 next_duty_{0.5, 0.5, 0.5};
   std::array<double, 3> pole_q_{0.5, 0.5, 0.5};
-  // Sensor noise.
-  std::mt19937_64 rng_;
-  bool have_spare_ = false;
-  double spare_ = 0.0;
+  // Sensor noise: outer-loop sensors, control ADC, acquired currents, acquired voltages.
+  NoiseStream noise_outer_, noise_adc_, noise_acq_i_, noise_acq_v_;
   // Acquisition and truth accumulators.
   AcquisitionWindow window_;
   double temp_sum_ = 0.0, force_sum_ = 0.0, pos_err_sq_ = 0.0, speed_sum_ = 0.0;

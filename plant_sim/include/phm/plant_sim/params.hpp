@@ -23,7 +23,7 @@ struct MotorParams {
   double flux_5th_harmonic = 0.01;             // position-dependent flux shape
   double rotor_inertia_kgm2 = 1.2e-4;
   double max_speed_rad_s = 500.0;              // no-load speed limit used by the test (§4)
-  double max_current_a = 20.0;                 // q-axis current limit (peak)
+  double max_current_a = 30.0;                 // q-axis current limit (peak)
   double resistance_temp_coeff_per_k = 0.00393;  // copper
   double reference_temp_c = 20.0;
 };

@@ -1,0 +1,12 @@
+# Tests of plant_sim/ (issue 3): analytic validation of the EMA model and of the pair runners.
+add_executable(phm_plant_sim_tests
+  params_test.cpp
+  actuator_model_test.cpp
+  thermal_test.cpp
+  test_plan_test.cpp
+  pair_test_test.cpp)
+target_link_libraries(phm_plant_sim_tests PRIVATE phm_plant_sim GTest::gtest_main)
+target_compile_definitions(phm_plant_sim_tests PRIVATE
+  PHM_PLANT_PARAMS_FILE="${PROJECT_SOURCE_DIR}/plant_sim/params/aileron_ema.json")
+include(GoogleTest)
+gtest_discover_tests(phm_plant_sim_tests PROPERTIES LABELS plant_sim DISCOVERY_TIMEOUT 60)
