@@ -1,0 +1,12 @@
+# Tests of services/prognostics/core (phm_prognostics_core, phm_prognostics_metrics).
+add_executable(test_prognostics
+  degradation_model_test.cpp
+  particle_filter_test.cpp
+  predictor_test.cpp
+  prognoser_test.cpp
+  prognoser_config_test.cpp
+  metrics_test.cpp)
+target_include_directories(test_prognostics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_prognostics PRIVATE phm_prognostics_core phm_prognostics_metrics GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(test_prognostics PROPERTIES LABELS prognostics DISCOVERY_TIMEOUT 30)

@@ -1,0 +1,263 @@
+// Prognoser on synthetic Eq. 24 features with known parameters and seeded noise (tests/prognostics/
+// synthetic_series.hpp; reference curve a = 5, b = 2e-5 /h², c = 0.2, d = 0.008 /h, threshold 24 → true
+// end of life 526.2 h; one sample every 0.75 h): convergence, calibration of the 5–95 % interval, ordered
+// percentiles, kill-and-restart equivalence, rejection of bad samples, initialisation with a history.
+#include "phm/prognostics/metrics.hpp"
+#include "phm/prognostics/prognoser.hpp"
+#include "synthetic_series.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace phm::prognostics {
+namespace {
+
+constexpr double kThreshold = 24.0;
+
+PrognoserConfig test_config() {
+  PrognoserConfig cfg;  // defaults: N = 100, 500 particles, seed 42
+  cfg.with_threshold(kThreshold);
+  return cfg;
+}
+
+// Every field of the outputs, for exact comparison.
+struct Output {
+  StepResult step;
+  RulEstimate rul;
+};
+
+void expect_identical(const Output& x, const Output& y, std::size_t k) {
+  SCOPED_TRACE(testing::Message() << "sample " << k);
+  EXPECT_EQ(x.step.accepted, y.step.accepted);
+  EXPECT_EQ(x.step.filter_active, y.step.filter_active);
+  EXPECT_EQ(x.step.feature_estimate, y.step.feature_estimate);
+  EXPECT_EQ(x.step.effective_sample_size, y.step.effective_sample_size);
+  EXPECT_EQ(x.step.resampled, y.step.resampled);
+  EXPECT_EQ(x.rul.valid, y.rul.valid);
+  EXPECT_EQ(x.rul.rul_p05_h, y.rul.rul_p05_h);
+  EXPECT_EQ(x.rul.rul_p50_h, y.rul.rul_p50_h);
+  EXPECT_EQ(x.rul.rul_p95_h, y.rul.rul_p95_h);
+  EXPECT_EQ(x.rul.eol_p50_h, y.rul.eol_p50_h);
+  EXPECT_EQ(x.rul.a, y.rul.a);
+  EXPECT_EQ(x.rul.b, y.rul.b);
+  EXPECT_EQ(x.rul.c, y.rul.c);
+  EXPECT_EQ(x.rul.d, y.rul.d);
+  EXPECT_EQ(x.rul.noise_std, y.rul.noise_std);
+  EXPECT_EQ(x.rul.feature_estimate, y.rul.feature_estimate);
+}
+
+TEST(Prognoser, ConvergesToTheTrueFeatureAndNoiseLevel) {
+  const test::TrueCurve curve;
+  const double sigma = 0.1;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    const std::vector<FeatureSample> s = test::make_series(curve, seed, sigma, 520.0);
+    Prognoser p(test_config());
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const StepResult r = p.observe(s[k].flight_hours, s[k].feature);
+      ASSERT_TRUE(r.accepted);
+      EXPECT_EQ(r.filter_active, k + 1 >= p.config().min_fit_points);
+      const double t = s[k].flight_hours;
+      if (t < 100.0) continue;  // after the window is full and the first 75 h of filtering
+      const double truth = curve(t);
+      // Tracking error of the filtered feature: within 2.5 σ at every sample.
+      EXPECT_NEAR(r.feature_estimate, truth, 2.5 * sigma);
+      // The tuned Eq. 24 curve passes through the truth at the newest sample.
+      EXPECT_NEAR(p.model().value_at_h(t), truth, 2.5 * sigma);
+    }
+    const RulEstimate e = p.predict();
+    EXPECT_GT(e.noise_std, 0.7 * sigma);
+    EXPECT_LT(e.noise_std, 1.4 * sigma);
+    EXPECT_GE(e.b, 0.0);
+    EXPECT_GE(e.c, 0.0);
+    EXPECT_GE(e.d, 0.0);
+  }
+}
+
+// Predictions every 30 h (40 samples) from t ≥ 300 h to the end of life, over 10 seeds.
+struct Campaign {
+  int inside = 0;
+  int total = 0;
+  int unordered = 0;
+  int invalid = 0;
+  double mean_ra = 0.0;
+  double min_cra = 1.0;
+};
+
+Campaign run_campaign(double sigma, test::Noise noise) {
+  const test::TrueCurve curve;
+  const double t_eol = curve.time_to(kThreshold);
+  Campaign c;
+  double ra_sum = 0.0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const std::vector<FeatureSample> s = test::make_series(curve, seed, sigma, t_eol - 1.0, 0.75, noise);
+    Prognoser p(test_config());
+    std::vector<RulPrediction> preds;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      p.observe(s[k].flight_hours, s[k].feature);
+      if (s[k].flight_hours < 300.0 || k % 40 != 0) continue;
+      const RulEstimate r = p.predict();
+      preds.push_back(RulPrediction{r.prediction_time_h, r.rul_p05_h, r.rul_p50_h, r.rul_p95_h, r.valid});
+      if (!r.valid) ++c.invalid;
+      if (!(r.rul_p05_h <= r.rul_p50_h && r.rul_p50_h <= r.rul_p95_h)) ++c.unordered;
+      EXPECT_EQ(r.eol_p50_h, r.prediction_time_h + r.rul_p50_h);
+    }
+    const GroundTruth truth{preds.front().t_h, t_eol};
+    const IntervalCoverage cov = interval_coverage(preds, truth);
+    c.inside += static_cast<int>(cov.inside);
+    c.total += static_cast<int>(cov.total + cov.skipped_invalid);
+    const AccuracySeries acc = accuracy_series(preds, truth);
+    ra_sum += acc.mean_ra;
+    c.min_cra = std::min(c.min_cra, acc.cra);
+  }
+  c.mean_ra = ra_sum / 10.0;
+  return c;
+}
+
+TEST(Prognoser, TrueEndOfLifeFallsInsideThe5To95PercentIntervalOverSeeds) {
+  // σ = 0.3 Gaussian (1.6 % of the rise to the threshold): measured 76 of 80 predictions inside (95 %),
+  // all valid, mean RA 0.60. A 90 % interval should cover about 90 %; we require at least 80 %.
+  const Campaign c = run_campaign(0.3, test::Noise::kGaussian);
+  EXPECT_EQ(c.total, 80);
+  EXPECT_EQ(c.invalid, 0);
+  EXPECT_EQ(c.unordered, 0);
+  EXPECT_GE(c.inside, 64) << c.inside << "/" << c.total;
+}
+
+TEST(Prognoser, HeavyTailedNoiseKeepsTheIntervalCalibratedAndAccuracyImprovesWithLessNoise) {
+  // Student-t(3) noise scaled to σ = 0.3: measured 74/80 inside, mean RA 0.62.
+  const Campaign heavy = run_campaign(0.3, test::Noise::kStudentT3);
+  EXPECT_EQ(heavy.unordered, 0);
+  EXPECT_GE(heavy.inside, 64) << heavy.inside << "/" << heavy.total;
+  // σ = 0.1: measured 74/80 inside, mean RA 0.82, lowest CRA 0.82 (paper §6.2: mean RA 0.87 on its data).
+  const Campaign low = run_campaign(0.1, test::Noise::kGaussian);
+  EXPECT_GE(low.inside, 64) << low.inside << "/" << low.total;
+  EXPECT_GT(low.mean_ra, 0.75);
+  EXPECT_GT(low.mean_ra, heavy.mean_ra);
+}
+
+TEST(Prognoser, KillAndRestartContinuesTheSameSequenceBitForBit) {
+  const test::TrueCurve curve;
+  const std::vector<FeatureSample> s = test::make_series(curve, 3, 0.3, 520.0);
+  const auto run = [&](std::size_t restart_every) {
+    std::vector<Output> out;
+    Prognoser p(test_config());
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      if (restart_every > 0 && k > 0 && k % restart_every == 0) {
+        const std::string saved = p.serialize();  // "kill": only the persisted text survives
+        std::string error;
+        std::optional<Prognoser> restored = Prognoser::deserialize(saved, &error);
+        EXPECT_TRUE(restored.has_value()) << error;
+        if (!restored) return out;
+        EXPECT_EQ(restored->serialize(), saved);
+        p = std::move(*restored);
+      }
+      Output o;
+      o.step = p.observe(s[k].flight_hours, s[k].feature);
+      if (s[k].flight_hours >= 280.0 && k % 4 == 0) o.rul = p.predict();
+      out.push_back(o);
+    }
+    return out;
+  };
+  const std::vector<Output> undisturbed = run(0);
+  const std::vector<Output> restarted = run(97);  // restarts before, during and after filter start-up
+  ASSERT_EQ(undisturbed.size(), restarted.size());
+  for (std::size_t k = 0; k < undisturbed.size(); ++k) expect_identical(undisturbed[k], restarted[k], k);
+  EXPECT_TRUE(undisturbed[undisturbed.size() - 1 - (undisturbed.size() - 1) % 4].rul.valid);
+}
+
+TEST(Prognoser, BadSamplesAreRejectedWithAReasonAndLeaveTheStateUnchanged) {
+  const test::TrueCurve curve;
+  const std::vector<FeatureSample> s = test::make_series(curve, 5, 0.3, 320.0);
+  Prognoser p(test_config());
+  for (const FeatureSample& x : s) ASSERT_TRUE(p.observe(x.flight_hours, x.feature).accepted);
+  const std::string before = p.serialize();
+  const RulEstimate rul_before = p.predict();
+  const double t = s.back().flight_hours;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Bad {
+    double t;
+    double y;
+    RejectReason reason;
+  };
+  for (const Bad& b : {Bad{nan, 10.0, RejectReason::kNonFiniteTime}, Bad{inf, 10.0, RejectReason::kNonFiniteTime},
+                       Bad{t + 1.0, nan, RejectReason::kNonFiniteFeature},
+                       Bad{t + 1.0, -inf, RejectReason::kNonFiniteFeature},
+                       Bad{t - 0.75, 10.0, RejectReason::kTimeWentBackwards},
+                       Bad{t, 10.0, RejectReason::kRepeatedTime}}) {
+    const StepResult r = p.observe(b.t, b.y);
+    EXPECT_FALSE(r.accepted);
+    EXPECT_EQ(r.reason, b.reason) << to_string(r.reason);
+    EXPECT_TRUE(r.filter_active);
+    EXPECT_EQ(p.serialize(), before);
+  }
+  const RulEstimate rul_after = p.predict();
+  EXPECT_EQ(rul_after.rul_p50_h, rul_before.rul_p50_h);
+  EXPECT_EQ(rul_after.rul_p95_h, rul_before.rul_p95_h);
+  // The next good sample is accepted as usual.
+  EXPECT_TRUE(p.observe(t + 0.75, curve(t + 0.75)).accepted);
+}
+
+TEST(Prognoser, InitialiseWithHistoryEqualsObservingItSampleBySample) {
+  const test::TrueCurve curve;
+  const std::vector<FeatureSample> s = test::make_series(curve, 8, 0.3, 300.0);
+  Prognoser streamed(test_config());
+  for (const FeatureSample& x : s) streamed.observe(x.flight_hours, x.feature);
+
+  std::vector<FeatureSample> history = s;
+  history.insert(history.begin() + 10, FeatureSample{history[9].flight_hours, 1e9});  // repeated time: rejected
+  Prognoser started(test_config());
+  started.observe(1.0, 2.0);  // state from before is discarded by initialize
+  const HistoryResult h = started.initialize(history);
+  EXPECT_EQ(h.accepted, s.size());
+  EXPECT_EQ(h.rejected, 1u);
+  EXPECT_EQ(started.serialize(), streamed.serialize());
+  EXPECT_TRUE(started.predict().valid);
+}
+
+TEST(Prognoser, TooFewPointsAndHealthyFeatureAreNotValidEstimates) {
+  Prognoser p(test_config());
+  EXPECT_EQ(p.predict().status, RulStatus::kTooFewPoints);
+  for (int k = 0; k < 29; ++k) p.observe(0.75 * k, 5.0);
+  EXPECT_FALSE(p.filter_active());
+  EXPECT_FALSE(p.predict().valid);
+  EXPECT_EQ(p.predict().status, RulStatus::kTooFewPoints);
+  // A flat healthy feature (deterministic wobble, no trend): the threshold is never reached.
+  for (int k = 29; k < 400; ++k) p.observe(0.75 * k, 5.0 + 0.1 * std::sin(0.7 * k));
+  const RulEstimate e = p.predict();
+  EXPECT_TRUE(p.filter_active());
+  EXPECT_FALSE(e.valid);
+  EXPECT_EQ(e.status, RulStatus::kHorizonExceeded);
+  EXPECT_NEAR(e.feature_estimate, 5.0, 0.1);
+}
+
+TEST(Prognoser, DeserializeRejectsCorruptState) {
+  const test::TrueCurve curve;
+  Prognoser p(test_config());
+  for (const FeatureSample& x : test::make_series(curve, 2, 0.3, 100.0)) p.observe(x.flight_hours, x.feature);
+  const std::string good = p.serialize();
+  std::string error;
+  EXPECT_FALSE(Prognoser::deserialize("{", &error).has_value());
+  EXPECT_FALSE(error.empty());
+  std::string wrong_format = good;
+  wrong_format.replace(wrong_format.find("prognoser/1"), 11, "prognoser/9");
+  EXPECT_FALSE(Prognoser::deserialize(wrong_format).has_value());
+  nlohmann::json j = nlohmann::json::parse(good);
+  j["particles"]["weight"].erase(0);
+  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  j = nlohmann::json::parse(good);
+  j["model"]["d"] = "-0x1p+0";
+  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  j = nlohmann::json::parse(good);
+  j["config"]["particle_count"] = 3;
+  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  EXPECT_TRUE(Prognoser::deserialize(good).has_value());
+}
+
+}  // namespace
+}  // namespace phm::prognostics
