@@ -29,3 +29,10 @@ else()
   add_test(NAME feature_fuzz_run COMMAND sh -c "echo 'clang++ not found: libFuzzer test skipped'; exit 77")
   set_tests_properties(feature_fuzz_run PROPERTIES LABELS feature SKIP_RETURN_CODE 77)
 endif()
+
+# The features on plant-model windows (needs the plant_sim library of the same tree).
+if(TARGET phm_plant_sim)
+  add_executable(feature_plant_test plant_windows_test.cpp)
+  target_link_libraries(feature_plant_test PRIVATE phm_feature_core phm_plant_sim GTest::gtest_main)
+  gtest_discover_tests(feature_plant_test PROPERTIES LABELS feature)
+endif()
