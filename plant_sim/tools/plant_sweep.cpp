@@ -6,7 +6,9 @@
 // plus the truth: faulted-phase RMS and the shorted-loop current. Usage:
 //   phm_plant_sweep [--params F] [--seeds N] [--first-seed S] [--inverter averaged|switching]
 //                   [--model eq5|interturn|both] [--max 0.7] [--step 0.05] [--phase 0|1|2]
-//                   [--cosim] [--csv FILE]
+//                   [--cosim] [--csv FILE] [--verbose] [--rtol R] [--reinit]
+//   phm_plant_sweep --validate [--max W_f] [--seeds N] [--model ...]: co-sim vs monolithic, tolerance
+//   refinement, energy residual and switching-vs-averaged RMS differences per seed.
 
 #include <algorithm>
 #include <cmath>
@@ -58,6 +60,51 @@ Features features(const AcquisitionWindow& w) {
   return f;
 }
 
+// --validate: the figures quoted in docs/plant-model.md for seeds first..first+n-1.
+int validate(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf, FaultModel fm) {
+  std::printf("# validation, W_f %.2f on phase a, %s model\n", wf, fm == FaultModel::kPaperEq5 ? "eq5" : "interturn");
+  std::printf("%5s %9s %9s %11s %11s %11s %11s %9s %9s\n", "seed", "f1_mono", "f1_cosim", "cosim_dRMS%",
+              "tol_dRMS%", "energy_res%", "sw_dRMS%", "wall_av", "wall_co");
+  for (int s = 0; s < seeds; ++s) {
+    HealthState mon;
+    mon.fault_ratio[0] = wf;
+    TestOptions o;
+    o.seed = first_seed + static_cast<std::uint64_t>(s);
+    o.fault_model = fm;
+    o.energy_audit = true;
+    const PairTestResult mono = run_pair_test(params, mon, HealthState{}, o);
+    o.energy_audit = false;
+    o.execution = ExecutionMode::kCoSimulation;
+    const PairTestResult co = run_pair_test(params, mon, HealthState{}, o);
+    o.execution = ExecutionMode::kMonolithic;
+    o.solver.rtol *= 0.5;
+    o.solver.atol_scale *= 0.5;
+    const PairTestResult fine = run_pair_test(params, mon, HealthState{}, o);
+    o.solver = SolverOptions{};
+    o.inverter = InverterLevel::kSwitching;
+    PlantParams short_p = params;  // switching level on a 0.2 s test (cost)
+    short_p.test.duration_s = 0.2;
+    short_p.test.acquisition_start_s = 0.1;
+    short_p.test.force_ramp_time_s = 0.05;
+    const PairTestResult sw = run_pair_test(short_p, mon, HealthState{}, o);
+    o.inverter = InverterLevel::kAveraged;
+    const PairTestResult av = run_pair_test(short_p, mon, HealthState{}, o);
+    double d_co = 0, d_tol = 0, d_sw = 0;
+    for (std::size_t j = 0; j < 3; ++j) {
+      for (const auto* pr : {&mono.monitored_truth, &mono.opposing_truth}) (void)pr;
+      d_co = std::max({d_co, std::abs(co.monitored_truth.phase_current_rms_a[j] / mono.monitored_truth.phase_current_rms_a[j] - 1),
+                       std::abs(co.opposing_truth.phase_current_rms_a[j] / mono.opposing_truth.phase_current_rms_a[j] - 1)});
+      d_tol = std::max({d_tol, std::abs(fine.monitored_truth.phase_current_rms_a[j] / mono.monitored_truth.phase_current_rms_a[j] - 1),
+                        std::abs(fine.opposing_truth.phase_current_rms_a[j] / mono.opposing_truth.phase_current_rms_a[j] - 1)});
+      d_sw = std::max(d_sw, std::abs(sw.monitored_truth.phase_current_rms_a[j] / av.monitored_truth.phase_current_rms_a[j] - 1));
+    }
+    std::printf("%5llu %9.4f %9.4f %11.5f %11.5f %11.5f %11.4f %9.3f %9.3f\n", static_cast<unsigned long long>(o.seed),
+                features(mono.monitored).f1, features(co.monitored).f1, 100 * d_co, 100 * d_tol,
+                100 * mono.energy->residual_relative(), 100 * d_sw, mono.wall_time_s, co.wall_time_s);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -67,8 +114,8 @@ int main(int argc, char** argv) {
     std::uint64_t first_seed = 1;
     double wf_max = 0.7, wf_step = 0.05;
     InverterLevel inverter = InverterLevel::kAveraged;
-    bool cosim = false, verbose = false, reinit = false;
-    double rtol = 1e-6;
+    bool cosim = false, verbose = false, reinit = false, do_validate = false;
+    double rtol = SolverOptions{}.rtol;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto next = [&]() -> std::string {
@@ -85,6 +132,7 @@ int main(int argc, char** argv) {
       else if (a == "--csv") csv = next();
       else if (a == "--cosim") cosim = true;
       else if (a == "--verbose") verbose = true;
+      else if (a == "--validate") do_validate = true;
       else if (a == "--reinit") reinit = true;
       else if (a == "--rtol") rtol = std::stod(next());
       else if (a == "--inverter") {
@@ -100,6 +148,10 @@ int main(int argc, char** argv) {
     if (model == "eq5" || model == "both") models.push_back(FaultModel::kPaperEq5);
     if (model == "interturn" || model == "both") models.push_back(FaultModel::kInterTurn);
     if (models.empty()) throw std::invalid_argument("--model eq5|interturn|both");
+    if (do_validate) {
+      for (FaultModel fm : models) validate(params, first_seed, seeds, wf_max, fm);
+      return 0;
+    }
     FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
     if (!csv.empty() && !out) throw std::runtime_error(csv + ": cannot open");
     if (out) std::fprintf(out, "model,wf,seed,f1,f2,f3,fv,faulted_rms_true,fault_loop_rms,wall_s\n");

@@ -1,0 +1,40 @@
+// Real-time factor of one 1-second §4 pair test (both actuators + surface), per inverter level
+// and execution mode. The counter "realtime_x" is simulated seconds per wall-clock second.
+#include <benchmark/benchmark.h>
+
+#include "phm/plant_sim/plant_sim.hpp"
+
+namespace {
+
+using namespace phm::plant;
+
+void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, double wf) {
+  const PlantParams p = default_params();
+  HealthState mon;
+  mon.fault_ratio[0] = wf;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    TestOptions o;
+    o.seed = seed++;
+    o.inverter = level;
+    o.execution = mode;
+    PairTestResult r = run_pair_test(p, mon, HealthState{}, o);
+    benchmark::DoNotOptimize(r.monitored.i_a.data());
+  }
+  state.counters["realtime_x"] =
+      benchmark::Counter(p.test.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0); }
+void BM_PairTestAveragedCoSim(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0); }
+void BM_PairTestAveragedInterTurn03(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3); }
+void BM_PairTestSwitchingMonolithic(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kMonolithic, 0.0); }
+
+BENCHMARK(BM_PairTestAveragedMonolithic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PairTestAveragedCoSim)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PairTestAveragedInterTurn03)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PairTestSwitchingMonolithic)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();
