@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -88,18 +90,18 @@ struct Campaign {
   double min_cra = 1.0;
 };
 
-Campaign run_campaign(double sigma, test::Noise noise) {
-  const test::TrueCurve curve;
+Campaign run_campaign(double sigma, test::Noise noise, const test::TrueCurve& curve = test::TrueCurve{},
+                      double t_first_h = 300.0, std::uint64_t seeds = 10) {
   const double t_eol = curve.time_to(kThreshold);
   Campaign c;
   double ra_sum = 0.0;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
     const std::vector<FeatureSample> s = test::make_series(curve, seed, sigma, t_eol - 1.0, 0.75, noise);
     Prognoser p(test_config());
     std::vector<RulPrediction> preds;
     for (std::size_t k = 0; k < s.size(); ++k) {
       p.observe(s[k].flight_hours, s[k].feature);
-      if (s[k].flight_hours < 300.0 || k % 40 != 0) continue;
+      if (s[k].flight_hours < t_first_h || k % 40 != 0) continue;
       const RulEstimate r = p.predict();
       preds.push_back(RulPrediction{r.prediction_time_h, r.rul_p05_h, r.rul_p50_h, r.rul_p95_h, r.valid});
       if (!r.valid) ++c.invalid;
@@ -114,30 +116,54 @@ Campaign run_campaign(double sigma, test::Noise noise) {
     ra_sum += acc.mean_ra;
     c.min_cra = std::min(c.min_cra, acc.cra);
   }
-  c.mean_ra = ra_sum / 10.0;
+  c.mean_ra = ra_sum / static_cast<double>(seeds);
+  if (std::getenv("PHM_PROGNOSTICS_VERBOSE") != nullptr)
+    std::printf("campaign sigma=%.2f inside=%d/%d invalid=%d mean_ra=%.3f min_cra=%.3f\n", sigma, c.inside, c.total,
+                c.invalid, c.mean_ra, c.min_cra);
   return c;
 }
 
 TEST(Prognoser, TrueEndOfLifeFallsInsideThe5To95PercentIntervalOverSeeds) {
   // σ = 0.3 Gaussian (1.6 % of the rise to the threshold): measured 76 of 80 predictions inside (95 %),
-  // all valid, mean RA 0.60. A 90 % interval should cover about 90 %; we require at least 80 %.
+  // all valid, mean RA 0.75. A 90 % interval should cover about 90 %; we require at least 80 %.
   const Campaign c = run_campaign(0.3, test::Noise::kGaussian);
   EXPECT_EQ(c.total, 80);
   EXPECT_EQ(c.invalid, 0);
   EXPECT_EQ(c.unordered, 0);
   EXPECT_GE(c.inside, 64) << c.inside << "/" << c.total;
+  EXPECT_GT(c.mean_ra, 0.65);
 }
 
 TEST(Prognoser, HeavyTailedNoiseKeepsTheIntervalCalibratedAndAccuracyImprovesWithLessNoise) {
-  // Student-t(3) noise scaled to σ = 0.3: measured 74/80 inside, mean RA 0.62.
+  // Student-t(3) noise scaled to σ = 0.3: measured 74/80 inside, mean RA 0.76.
   const Campaign heavy = run_campaign(0.3, test::Noise::kStudentT3);
   EXPECT_EQ(heavy.unordered, 0);
   EXPECT_GE(heavy.inside, 64) << heavy.inside << "/" << heavy.total;
-  // σ = 0.1: measured 74/80 inside, mean RA 0.82, lowest CRA 0.82 (paper §6.2: mean RA 0.87 on its data).
+  // σ = 0.1: measured 73/80 inside, mean RA 0.87, lowest CRA 0.84 (paper §6.2: mean RA 0.87 on its data).
   const Campaign low = run_campaign(0.1, test::Noise::kGaussian);
   EXPECT_GE(low.inside, 64) << low.inside << "/" << low.total;
-  EXPECT_GT(low.mean_ra, 0.75);
+  EXPECT_GT(low.mean_ra, 0.8);
   EXPECT_GT(low.mean_ra, heavy.mean_ra);
+}
+
+TEST(Prognoser, IntervalStaysCalibratedOnCurvesTheDefaultsWereNotTunedOn) {
+  // Pure exponential (b = 0, c = 1, d = 0.004 /h, EOL 736 h) from t = 400 h, and a fast degradation
+  // (b = 1e-4 /h², c = 0.5, d = 0.012 /h, EOL 265 h, cf. the paper's 315 h case) from t = 150 h; σ = 0.3,
+  // 5 seeds each. Measured 54/55 and 19/20 inside, mean RA 0.83 and 0.83.
+  test::TrueCurve exponential;
+  exponential.b = 0.0;
+  exponential.c = 1.0;
+  exponential.d = 0.004;
+  const Campaign e = run_campaign(0.3, test::Noise::kGaussian, exponential, 400.0, 5);
+  EXPECT_EQ(e.unordered, 0);
+  EXPECT_GE(e.inside, (e.total * 8) / 10) << e.inside << "/" << e.total;
+  test::TrueCurve fast;
+  fast.b = 1e-4;
+  fast.c = 0.5;
+  fast.d = 0.012;
+  const Campaign f = run_campaign(0.3, test::Noise::kGaussian, fast, 150.0, 5);
+  EXPECT_EQ(f.unordered, 0);
+  EXPECT_GE(f.inside, (f.total * 8) / 10) << f.inside << "/" << f.total;
 }
 
 TEST(Prognoser, KillAndRestartContinuesTheSameSequenceBitForBit) {

@@ -37,7 +37,7 @@ double DegradationModel::c() const noexcept {
 
 ModelFitter::ModelFitter(const ModelFitOptions& options, std::size_t capacity)
     : options_(options),
-      d_min_(1e-4 * options.max_exp_rate_per_h * options.time_scale_h),
+      d_min_(options.min_exp_rate_per_h * options.time_scale_h),
       d_max_(options.max_exp_rate_per_h * options.time_scale_h),
       exp_col_(static_cast<Eigen::Index>(capacity)),
       jd_col_(static_cast<Eigen::Index>(capacity)),

@@ -17,6 +17,8 @@ std::optional<std::string> PrognoserConfig::validate() const {
   if (!finite_pos(min_noise_std)) bad("min_noise_std", "must be finite and > 0");
   if (!finite_pos(fit.time_scale_h)) bad("time_scale_h", "must be finite and > 0");
   if (!finite_pos(fit.max_exp_rate_per_h)) bad("max_exp_rate_per_h", "must be finite and > 0");
+  if (!finite_pos(fit.min_exp_rate_per_h) || !(fit.min_exp_rate_per_h < fit.max_exp_rate_per_h))
+    bad("min_exp_rate_per_h", "must be finite, > 0 and < max_exp_rate_per_h");
   if (!(std::isfinite(fit.ridge) && fit.ridge >= 0.0)) bad("ridge", "must be finite and >= 0");
   if (fit.lm_iterations < 0 || fit.lm_iterations > 50) bad("lm_iterations", "must be in [0, 50]");
   if (fit.grid_points < 2 || fit.grid_points > 1000) bad("grid_points", "must be in [2, 1000]");
@@ -50,6 +52,7 @@ nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
                         {"min_noise_std", c.min_noise_std},
                         {"time_scale_h", c.fit.time_scale_h},
                         {"max_exp_rate_per_h", c.fit.max_exp_rate_per_h},
+                        {"min_exp_rate_per_h", c.fit.min_exp_rate_per_h},
                         {"ridge", c.fit.ridge},
                         {"lm_iterations", c.fit.lm_iterations},
                         {"grid_points", c.fit.grid_points},
@@ -91,6 +94,7 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
       else if (key == "min_noise_std") { need_number(); c.min_noise_std = v.get<double>(); }
       else if (key == "time_scale_h") { need_number(); c.fit.time_scale_h = v.get<double>(); }
       else if (key == "max_exp_rate_per_h") { need_number(); c.fit.max_exp_rate_per_h = v.get<double>(); }
+      else if (key == "min_exp_rate_per_h") { need_number(); c.fit.min_exp_rate_per_h = v.get<double>(); }
       else if (key == "ridge") { need_number(); c.fit.ridge = v.get<double>(); }
       else if (key == "lm_iterations") { need_integer(); c.fit.lm_iterations = v.get<int>(); }
       else if (key == "grid_points") { need_integer(); c.fit.grid_points = v.get<int>(); }

@@ -17,7 +17,7 @@
 // squares, solved exactly under B ≥ 0 and C_r ≥ 0 by enumerating the four active sets. D is tuned by a bounded
 // Levenberg–Marquardt step on the profile (variable projection): the D-component of the joint Gauss–Newton
 // step, accepted only if the profile residual decreases. D is bounded to [D_min, D_max] (D_max =
-// max_exp_rate_per_h·T_s, D_min = 1e-4·D_max). A coarse log-spaced grid over the bounds gives the initial guess
+// max_exp_rate_per_h·T_s, D_min = min_exp_rate_per_h·T_s). A coarse log-spaced grid over the bounds gives the initial guess
 // on the first fit and every `grid_search_every` fits (to leave a local minimum); otherwise the previous D
 // warm-starts the search. Everything is deterministic.
 //
@@ -79,6 +79,7 @@ class DegradationModel {
 struct ModelFitOptions {
   double time_scale_h = 100.0;          // T_s
   double max_exp_rate_per_h = 0.05;     // D_max / T_s: fastest e-folding 20 h
+  double min_exp_rate_per_h = 5e-4;     // D_min / T_s: slowest e-folding 2000 h (≈ linear over the horizon)
   double ridge = 1e-10;                 // Tikhonov term on the equilibrated normal equations
   int lm_iterations = 2;                // LM iterations on D per fit (warm start)
   int grid_points = 32;                 // log-spaced D grid for the initial guess
