@@ -144,6 +144,46 @@ TEST(DataDrivenDetector, DetectsExponentialGrowthEarly) {
   EXPECT_LE(g.early, 0.30);
 }
 
+TEST(DataDrivenDetector, LowerTailDetectsAFallingFeature) {
+  DetectorConfig c;
+  c.tail = Tail::kLower;
+  DataDrivenDetector d = make(c);
+  test::Rng rng(8);
+  for (int i = 0; i < 100; ++i) d.observe(20.0 + rng.normal(), 0.0);
+  AnomalyResult r;
+  for (int i = 0; i < 60 && !r.detected; ++i) {
+    r = d.observe(20.0 + rng.normal(), 1.0);  // healthy: no detection
+    EXPECT_FALSE(r.detected) << i;
+  }
+  for (int i = 0; i < 60 && !r.detected; ++i) r = d.observe(15.0 + rng.normal(), 2.0);  // falls 5 sigma
+  EXPECT_TRUE(r.detected);
+  EXPECT_EQ(r.detection_flight_hours, 2.0);
+  DataDrivenDetector upper = make();  // the upper-tail detector ignores the same fall
+  test::Rng rng2(8);
+  for (int i = 0; i < 100; ++i) upper.observe(20.0 + rng2.normal(), 0.0);
+  for (int i = 0; i < 100; ++i) r = upper.observe(15.0 + rng2.normal(), 2.0);
+  EXPECT_FALSE(r.detected);
+  EXPECT_EQ(r.confidence, 0.0);
+}
+
+// The premise of §5.2, made explicit: a fault already present while the baseline is built raises the
+// threshold with it, and the same level is then not detected. The baseline is never updated afterwards.
+TEST(DataDrivenDetector, AFaultInsideTheBaselineIsNotDetected) {
+  test::SeriesSpec spec;
+  spec.shape = test::FaultShape::kStep;
+  spec.change_index = 0;  // W_f = 0.1 from the first sample
+  spec.length = 400;
+  const auto x = test::make_series(spec, 21);
+  DataDrivenDetector d = make();
+  AnomalyResult r;
+  std::size_t flagged = 0;
+  for (std::size_t i = 0; i < x.feature.size(); ++i) {
+    r = d.observe(x.feature[i], x.flight_hours[i]);
+    flagged += r.confidence >= 0.95 ? 1 : 0;
+  }
+  EXPECT_LT(flagged, 20u);  // only chance-level decisions (per-decision rate <= 3.3 % of 251)
+}
+
 TEST(DataDrivenDetector, RestartAnywhereContinuesBitIdentically) {
   test::SeriesSpec spec;
   spec.shape = test::FaultShape::kExponential;
