@@ -35,7 +35,12 @@ int main(int argc, char** argv) {
   SeriesSpec iid;
   SeriesSpec seasonal;
   seasonal.seasonal_amplitude_a = 0.5;
-  for (const auto& [label, spec] : {std::pair{"i.i.d. t5", iid}, std::pair{"seasonal 0.5 A", seasonal}}) {
+  // The data follow 6 + 15 W_f + 50 W_f^2 A (half the placeholder's sensitivity at small W_f) while the
+  // filter keeps the linear placeholder map: a mis-fitted Eq. 19.
+  SeriesSpec mismatch;
+  mismatch.map = phm::anomaly::CubicMap{0.0, 50.0, -115.0, 71.0};
+  for (const auto& [label, spec] : {std::pair{"i.i.d. t5", iid}, std::pair{"seasonal 0.5 A", seasonal},
+                                    std::pair{"map mismatch", mismatch}}) {
     for (DetectorKind kind : {DetectorKind::kDataDriven, DetectorKind::kParticleFilter}) {
       DetectorConfig c;
       c.kind = kind;
