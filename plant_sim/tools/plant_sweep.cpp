@@ -20,6 +20,9 @@
 #include <vector>
 
 #include "phm/plant_sim/plant_sim.hpp"
+#ifdef PHM_HAVE_FEATURE_CORE
+#include "phm/feature/features.hpp"
+#endif
 
 namespace {
 
@@ -43,6 +46,26 @@ double rms_diff(const std::vector<float>& a, const std::vector<float>& b) {
   return a.empty() ? 0.0 : std::sqrt(s / static_cast<double>(a.size()));
 }
 
+#ifdef PHM_HAVE_FEATURE_CORE
+constexpr const char* kFeatureSource = "phm_feature_core (compute_features, default FeatureOptions)";
+Features features(const AcquisitionWindow& w) {
+  phm::feature::WindowView v;
+  v.actuator_id = "monitored";
+  v.sample_rate_hz = w.sample_rate_hz;
+  v.i_a = w.i_a;
+  v.i_b = w.i_b;
+  v.i_c = w.i_c;
+  v.v_a = w.v_a;
+  v.v_b = w.v_b;
+  v.v_c = w.v_c;
+  v.ihat_a = w.ihat_a;
+  v.ihat_b = w.ihat_b;
+  v.ihat_c = w.ihat_c;
+  const phm::feature::Features r = phm::feature::compute_features(v, phm::feature::FeatureOptions{});
+  return Features{r.f1, r.f2, r.f3, std::isnan(r.fv) ? 0.0 : r.fv};
+}
+#else
+constexpr const char* kFeatureSource = "local (Eq. 14-16, Eq. 28 with V_off = 1 V, population std)";
 Features features(const AcquisitionWindow& w) {
   Features f;
   const double r[3] = {rms(w.i_a), rms(w.i_b), rms(w.i_c)};
@@ -59,6 +82,7 @@ Features features(const AcquisitionWindow& w) {
   }
   return f;
 }
+#endif
 
 // --validate: the figures quoted in docs/plant-model.md for seeds first..first+n-1.
 int validate(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf, FaultModel fm) {
@@ -158,6 +182,7 @@ int main(int argc, char** argv) {
     const int n_wf = static_cast<int>(std::floor(wf_max / wf_step + 1e-9)) + 1;
     for (FaultModel fm : models) {
       const char* name = fm == FaultModel::kPaperEq5 ? "eq5" : "interturn";
+      std::printf("# features: %s\n", kFeatureSource);
       std::printf("# fault model %s, inverter %s, %d seed(s) from %llu, faulted phase %d\n", name,
                   inverter == InverterLevel::kAveraged ? "averaged" : "switching", seeds,
                   static_cast<unsigned long long>(first_seed), phase);

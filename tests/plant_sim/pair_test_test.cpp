@@ -155,7 +155,7 @@ TEST(PairTest, CvodeAndErkAgreeOnTheAveragedLevel) {
   o.seed = 8;
   const PairTestResult a = run_pair_test(default_params(), faulted(0.2), HealthState{}, o);
   o.solver.averaged = AveragedIntegrator::kCvodeBdf;
-  o.solver.rtol = 1e-6;
+  o.solver.rtol = 1e-5;
   const PairTestResult b = run_pair_test(default_params(), faulted(0.2), HealthState{}, o);
   for (std::size_t j = 0; j < 3; ++j)
     EXPECT_NEAR(a.monitored_truth.phase_current_rms_a[j] / b.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3);
