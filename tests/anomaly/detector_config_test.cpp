@@ -151,3 +151,36 @@ TEST(DetectorFactory, DeserializeDispatchesOnKindAndRejectsGarbage) {
 
 }  // namespace
 }  // namespace phm::anomaly
+
+namespace phm::anomaly {
+namespace {
+
+// Untrusted feature values at the edges of double: confidence stays in [0, 1], the state stays finite
+// (it still serialises and restores), for both detectors.
+TEST(Detectors, ExtremeFiniteFeaturesKeepTheStateFiniteAndRestorable) {
+  const double big = std::numeric_limits<double>::max();
+  const double values[] = {6.0, big, -big, 1e-308, 0.0, -0.0, 1e300, -1e300, 6.1, big, 5.9};
+  for (DetectorKind kind : {DetectorKind::kDataDriven, DetectorKind::kParticleFilter}) {
+    DetectorConfig c;
+    c.kind = kind;
+    c.baseline_size = 20;
+    c.window_size = 10;
+    c.particle_count = 50;
+    auto made = make_detector(c);
+    ASSERT_TRUE(made.ok()) << made.error;
+    auto d = std::move(*made.value);
+    for (int round = 0; round < 5; ++round) {
+      for (double v : values) {
+        const AnomalyResult r = d->observe(v, 1.0);
+        EXPECT_GE(r.confidence, 0.0);
+        EXPECT_LE(r.confidence, 1.0);
+        const auto back = deserialize_detector(d->serialize());
+        ASSERT_TRUE(back.ok()) << to_string(kind) << ": " << back.error;
+        ASSERT_EQ((*back.value)->serialize(), d->serialize());
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace phm::anomaly

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstdint>
 #include <vector>
 
@@ -35,7 +37,11 @@ struct GrowthStats {
 inline std::unique_ptr<Detector> detector_for(DetectorConfig c, std::uint64_t k) {
   c.seed = 1000 + k;
   auto d = make_detector(c);
-  return std::move(*d.value);  // the configurations used here are valid; a failure is a test bug
+  if (!d) {  // the configurations used here are valid; a failure is a bug in the caller
+    std::fprintf(stderr, "invalid detector configuration: %s\n", d.error.c_str());
+    std::abort();
+  }
+  return std::move(*d.value);
 }
 
 inline HealthyStats healthy_stats(const DetectorConfig& c, std::size_t series, std::size_t length,

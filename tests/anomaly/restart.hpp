@@ -10,8 +10,10 @@
 namespace phm::anomaly::test {
 
 inline void expect_restart_is_invisible(const DetectorConfig& config, const Series& x, std::size_t cut) {
-  auto straight = std::move(*make_detector(config).value);
-  auto first = std::move(*make_detector(config).value);
+  auto made_straight = make_detector(config), made_first = make_detector(config);
+  ASSERT_TRUE(made_straight.ok() && made_first.ok()) << made_straight.error;
+  auto straight = std::move(*made_straight.value);
+  auto first = std::move(*made_first.value);
   std::vector<AnomalyResult> expected;
   for (std::size_t i = 0; i < x.feature.size(); ++i) {
     expected.push_back(straight->observe(x.feature[i], x.flight_hours[i]));
