@@ -29,11 +29,13 @@ void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::
 void BM_PairTestAveragedCoSim(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0); }
 void BM_PairTestAveragedInterTurn03(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3); }
 void BM_PairTestSwitchingMonolithic(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kMonolithic, 0.0); }
+void BM_PairTestSwitchingCoSim(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kCoSimulation, 0.0); }
 
 BENCHMARK(BM_PairTestAveragedMonolithic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedCoSim)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedInterTurn03)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestSwitchingMonolithic)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PairTestSwitchingCoSim)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 

@@ -209,7 +209,9 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   if (inter_turn_) constraint_(2, 3) = 1.0;
   Eigen::Matrix3d network = constraint_ * winding_l_ * winding_map_;
   if (!inter_turn_) network.row(2) << 0.0, 0.0, 1.0;
-  network_lu_.compute(network);
+  // Constant over a test and solved at every RHS evaluation: keep its inverse (formed once from
+  // the LU factors; the matrix is well conditioned, cond < 1e3 for W_f <= 0.9).
+  network_inv_ = network.partialPivLu().inverse();
 
   // Controller design on the nominal parameters.
   ratio_rad_per_m_ = transmission_ratio_rad_per_m(n);
@@ -280,13 +282,12 @@ double ActuatorModel::force_command_n(double t) const {
   return -full * std::clamp(t / tp.force_ramp_time_s, 0.0, 1.0);
 }
 
-Vec3 ActuatorModel::pole_duty_averaged(const double* x, double& vd_unsat, double& vq_unsat, double& vd,
-                                       double& vq, double& ed, double& eq) const noexcept {
+Vec3 ActuatorModel::pole_duty_averaged(const double* x, const Vec3& sn, const Vec3& cs, double& vd_unsat,
+                                       double& vq_unsat, double& vd, double& vq, double& ed,
+                                       double& eq) const noexcept {
   // Continuous (analog-equivalent) d-q PI on the filtered current feedback, Park transforms
-  // on the rotor angle, EMF/cross-coupling feed-forward on the held speed estimate.
-  const double th = electrical_angle(x);
-  Vec3 sn, cs;
-  three_phase(std::sin(th), std::cos(th), sn, cs);
+  // on the rotor angle (sn, cs: sin and cos of theta_e - phi_j), EMF/cross-coupling feed-forward
+  // on the held speed estimate.
   const Vec3 is(x[kSensIa], x[kSensIb], x[kSensIc]);
   const double id = (2.0 / 3.0) * cs.dot(is);
   const double iq = -(2.0 / 3.0) * sn.dot(is);
@@ -295,7 +296,7 @@ Vec3 ActuatorModel::pole_duty_averaged(const double* x, double& vd_unsat, double
   const double we = pole_pairs_ * speed_est_;
   vd_unsat = kp_i_ * ed + x[kXiD] - we * ld_nom_ * iq_ref_;
   vq_unsat = kp_i_ * eq + x[kXiQ] + we * (flux_nom_ + ld_nom_ * id_ref_);
-  const double mag = std::hypot(vd_unsat, vq_unsat);
+  const double mag = std::sqrt(vd_unsat * vd_unsat + vq_unsat * vq_unsat);
   const double scale = mag > v_max_ ? v_max_ / mag : 1.0;
   vd = vd_unsat * scale;
   vq = vq_unsat * scale;
@@ -312,9 +313,12 @@ void ActuatorModel::evaluate_electrical(const double* x, Electrical& e) const no
   const double th = electrical_angle(x);
   const double we = pole_pairs_ * x[kOmegaM];
   Vec3 sn, cs, sn5, cs5;
-  three_phase(std::sin(th), std::cos(th), sn, cs);
+  const double s1 = std::sin(th), c1 = std::cos(th);
+  three_phase(s1, c1, sn, cs);
   // 5 (theta - phi_j) = 5 theta - 5 phi_j, and -5 phi_j = +phi_j (mod 2 pi): sequence reversed.
-  const double s5 = std::sin(5.0 * th), c5 = std::cos(5.0 * th);
+  // sin 5x and cos 5x by the multiple-angle polynomials (one sincos per evaluation).
+  const double s5 = s1 * (16.0 * s1 * s1 * s1 * s1 - 20.0 * s1 * s1 + 5.0);
+  const double c5 = c1 * (16.0 * c1 * c1 * c1 * c1 - 20.0 * c1 * c1 + 5.0);
   three_phase(s5, c5, sn5, cs5);
   std::swap(sn5[1], sn5[2]);
   e.dlam = -flux_ * (sn + 5.0 * h5_ * sn5);  // d lambda_j / d theta_e (Eq. 2 flux shape)
@@ -335,7 +339,7 @@ void ActuatorModel::evaluate_electrical(const double* x, Electrical& e) const no
   Vec3 duty;
   if (spec_.inverter == InverterLevel::kAveraged) {
     double vdu, vqu, vd, vq, ed, eq;
-    duty = pole_duty_averaged(x, vdu, vqu, vd, vq, ed, eq);
+    duty = pole_duty_averaged(x, sn, cs, vdu, vqu, vd, vq, ed, eq);
     e.xi_d_dot = ki_i_ * ed + (ki_i_ / kp_i_) * (vd - vdu);  // back-calculation anti-windup
     e.xi_q_dot = ki_i_ * eq + (ki_i_ / kp_i_) * (vq - vqu);
   } else {
@@ -350,7 +354,7 @@ void ActuatorModel::evaluate_electrical(const double* x, Electrical& e) const no
   rhs[1] = e.pole_u[1] - e.pole_u[2];
   rhs[2] = inter_turn_ ? fault_r_ * x[kIf] : 0.0;
   rhs -= constraint_ * drop;
-  e.di = network_lu_.solve(rhs);
+  e.di = network_inv_ * rhs;
   e.copper_w = e.r.dot(e.iw.cwiseProduct(e.iw)) + (inter_turn_ ? fault_r_ * x[kIf] * x[kIf] : 0.0);
 }
 
@@ -524,7 +528,7 @@ Vec3 ActuatorModel::pwm_period_start(double t, const double* x) {
   const double we = pole_pairs_ * speed_est_;
   const double vdu = kp_i_ * ed + xi_d_dig_ - we * ld_nom_ * iq_ref_;
   const double vqu = kp_i_ * eq + xi_q_dig_ + we * (flux_nom_ + ld_nom_ * id_ref_);
-  const double mag = std::hypot(vdu, vqu);
+  const double mag = std::sqrt(vdu * vdu + vqu * vqu);
   const double scale = mag > v_max_ ? v_max_ / mag : 1.0;
   const double vd = vdu * scale, vq = vqu * scale;
   xi_d_dig_ += pwm_period_ * (ki_i_ * ed + (ki_i_ / kp_i_) * (vd - vdu));

@@ -87,7 +87,7 @@ int ErkSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) {
 }
 
 ErkSolver::ErkSolver(int n, RhsFn f, void* user, double t0, const double* y0, double rtol,
-                     const std::vector<double>& atol)
+                     const std::vector<double>& atol, bool second_order)
     : n_(n), shim_{f, user}, ctx_(make_context()) {
   y_ = make_vector(n, y0, ctx_.get());
   atol_ = make_vector(n, atol.data(), ctx_.get());
@@ -95,7 +95,8 @@ ErkSolver::ErkSolver(int n, RhsFn f, void* user, double t0, const double* y0, do
   if (!mem_) throw std::runtime_error("ERKStepCreate failed");
   check(ERKStepSVtolerances(mem_.get(), rtol, atol_.get()), "ERKStepSVtolerances");
   check(ERKStepSetUserData(mem_.get(), &shim_), "ERKStepSetUserData");
-  check(ERKStepSetTableNum(mem_.get(), ARKODE_BOGACKI_SHAMPINE_4_2_3), "ERKStepSetTableNum");
+  check(ERKStepSetTableNum(mem_.get(), second_order ? ARKODE_HEUN_EULER_2_1_2 : ARKODE_BOGACKI_SHAMPINE_4_2_3),
+        "ERKStepSetTableNum");
   check(ERKStepSetMaxNumSteps(mem_.get(), 100000), "ERKStepSetMaxNumSteps");
 }
 

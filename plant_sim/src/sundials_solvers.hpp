@@ -58,7 +58,9 @@ class CvodeSolver {
 
 class ErkSolver {
  public:
-  ErkSolver(int n, RhsFn f, void* user, double t0, const double* y0, double rtol, const std::vector<double>& atol);
+  // second_order: Heun-Euler 2(1) (short PWM pieces), else Bogacki-Shampine 3(2).
+  ErkSolver(int n, RhsFn f, void* user, double t0, const double* y0, double rtol, const std::vector<double>& atol,
+            bool second_order = false);
   // Integrates one smooth piece [t0, t1] from y (in/out), restarting the method at t0 (the
   // right-hand side changed there: a PWM edge).
   void integrate_piece(double t0, double t1, double* y);

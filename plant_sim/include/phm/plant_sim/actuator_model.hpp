@@ -100,8 +100,8 @@ class ActuatorModel {
  private:
   struct Electrical;  // evaluated electrical quantities shared by derivatives and power_flows
   void evaluate_electrical(const double* x, Electrical& e) const noexcept;
-  Vec3 pole_duty_averaged(const double* x, double& vd_unsat, double& vq_unsat, double& vd,
-                          double& vq, double& ed, double& eq) const noexcept;
+  Vec3 pole_duty_averaged(const double* x, const Vec3& sn, const Vec3& cs, double& vd_unsat,
+                          double& vq_unsat, double& vd, double& vq, double& ed, double& eq) const noexcept;
   double quantize(double v, double range, int bits) const;
 
   // Independent, portable Gaussian streams (Box-Muller on 53-bit uniforms), one per sensor
@@ -124,7 +124,7 @@ class ActuatorModel {
   std::array<int, 4> winding_phase_{0, 1, 2, 0};
   Eigen::Matrix<double, 4, 3> winding_map_ = Eigen::Matrix<double, 4, 3>::Zero();  // I_w = C x_i
   Eigen::Matrix<double, 3, 4> constraint_ = Eigen::Matrix<double, 3, 4>::Zero();   // A
-  Eigen::PartialPivLU<Eigen::Matrix3d> network_lu_;
+  Eigen::Matrix3d network_inv_ = Eigen::Matrix3d::Identity();
   double fault_r_ = 0.0;
   // Constants derived from the parameters.
   int pole_pairs_ = 4;
