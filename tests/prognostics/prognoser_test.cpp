@@ -124,7 +124,7 @@ Campaign run_campaign(double sigma, test::Noise noise, const test::TrueCurve& cu
 }
 
 TEST(Prognoser, TrueEndOfLifeFallsInsideThe5To95PercentIntervalOverSeeds) {
-  // σ = 0.3 Gaussian (1.6 % of the rise to the threshold): measured 76 of 80 predictions inside (95 %),
+  // σ = 0.3 Gaussian (1.6 % of the rise to the threshold): measured 75 of 80 predictions inside (94 %),
   // all valid, mean RA 0.75. A 90 % interval should cover about 90 %; we require at least 80 %.
   const Campaign c = run_campaign(0.3, test::Noise::kGaussian);
   EXPECT_EQ(c.total, 80);
@@ -139,7 +139,7 @@ TEST(Prognoser, HeavyTailedNoiseKeepsTheIntervalCalibratedAndAccuracyImprovesWit
   const Campaign heavy = run_campaign(0.3, test::Noise::kStudentT3);
   EXPECT_EQ(heavy.unordered, 0);
   EXPECT_GE(heavy.inside, 64) << heavy.inside << "/" << heavy.total;
-  // σ = 0.1: measured 73/80 inside, mean RA 0.87, lowest CRA 0.84 (paper §6.2: mean RA 0.87 on its data).
+  // σ = 0.1: measured 72/80 inside, mean RA 0.87, lowest CRA 0.84 (paper §6.2: mean RA 0.87 on its data).
   const Campaign low = run_campaign(0.1, test::Noise::kGaussian);
   EXPECT_GE(low.inside, 64) << low.inside << "/" << low.total;
   EXPECT_GT(low.mean_ra, 0.8);
@@ -149,7 +149,7 @@ TEST(Prognoser, HeavyTailedNoiseKeepsTheIntervalCalibratedAndAccuracyImprovesWit
 TEST(Prognoser, IntervalStaysCalibratedOnCurvesTheDefaultsWereNotTunedOn) {
   // Pure exponential (b = 0, c = 1, d = 0.004 /h, EOL 736 h) from t = 400 h, and a fast degradation
   // (b = 1e-4 /h², c = 0.5, d = 0.012 /h, EOL 265 h, cf. the paper's 315 h case) from t = 150 h; σ = 0.3,
-  // 5 seeds each. Measured 54/55 and 19/20 inside, mean RA 0.83 and 0.83.
+  // 5 seeds each. Measured 54/55 and 19/20 inside, mean RA 0.83 and 0.82.
   test::TrueCurve exponential;
   exponential.b = 0.0;
   exponential.c = 1.0;
@@ -164,6 +164,22 @@ TEST(Prognoser, IntervalStaysCalibratedOnCurvesTheDefaultsWereNotTunedOn) {
   const Campaign f = run_campaign(0.3, test::Noise::kGaussian, fast, 150.0, 5);
   EXPECT_EQ(f.unordered, 0);
   EXPECT_GE(f.inside, (f.total * 8) / 10) << f.inside << "/" << f.total;
+}
+
+TEST(Prognoser, OneOutlierDoesNotInflateTheNoiseScaleOrDerailTheFeatureEstimate) {
+  const test::TrueCurve curve;
+  const double sigma = 0.1;
+  std::vector<FeatureSample> s = test::make_series(curve, 4, sigma, 400.0);
+  s[s.size() - 50].feature += 20.0 * sigma;  // one 20σ sample, 50 samples before the end (inside the window)
+  Prognoser p(test_config());
+  for (const FeatureSample& x : s) p.observe(x.flight_hours, x.feature);
+  const RulEstimate e = p.predict();
+  EXPECT_GT(e.noise_std, 0.7 * sigma);
+  EXPECT_LT(e.noise_std, 1.4 * sigma);  // the RMS of the residuals would be about 2.2 σ
+  EXPECT_NEAR(e.feature_estimate, curve(s.back().flight_hours), 2.5 * sigma);
+  EXPECT_TRUE(e.valid);
+  EXPECT_LE(e.rul_p05_h, e.rul_p50_h);
+  EXPECT_LE(e.rul_p50_h, e.rul_p95_h);
 }
 
 TEST(Prognoser, KillAndRestartContinuesTheSameSequenceBitForBit) {

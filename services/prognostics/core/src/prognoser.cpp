@@ -80,7 +80,8 @@ Prognoser::Prognoser(const PrognoserConfig& config)
       predictor_(config.prediction, config.hazard),
       window_t_h_(static_cast<Eigen::Index>(config.window_size)),
       window_y_(static_cast<Eigen::Index>(config.window_size)),
-      tau_scratch_(static_cast<Eigen::Index>(config.window_size)) {
+      tau_scratch_(static_cast<Eigen::Index>(config.window_size)),
+      resid_scratch_(static_cast<Eigen::Index>(config.window_size)) {
   assert(!config.validate().has_value());
 }
 
@@ -170,8 +171,18 @@ void Prognoser::refit() {
       fitter_.fit(tau_scratch_.data(), window_y_.data(), window_count_, model_.parameters().d, run_grid);
   model_ = DegradationModel(fit.params, origin_h_, config_.fit.time_scale_h);
   fit_ssr_ = fit.ssr;
-  // σ_y from the residuals (4 fitted parameters), floored.
-  noise_std_ = std::max(config_.min_noise_std, std::sqrt(fit.ssr / static_cast<double>(window_count_ - 4)));
+  // σ_y: robust scale of the residuals, 1.4826·median|r| (consistent for Gaussian noise; one outlier does
+  // not inflate it for a whole window), floored.
+  Eigen::ArrayXd::SegmentReturnType r = resid_scratch_.head(n);
+  for (Eigen::Index i = 0; i < n; ++i) r(i) = std::abs(window_y_(i) - model_.value_at_tau(tau_scratch_(i)));
+  const Eigen::Index mid = n / 2;
+  std::nth_element(r.data(), r.data() + mid, r.data() + n);
+  double med = r(mid);
+  if (n % 2 == 0) med = 0.5 * (med + *std::max_element(r.data(), r.data() + mid));
+  noise_std_ = std::max(config_.min_noise_std, 1.4826 * med);
+  // The prediction's parameter posterior uses the plain residual RMS (the Gaussian quasi-likelihood of the
+  // least-squares fit): an outlier widens the predicted intervals instead of narrowing them.
+  residual_rms_ = std::max(config_.min_noise_std, std::sqrt(fit.ssr / static_cast<double>(window_count_ - 4)));
   ++fits_done_;
 }
 
@@ -197,7 +208,7 @@ RulEstimate Prognoser::predict() const {
   ModelFitter fitter(config_.fit, window_count_);
   const Eigen::ArrayXd tau = (window_t_h_.head(n) - origin_h_) / config_.fit.time_scale_h;
   const CurveSamples curves = fitter.sample_curves(
-      tau.data(), window_y_.data(), window_count_, noise_std_, model_.parameters().d, origin_h_,
+      tau.data(), window_y_.data(), window_count_, residual_rms_, model_.parameters().d, origin_h_,
       filter_.level().size(), splitmix64(config_.filter.seed ^ splitmix64(accepted_count_)));
   const Prediction p = predictor_.predict(curves, last_t_h_, filter_.level(), filter_.rate(), filter_.weight());
   out.failure_probability_now = p.failure_probability_now;
@@ -225,6 +236,7 @@ std::string Prognoser::serialize() const {
       {"model", {{"a", hex(m.a)}, {"b", hex(m.b)}, {"c_ref", hex(m.c_ref)}, {"d", hex(m.d)},
                  {"tau_ref", hex(m.tau_ref)}}},
       {"noise_std", hex(noise_std_)},
+      {"residual_rms", hex(residual_rms_)},
       {"fit_ssr", hex(fit_ssr_)},
       {"fits_done", fits_done_},
       {"accepted_count", accepted_count_},
@@ -275,8 +287,11 @@ std::optional<Prognoser> Prognoser::deserialize(const std::string& text, std::st
       return fail("model parameters out of bounds");
     p.model_ = DegradationModel(mp, p.origin_h_, p.config_.fit.time_scale_h);
     p.noise_std_ = unhex(j.at("noise_std"));
+    p.residual_rms_ = unhex(j.at("residual_rms"));
     p.fit_ssr_ = unhex(j.at("fit_ssr"));
-    if (p.started_ && !(p.noise_std_ > 0.0 && std::isfinite(p.noise_std_))) return fail("bad noise_std");
+    if (p.started_ && !(p.noise_std_ > 0.0 && std::isfinite(p.noise_std_) && p.residual_rms_ > 0.0 &&
+                        std::isfinite(p.residual_rms_)))
+      return fail("bad noise_std/residual_rms");
     p.fits_done_ = j.at("fits_done").get<std::size_t>();
     p.accepted_count_ = j.at("accepted_count").get<std::size_t>();
     const nlohmann::json& parts = j.at("particles");

@@ -87,7 +87,7 @@ struct RulEstimate {
   double threshold = 0.0;  // H_up (= H_lb for a hard threshold)
   double hazard_lower = 0.0;
   double feature_estimate = 0.0;         // weighted mean particle level at t_p
-  double noise_std = 0.0;                // σ_y
+  double noise_std = 0.0;                // σ_y, robust scale 1.4826·median|residual| of the window fit
   double failure_probability_now = 0.0;  // Eq. 23 at t_p
 };
 
@@ -136,8 +136,10 @@ class Prognoser {
   Eigen::ArrayXd window_y_;
   std::size_t window_count_ = 0;
   Eigen::ArrayXd tau_scratch_;
+  Eigen::ArrayXd resid_scratch_;
   bool started_ = false;
-  double noise_std_ = 0.0;
+  double noise_std_ = 0.0;     // robust scale σ_y of the residuals (filter likelihood)
+  double residual_rms_ = 0.0;  // √(SSR/(n−4)) (parameter posterior of the prediction)
   double fit_ssr_ = 0.0;
   std::size_t fits_done_ = 0;
   std::size_t accepted_count_ = 0;
