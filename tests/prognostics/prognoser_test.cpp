@@ -231,7 +231,8 @@ TEST(Prognoser, BadSamplesAreRejectedWithAReasonAndLeaveTheStateUnchanged) {
                        Bad{t + 1.0, nan, RejectReason::kNonFiniteFeature},
                        Bad{t + 1.0, -inf, RejectReason::kNonFiniteFeature},
                        Bad{t - 0.75, 10.0, RejectReason::kTimeWentBackwards},
-                       Bad{t, 10.0, RejectReason::kRepeatedTime}}) {
+                       Bad{t, 10.0, RejectReason::kRepeatedTime},
+                       Bad{2e7, 10.0, RejectReason::kTimeOutOfRange}}) {
     const StepResult r = p.observe(b.t, b.y);
     EXPECT_FALSE(r.accepted);
     EXPECT_EQ(r.reason, b.reason) << to_string(r.reason);

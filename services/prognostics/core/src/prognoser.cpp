@@ -60,6 +60,7 @@ std::string_view to_string(RejectReason reason) noexcept {
     case RejectReason::kNonFiniteFeature: return "non-finite feature";
     case RejectReason::kTimeWentBackwards: return "time went backwards";
     case RejectReason::kRepeatedTime: return "repeated time";
+    case RejectReason::kTimeOutOfRange: return "time out of range";
   }
   return "unknown";
 }
@@ -105,6 +106,8 @@ StepResult Prognoser::observe(double flight_hours, double feature) {
   // 1. Validation: a rejected sample never touches the state.
   if (!std::isfinite(flight_hours)) {
     out.reason = RejectReason::kNonFiniteTime;
+  } else if (std::abs(flight_hours) > kMaxFlightHours) {
+    out.reason = RejectReason::kTimeOutOfRange;
   } else if (!std::isfinite(feature)) {
     out.reason = RejectReason::kNonFiniteFeature;
   } else if (window_count_ > 0 && flight_hours < last_t_h_) {

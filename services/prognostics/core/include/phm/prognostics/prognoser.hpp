@@ -37,6 +37,7 @@ enum class RejectReason {
   kNonFiniteFeature,
   kTimeWentBackwards,
   kRepeatedTime,
+  kTimeOutOfRange,  // |flight_hours| > kMaxFlightHours: not a plausible operating time
 };
 [[nodiscard]] std::string_view to_string(RejectReason reason) noexcept;
 
@@ -118,6 +119,7 @@ class Prognoser {
   [[nodiscard]] std::size_t accepted_count() const noexcept { return accepted_count_; }
 
   static constexpr std::string_view kFormat = "phm.prognostics.prognoser/1";
+  static constexpr double kMaxFlightHours = 1e7;  // ~1100 years; keeps τ² and e^{Dτ} finite
 
  private:
   void push_window(double t_h, double y);
