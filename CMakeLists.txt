@@ -20,6 +20,8 @@ if(PHM_SANITIZE)
 endif()
 
 include(GNUInstallDirs)
+# All executables in one folder: the integration tests and ./phm find them there.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # SUNDIALS is found in plant_sim/, its only user.
@@ -44,6 +46,7 @@ if(NOT plant_sim IN_LIST PHM_SKIP_AREAS)
   add_subdirectory(plant_sim)
 endif()
 add_subdirectory(services)
+add_subdirectory(tools)
 add_subdirectory(tests)
 if(PHM_BUILD_BENCH)
   add_subdirectory(bench)

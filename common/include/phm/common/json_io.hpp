@@ -36,6 +36,7 @@ template <typename T>
 struct SampleHolder {
   T sample{};
   std::array<std::vector<float>, 9> sequences;
+  std::vector<phm_MissionSegment> segments;
 };
 
 void from_json(const nlohmann::json& j, SampleHolder<phm_TestCommand>& out);

@@ -1,0 +1,101 @@
+// degradation.cpp: see degradation.hpp.
+#include "phm/ema_sim/degradation.hpp"
+
+#include "phm/plant_sim/thermal.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace phm::ema_sim {
+
+DegradationLaw default_law() {
+  DegradationLaw law;
+  law.beta_per_h = 0.1;
+  return law;
+}
+
+ActuatorHealth ActuatorHealth::initial(const ActuatorScenario& s) {
+  ActuatorHealth h;
+  if (s.fault_phase) h.health.fault_ratio[static_cast<std::size_t>(*s.fault_phase)] = s.initial_fault_ratio;
+  h.health.magnet_health = s.magnet_health;
+  h.health.efficiency_factor = s.efficiency_factor;
+  return h;
+}
+
+namespace {
+std::string hex(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+double unhex(const nlohmann::json& j) { return std::strtod(j.get<std::string>().c_str(), nullptr); }
+}  // namespace
+
+std::string ActuatorHealth::serialize() const {
+  nlohmann::json j;
+  j["fault_ratio"] = {hex(health.fault_ratio[0]), hex(health.fault_ratio[1]), hex(health.fault_ratio[2])};
+  j["magnet_health"] = hex(health.magnet_health);
+  j["efficiency_factor"] = hex(health.efficiency_factor);
+  j["winding_temp_c"] = hex(winding_temp_c);
+  j["applied_through_mission"] = applied_through_mission ? nlohmann::json(*applied_through_mission) : nlohmann::json(nullptr);
+  j["operated_h"] = hex(operated_h);
+  j["mean_winding_temp_last_segment_c"] = hex(mean_winding_temp_last_segment_c);
+  return j.dump();
+}
+
+ActuatorHealth ActuatorHealth::deserialize(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  ActuatorHealth h;
+  for (std::size_t i = 0; i < 3; ++i) h.health.fault_ratio[i] = unhex(j.at("fault_ratio").at(i));
+  h.health.magnet_health = unhex(j.at("magnet_health"));
+  h.health.efficiency_factor = unhex(j.at("efficiency_factor"));
+  h.winding_temp_c = unhex(j.at("winding_temp_c"));
+  if (!j.at("applied_through_mission").is_null()) h.applied_through_mission = j.at("applied_through_mission").get<uint32_t>();
+  h.operated_h = unhex(j.at("operated_h"));
+  h.mean_winding_temp_last_segment_c = unhex(j.at("mean_winding_temp_last_segment_c"));
+  return h;
+}
+
+void apply_segment(ActuatorHealth& state, const ActuatorScenario& scenario, const DegradationLaw& law,
+                   const plant::PlantParams& params, const SegmentInput& seg) {
+  const double force_n = seg.load_fraction * params.screw.nominal_force_n;
+  const double i_rms = plant::phase_current_rms_for_force(params, force_n);
+  const int n = std::max(1, law.substeps_per_segment);
+  const double dt_h = seg.duration_h / n;
+  double temp_sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double x = (k + 0.5) / n;  // ambient varies linearly over the segment (§5.1)
+    const double ambient = seg.ambient_start_c + (seg.ambient_end_c - seg.ambient_start_c) * x;
+    const plant::SegmentThermalResult th =
+        plant::segment_winding_temperature(params, dt_h * 3600.0, ambient, i_rms, state.winding_temp_c);
+    state.winding_temp_c = th.final_winding_temp_c;
+    temp_sum += th.mean_winding_temp_c;
+    if (scenario.fault_phase) {
+      // Eq. 7 over the sub-segment, at its mean winding temperature.
+      const double gamma = law.beta_per_h * scenario.degradation_speed * std::exp(law.alpha_per_c * th.mean_winding_temp_c);
+      double& wf = state.health.fault_ratio[static_cast<std::size_t>(*scenario.fault_phase)];
+      wf = std::min(0.95, wf * std::exp(gamma * dt_h));
+    }
+  }
+  state.operated_h += seg.duration_h;
+  state.mean_winding_temp_last_segment_c = temp_sum / n;
+}
+
+std::size_t apply_missions(ActuatorHealth& state, const ActuatorScenario& scenario, const DegradationLaw& law,
+                           const plant::PlantParams& params, const std::vector<SegmentInput>& segments) {
+  std::size_t applied = 0;
+  std::optional<uint32_t> newest = state.applied_through_mission;
+  for (const SegmentInput& seg : segments) {
+    if (state.applied_through_mission && seg.mission <= *state.applied_through_mission) continue;
+    apply_segment(state, scenario, law, params, seg);
+    ++applied;
+    newest = newest ? std::max(*newest, seg.mission) : seg.mission;
+  }
+  state.applied_through_mission = newest;
+  return applied;
+}
+
+}  // namespace phm::ema_sim

@@ -1,0 +1,63 @@
+// ema_sim_node.hpp: phm-ema-sim, one simulated actuator on the bus (paper Fig. 1).
+//
+// The process owns one actuator of a surface: its plant model (plant_sim's CoSimActuator), its
+// health state and degradation history (Eq. 4, Eq. 7, persisted in the state store). On a
+// TestCommand naming it, it ages its windings by the mission segments the command carries, then runs
+// the §4 test in the commanded role in lockstep with its partner process: at every macro step k it
+// publishes its force-sensor and rod state on phm_force and advances only when the partner's step k
+// has arrived, so each process sees the other's force as the real actuator does. Then it publishes
+// its acquisition window on phm_phase_currents and its ground truth on phm_sim_truth. A partner that
+// is missing or dies aborts the test after partner_timeout_s with a clear status, never a hang.
+#pragma once
+
+#include "phm/common/service.hpp"
+#include "phm/common/state_store.hpp"
+#include "phm/ema_sim/degradation.hpp"
+#include "phm/ema_sim/scenario.hpp"
+#include "phm/plant_sim/cosim.hpp"
+#include "phm/plant_sim/params.hpp"
+
+#include <map>
+#include <memory>
+
+namespace phm::ema_sim {
+
+struct EmaSimConfig {
+  std::string actuator_id;
+  std::string surface_id;
+  ActuatorScenario scenario;      // this actuator's part of the scenario
+  plant::PlantParams params = plant::default_params();
+  plant::InverterLevel inverter = plant::InverterLevel::kAveraged;
+  plant::FaultModel fault_model = plant::FaultModel::kInterTurn;
+  bool voltage_sensors = true;
+  DegradationLaw law = default_law();
+  double partner_timeout_s = 3.0;
+  std::string state_dir;
+};
+
+class EmaSimNode {
+ public:
+  EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config);
+
+ private:
+  void on_command(const phm_TestCommand& c);
+  // Runs the lockstep test; returns an abort reason, or empty on success.
+  std::string run_test(const phm_TestCommand& c, plant::ActuatorRole role, const std::string& partner,
+                       plant::AcquisitionWindow& window, plant::ActuatorTruth& truth);
+  void publish_truth(const phm_TestCommand& c, const plant::AcquisitionWindow* window, const std::string& abort_reason);
+  void persist();
+
+  service::ServiceRuntime& rt_;
+  EmaSimConfig config_;
+  std::unique_ptr<state::StateStore> store_;
+  ActuatorHealth health_;
+  uint64_t last_test_id_ = 0;
+  dds::Subscription<phm_TestCommand> commands_;
+  dds::Subscription<phm_ForceSample> force_in_;
+  dds::Publisher<phm_ForceSample> force_out_;
+  dds::Publisher<phm_PhaseCurrentWindow> windows_;
+  dds::Publisher<phm_SimTruth> truth_;
+  dds::WaitSet lockstep_ws_;
+};
+
+}  // namespace phm::ema_sim

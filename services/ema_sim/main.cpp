@@ -1,0 +1,155 @@
+// phm-ema-sim: one simulated EMA on the bus, or one §4 test offline.
+//
+//   phm-ema-sim --actuator ema_l1 --surface aileron_l [--scenario FILE] [--state-dir DIR]
+//   phm-ema-sim run-test --fault-ratio 0.3 [--phase a] [--seed 7] [--inverter averaged|switching]
+//               [--fault-model inter-turn|eq5] [--csv waves.csv] --json
+#include "ema_sim_node.hpp"
+
+#include "phm/feature/features.hpp"
+#include "phm/plant_sim/pair_test.hpp"
+
+#include <iostream>
+
+namespace {
+
+using namespace phm;
+
+struct RunTestOptions {
+  double fault_ratio = 0.0;
+  std::string phase = "a";
+  uint64_t seed = 1;
+  std::string inverter = "averaged";
+  std::string fault_model = "inter-turn";
+  std::string csv;
+  bool json = false;
+  bool cosim = false;
+  double ambient_c = std::numeric_limits<double>::quiet_NaN();
+  std::string params;
+};
+
+plant::InverterLevel parse_inverter(const std::string& s) {
+  if (s == "averaged") return plant::InverterLevel::kAveraged;
+  if (s == "switching") return plant::InverterLevel::kSwitching;
+  throw service::ConfigError("--inverter must be 'averaged' or 'switching', not '" + s + "'");
+}
+plant::FaultModel parse_fault_model(const std::string& s) {
+  if (s == "inter-turn") return plant::FaultModel::kInterTurn;
+  if (s == "eq5") return plant::FaultModel::kPaperEq5;
+  throw service::ConfigError("--fault-model must be 'inter-turn' or 'eq5', not '" + s + "'");
+}
+plant::PlantParams load_plant_params(const std::string& path) {
+  if (path.empty()) return plant::default_params();
+  try {
+    return plant::load_params(path);
+  } catch (const std::exception& e) {
+    throw service::ConfigError(e.what());
+  }
+}
+
+int run_test(const RunTestOptions& o) {
+  if (o.phase != "a" && o.phase != "b" && o.phase != "c") throw service::ConfigError("--phase must be a, b or c");
+  plant::HealthState mon;
+  mon.fault_ratio[static_cast<std::size_t>(o.phase[0] - 'a')] = o.fault_ratio;
+  plant::TestOptions opt;
+  opt.seed = o.seed;
+  opt.inverter = parse_inverter(o.inverter);
+  opt.fault_model = parse_fault_model(o.fault_model);
+  opt.ambient_temp_c = o.ambient_c;
+  opt.execution = o.cosim ? plant::ExecutionMode::kCoSimulation : plant::ExecutionMode::kMonolithic;
+  const plant::PairTestResult r = plant::run_pair_test(load_plant_params(o.params), mon, plant::HealthState{}, opt);
+  if (!o.csv.empty()) plant::write_waveforms_csv(r, o.csv);
+  feature::WindowView w;
+  w.actuator_id = "offline";
+  w.sample_rate_hz = r.monitored.sample_rate_hz;
+  w.i_a = r.monitored.i_a;
+  w.i_b = r.monitored.i_b;
+  w.i_c = r.monitored.i_c;
+  w.v_a = r.monitored.v_a;
+  w.v_b = r.monitored.v_b;
+  w.v_c = r.monitored.v_c;
+  w.ihat_a = r.monitored.ihat_a;
+  w.ihat_b = r.monitored.ihat_b;
+  w.ihat_c = r.monitored.ihat_c;
+  const feature::Features f = feature::compute_features(w, feature::FeatureOptions{});
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j{{"fault_ratio", o.fault_ratio}, {"phase", o.phase}, {"seed", o.seed}, {"inverter", o.inverter},
+                   {"fault_model", o.fault_model}, {"f1", num(f.f1)}, {"f2", num(f.f2)}, {"f3", num(f.f3)},
+                   {"fv", num(f.fv)}, {"i_neg_a", num(f.i_neg_a)}, {"i_pos_a", num(f.i_pos_a)},
+                   {"neg_seq_ratio", num(f.neg_seq_ratio)}, {"z_neg_ohm", num(f.z_neg_ohm)},
+                   {"rms_a", {f.rms_a[0], f.rms_a[1], f.rms_a[2]}},
+                   {"fault_current_rms_a", r.monitored_truth.fault_current_rms_a},
+                   {"winding_temp_c", r.monitored.winding_temp_c}, {"ambient_temp_c", r.ambient_temp_c},
+                   {"samples", r.monitored.i_a.size()}, {"sample_rate_hz", r.monitored.sample_rate_hz},
+                   {"wall_time_s", r.wall_time_s}};
+  if (o.json) {
+    std::cout << j.dump() << '\n';
+  } else {
+    std::cout << j.dump(2) << '\n';
+  }
+  return service::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  service::ShutdownSignals signals;
+  service::CommonOptions common;
+  ema_sim::EmaSimConfig c;
+  std::string scenario_file, params_file, inverter = "averaged", fault_model = "inter-turn";
+  RunTestOptions rt_opt;
+  CLI::App app{"phm-ema-sim: one simulated electro-mechanical actuator (bus mode), or one test offline (run-test)"};
+  service::add_common_options(app, common);
+  app.add_option("--actuator", c.actuator_id, "actuator id (also the instance name)");
+  app.add_option("--surface", c.surface_id, "surface the actuator moves");
+  app.add_option("--scenario", scenario_file, "degradation scenario file");
+  app.add_option("--params", params_file, "plant parameter file (default: the built-in aileron EMA)");
+  app.add_option("--inverter", inverter, "averaged or switching");
+  app.add_option("--fault-model", fault_model, "inter-turn or eq5");
+  app.add_option("--partner-timeout", c.partner_timeout_s, "seconds without the partner before a test aborts")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--state-dir", c.state_dir, "directory of the embedded state store");
+  auto* offline = app.add_subcommand("run-test", "run one pre-flight test offline (no DDS) and print its features");
+  offline->add_option("--fault-ratio", rt_opt.fault_ratio, "W_f of the monitored actuator")->check(CLI::Range(0.0, 0.95));
+  offline->add_option("--phase", rt_opt.phase, "faulted phase: a, b or c");
+  offline->add_option("--seed", rt_opt.seed, "seed of the §4.1 variations");
+  offline->add_option("--inverter", rt_opt.inverter, "averaged or switching");
+  offline->add_option("--fault-model", rt_opt.fault_model, "inter-turn or eq5");
+  offline->add_option("--ambient", rt_opt.ambient_c, "ambient temperature, °C (default: drawn from the seed)");
+  offline->add_option("--params", rt_opt.params, "plant parameter file");
+  offline->add_option("--csv", rt_opt.csv, "write the sampled waveforms to this CSV file");
+  offline->add_flag("--json", rt_opt.json, "one JSON object on one line");
+  offline->add_flag("--cosim", rt_opt.cosim, "run the pair as two co-simulated actuators");
+  CLI11_PARSE(app, argc, argv);
+
+  if (offline->parsed()) {
+    return service::guarded_main("phm-ema-sim", [&] {
+      service::setup_logging("phm-ema-sim", common.log_level);
+      return run_test(rt_opt);
+    });
+  }
+  return service::guarded_main("phm-ema-sim", [&] {
+    service::load_config(common);
+    service::setup_logging("phm-ema-sim", common.log_level);
+    if (c.actuator_id.empty() || c.surface_id.empty()) throw service::ConfigError("--actuator and --surface are required");
+    if (common.instance.empty()) common.instance = c.actuator_id;
+    c.scenario.id = c.actuator_id;
+    if (!scenario_file.empty()) {
+      try {
+        const ema_sim::Scenario s = ema_sim::load_scenario(scenario_file);
+        const ema_sim::ActuatorScenario* mine = s.find(c.actuator_id);
+        if (mine == nullptr) throw service::ConfigError(scenario_file + ": no [actuator " + c.actuator_id + "] section");
+        if (s.surface != c.surface_id) throw service::ConfigError(scenario_file + ": surface is '" + s.surface + "', not '" + c.surface_id + "'");
+        c.scenario = *mine;
+      } catch (const ema_sim::ScenarioError& e) {
+        throw service::ConfigError(e.what());
+      }
+    }
+    c.params = load_plant_params(params_file);
+    c.inverter = parse_inverter(inverter);
+    c.fault_model = parse_fault_model(fault_model);
+    service::ServiceRuntime rt("phm-ema-sim", common, signals);
+    ema_sim::EmaSimNode node(rt, std::move(c));
+    rt.ready();
+    return rt.run();
+  });
+}

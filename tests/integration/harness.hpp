@@ -1,0 +1,107 @@
+// harness.hpp: multi-process integration tests on loopback.
+//
+// ChildProcess starts a real executable; the child gets PR_SET_PDEATHSIG(SIGKILL), so it dies with
+// the test process even when the test crashes or is killed by ctest's timeout, and the destructor
+// kills and reaps it when a test fails early. Its stdout and stderr go to a log file in the test's
+// own scratch directory, printed when the test fails. TestBus gives a test its own DDS domain (from
+// PHM_TEST_DOMAIN, set uniquely per test executable by CMake) with the loopback Cyclone config, and
+// a participant in the test process to observe the topics: tests wait for DDS samples, never for
+// log lines.
+#pragma once
+
+#include "phm/common/dds.hpp"
+#include "phm/common/json_io.hpp"
+#include "phm/common/topics.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace phm::testing {
+
+// Where the build put the executables (set by CMake).
+std::filesystem::path bin_dir();
+// The Cyclone config the tests use (deploy/dds/cyclone-loopback.xml).
+std::string dds_config_uri();
+uint32_t test_domain();
+
+class ChildProcess {
+ public:
+  ChildProcess(std::string name, std::vector<std::string> argv, const std::filesystem::path& log_dir);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+  ChildProcess(ChildProcess&& other) noexcept;
+
+  pid_t pid() const { return pid_; }
+  bool running();
+  // Sends `sig`, waits up to `timeout` for the exit; returns the exit code (128+signal when
+  // killed by a signal), or nullopt if it did not exit in time (then it is SIGKILLed).
+  std::optional<int> stop(int sig = SIGTERM, std::chrono::milliseconds timeout = std::chrono::milliseconds(3000));
+  // Waits for the process to exit on its own.
+  std::optional<int> wait(std::chrono::milliseconds timeout);
+  std::string log() const;
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  std::filesystem::path log_path_;
+  pid_t pid_ = -1;
+  std::optional<int> exit_code_;
+};
+
+class TestBus {
+ public:
+  TestBus();
+  ~TestBus();
+  uint32_t domain() const { return domain_; }
+  const dds::Participant& participant() const { return participant_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+  // Starts one of the project's executables with --domain and --dds-config of this bus.
+  ChildProcess& start(const std::string& executable, std::vector<std::string> args = {});
+  std::deque<ChildProcess>& children() { return children_; }
+
+ private:
+  uint32_t domain_;
+  std::filesystem::path dir_;
+  dds::Participant participant_;
+  std::deque<ChildProcess> children_;  // deque: references from start() stay valid
+};
+
+// Takes samples of T from `sub` until `done(samples)` is true or the timeout passes; returns the
+// samples as JSON (deep copies, so they outlive the loan). Valid samples only.
+template <typename T>
+std::vector<nlohmann::json> collect(dds::Subscription<T>& sub, std::chrono::milliseconds timeout,
+                                    const std::function<bool(const std::vector<nlohmann::json>&)>& done,
+                                    const dds::Participant& participant) {
+  std::vector<nlohmann::json> got;
+  dds::WaitSet ws(participant);
+  ws.attach(sub.condition(), 1);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!done(got)) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) break;
+    ws.wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(100)));
+    sub.reader().take_each([&](const T& s, const dds_sample_info_t&) { got.push_back(json_io::to_json(s)); });
+  }
+  return got;
+}
+
+template <typename T>
+std::vector<nlohmann::json> collect_n(dds::Subscription<T>& sub, std::size_t n, std::chrono::milliseconds timeout,
+                                      const dds::Participant& participant) {
+  return collect<T>(sub, timeout, [n](const auto& v) { return v.size() >= n; }, participant);
+}
+
+// Prints every child's log when the current test has failed.
+void dump_logs_on_failure(TestBus& bus);
+
+}  // namespace phm::testing

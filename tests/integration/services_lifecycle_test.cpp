@@ -1,0 +1,123 @@
+// services_lifecycle_test.cpp: the six executables on one bus, their heartbeats, clean shutdown on
+// SIGTERM within a second, and the exit-code contract (0 ok, 1 runtime failure, 78 configuration).
+#include "harness.hpp"
+
+#include "phm/common/idl_util.hpp"
+
+#include <fstream>
+#include <set>
+
+namespace phm::testing {
+namespace {
+
+struct Spec {
+  std::string exe;
+  std::vector<std::string> args;
+  std::string service;
+  std::string instance;
+};
+
+std::vector<Spec> all_six(const std::filesystem::path& dir) {
+  return {
+      {"phm-ema-sim", {"--actuator", "ema_l1", "--surface", "aileron_l"}, "phm-ema-sim", "ema_l1"},
+      {"phm-ema-sim", {"--actuator", "ema_l2", "--surface", "aileron_l"}, "phm-ema-sim", "ema_l2"},
+      // --sim-wait long enough that the sequencer waits for commands to make sense, not for this test
+      {"phm-sequencer", {"--surface", "aileron_l", "--actuators", "ema_l1", "ema_l2", "--hours", "100000",
+                         "--rate", "0.001", "--state-dir", dir.string()}, "phm-sequencer", "aileron_l"},
+      {"phm-feature", {"--instance", "it", "--state-dir", dir.string()}, "phm-feature", "it"},
+      {"phm-anomaly", {"--instance", "it", "--state-dir", dir.string()}, "phm-anomaly", "it"},
+      {"phm-prognostics", {"--instance", "it", "--state-dir", dir.string()}, "phm-prognostics", "it"},
+      {"phm-watch", {"--instance", "it", "--log-level", "warn"}, "phm-watch", "it"},
+  };
+}
+
+TEST(Services, AllDiscoverEachOtherAndStopCleanlyOnSigterm) {
+  TestBus bus;
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  const auto specs = all_six(bus.dir());
+  std::vector<ChildProcess*> procs;
+  for (const Spec& s : specs) procs.push_back(&bus.start(s.exe, s.args));
+
+  // Every service announces itself ACTIVE on phm_service_status.
+  std::set<std::pair<std::string, std::string>> wanted;
+  for (const Spec& s : specs) wanted.insert({s.service, s.instance});
+  std::set<std::pair<std::string, std::string>> active;
+  collect<phm_ServiceStatus>(status, std::chrono::seconds(15), [&](const std::vector<nlohmann::json>& got) {
+    for (const auto& j : got) {
+      if (j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert({j.at("service").get<std::string>(), j.at("instance").get<std::string>()});
+    }
+    return std::includes(active.begin(), active.end(), wanted.begin(), wanted.end());
+  }, bus.participant());
+  for (const auto& w : wanted) EXPECT_TRUE(active.count(w)) << w.first << "/" << w.second << " never became active";
+
+  // phm-watch --services lists what it sees on the bus (its own output format, checked as JSON).
+  ChildProcess& lister = bus.start("phm-watch", {"--services", "--json", "--wait", "3", "--log-level", "warn"});
+  ASSERT_EQ(lister.wait(std::chrono::seconds(10)), std::optional<int>(0));
+  const nlohmann::json listed = nlohmann::json::parse(lister.log());
+  std::set<std::pair<std::string, std::string>> seen;
+  for (const auto& s : listed.at("services")) seen.insert({s.at("service").get<std::string>(), s.at("instance").get<std::string>()});
+  for (const auto& w : wanted) EXPECT_TRUE(seen.count(w)) << "phm-watch --services does not list " << w.first;
+
+  // SIGTERM: each exits 0 within a second.
+  for (ChildProcess* p : procs) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::optional<int> rc = p->stop(SIGTERM, std::chrono::milliseconds(1000));
+    EXPECT_EQ(rc, std::optional<int>(0)) << p->name() << " did not exit 0 within 1 s of SIGTERM";
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1000)) << p->name();
+  }
+}
+
+TEST(Services, SigintAlsoStopsCleanly) {
+  TestBus bus;
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  ChildProcess& p = bus.start("phm-feature", {"--instance", "sigint"});
+  const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(10), [](const auto& v) {
+    for (const auto& j : v) if (j.at("instance") == "sigint" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
+    return false;
+  }, bus.participant());
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(p.stop(SIGINT, std::chrono::milliseconds(1000)), std::optional<int>(0));
+}
+
+TEST(Services, HeartbeatRepeatsAtTheConfiguredPeriod) {
+  TestBus bus;
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  bus.start("phm-anomaly", {"--instance", "hb", "--heartbeat", "0.1"});
+  const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(10), [](const auto& v) {
+    int n = 0;
+    for (const auto& j : v) n += j.at("instance") == "hb" && j.at("state") == static_cast<int>(phm_ACTIVE);
+    return n >= 5;
+  }, bus.participant());
+  int beats = 0;
+  for (const auto& j : got) beats += j.at("instance") == "hb";
+  EXPECT_GE(beats, 5);
+}
+
+TEST(Services, ExitCodes) {
+  TestBus bus;
+  const std::filesystem::path bad = bus.dir() / "bad.json";
+  std::ofstream(bad) << "{ \"feature\": ";  // truncated JSON
+  const std::filesystem::path wrong = bus.dir() / "wrong.json";
+  std::ofstream(wrong) << R"({"feature": "no_such_feature"})";
+  for (const std::string exe : {"phm-ema-sim", "phm-sequencer", "phm-feature", "phm-anomaly", "phm-prognostics", "phm-watch"}) {
+    ChildProcess& help = bus.start(exe, {"--help"});
+    EXPECT_EQ(help.wait(std::chrono::seconds(5)), std::optional<int>(0)) << exe << " --help";
+    std::vector<std::string> args{"--config", bad.string()};
+    if (exe == "phm-ema-sim") args.insert(args.end(), {"--actuator", "a1", "--surface", "s1"});
+    ChildProcess& c = bus.start(exe, args);
+    EXPECT_EQ(c.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with a malformed config file";
+    ChildProcess& missing = bus.start(exe, {"--config", (bus.dir() / "absent.json").string()});
+    EXPECT_EQ(missing.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with a missing config file";
+  }
+  for (const std::string exe : {"phm-anomaly", "phm-prognostics"}) {
+    ChildProcess& c = bus.start(exe, {"--config", wrong.string()});
+    EXPECT_EQ(c.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with an unknown feature";
+  }
+  ChildProcess& rate = bus.start("phm-sequencer", {"--rate", "fast"});
+  EXPECT_EQ(rate.wait(std::chrono::seconds(5)), std::optional<int>(78));
+  ChildProcess& level = bus.start("phm-feature", {"--log-level", "loud"});
+  EXPECT_EQ(level.wait(std::chrono::seconds(5)), std::optional<int>(78));
+}
+
+}  // namespace
+}  // namespace phm::testing

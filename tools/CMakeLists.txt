@@ -1,0 +1,4 @@
+# Tools for operators and tests.
+add_executable(phm-probe probe/main.cpp)
+target_link_libraries(phm-probe PRIVATE phm_common)
+install(TARGETS phm-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
