@@ -30,6 +30,7 @@ VectorPtr make_vector(int n, const double* init, SUNContext ctx) {
   N_Vector v = N_VNew_Serial(n, ctx);
   if (!v) throw std::runtime_error("N_VNew_Serial failed");
   std::memcpy(N_VGetArrayPointer(v), init, sizeof(double) * static_cast<std::size_t>(n));
+  // N_VEnableFusedOps_Serial was measured: no gain at n = 18..34.
   return VectorPtr(v);
 }
 }  // namespace

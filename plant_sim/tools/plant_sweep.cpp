@@ -32,20 +32,6 @@ struct Features {
   double f1 = 0, f2 = 0, f3 = 0, fv = 0;
 };
 
-double rms(const std::vector<float>& v) {
-  double s = 0;
-  for (float x : v) s += static_cast<double>(x) * x;
-  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
-}
-double rms_diff(const std::vector<float>& a, const std::vector<float>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d = static_cast<double>(a[i]) - b[i];
-    s += d * d;
-  }
-  return a.empty() ? 0.0 : std::sqrt(s / static_cast<double>(a.size()));
-}
-
 #ifdef PHM_HAVE_FEATURE_CORE
 constexpr const char* kFeatureSource = "phm_feature_core (compute_features, default FeatureOptions)";
 Features features(const AcquisitionWindow& w) {
@@ -65,6 +51,20 @@ Features features(const AcquisitionWindow& w) {
   return Features{r.f1, r.f2, r.f3, std::isnan(r.fv) ? 0.0 : r.fv};
 }
 #else
+double rms(const std::vector<float>& v) {
+  double s = 0;
+  for (float x : v) s += static_cast<double>(x) * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+double rms_diff(const std::vector<float>& a, const std::vector<float>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return a.empty() ? 0.0 : std::sqrt(s / static_cast<double>(a.size()));
+}
+
 constexpr const char* kFeatureSource = "local (Eq. 14-16, Eq. 28 with V_off = 1 V, population std)";
 Features features(const AcquisitionWindow& w) {
   Features f;
