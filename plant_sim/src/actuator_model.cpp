@@ -458,7 +458,8 @@ void ActuatorModel::sample_outer_sensors(std::uint64_t step, double t, const dou
   // Resolver: absolute shaft angle with noise, 2^bits counts per revolution.
   const double counts = std::ldexp(1.0, sp.resolver_bits) / kTwoPi;
   const double theta_meas = std::round((motor_angle(x) + sp.resolver_noise_rad * noise_outer_.next()) * counts) / counts;
-  const double x_meas = quantize(rod_position_m(x) + sp.lvdt_noise_m * noise_outer_.next(), sp.lvdt_range_m, sp.lvdt_bits);
+  const double x_meas = quantize(rod_position_m(x) + sp.lvdt_offset_m + sp.lvdt_noise_m * noise_outer_.next(),
+                                  sp.lvdt_range_m, sp.lvdt_bits);
   const double f_meas = quantize(rod_force_n + sp.force_noise_n * noise_outer_.next(), sp.force_range_n, sp.force_bits);
   if (first_sample_) {
     theta_meas_prev_ = theta_meas;

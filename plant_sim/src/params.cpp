@@ -83,6 +83,7 @@ std::vector<Field> fields(PlantParams& p) {
       {"sensors", "resolver_noise_rad", &p.sensors.resolver_noise_rad},
       {"sensors", "speed_filter_hz", &p.sensors.speed_filter_hz},
       {"sensors", "lvdt_noise_m", &p.sensors.lvdt_noise_m},
+      {"sensors", "lvdt_offset_m", &p.sensors.lvdt_offset_m},
       {"sensors", "lvdt_range_m", &p.sensors.lvdt_range_m},
       {"sensors", "lvdt_bits", nullptr, &p.sensors.lvdt_bits},
       {"sensors", "lvdt_filter_hz", &p.sensors.lvdt_filter_hz},

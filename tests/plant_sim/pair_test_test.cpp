@@ -273,3 +273,34 @@ TEST(PairTest, WritesTheWaveformsAsCsv) {
 
 }  // namespace
 }  // namespace phm::plant
+
+namespace phm::plant {
+namespace {
+
+PairTestResult run_active_active(double ff_gain) {
+  TestOptions o;
+  o.seed = 17;
+  PairTestPlan plan = make_pair_test_plan(default_params(), HealthState{}, HealthState{}, o);
+  plan.load.force_n = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    ActuatorTestSpec& s = plan.spec[static_cast<std::size_t>(a)];
+    s.load = plan.load;
+    s.role = ActuatorRole::kActiveActive;  // both in position on the same ramp (§2)
+    s.nominal.control.force_fighting_gain = ff_gain;
+    s.nominal.sensors.lvdt_offset_m = a == 0 ? 50e-6 : -50e-6;  // 100 um rigging mismatch
+  }
+  return run_pair_test_monolithic(plan);
+}
+
+TEST(PairTest, ForceFightingCompensationEqualisesTheLoads) {
+  const PairTestResult off = run_active_active(0.0);
+  const PairTestResult on = run_active_active(default_params().control.force_fighting_gain);
+  const double fight_off = 0.5 * std::abs(off.monitored_truth.mean_rod_force_n - off.opposing_truth.mean_rod_force_n);
+  const double fight_on = 0.5 * std::abs(on.monitored_truth.mean_rod_force_n - on.opposing_truth.mean_rod_force_n);
+  // Without equalisation the loops hold the mismatch against k_s: about 50 um x k_s = 250 N each.
+  EXPECT_NEAR(fight_off, 50e-6 * default_params().surface.stiffness_n_per_m, 60.0);
+  EXPECT_LT(fight_on, 0.2 * fight_off);
+}
+
+}  // namespace
+}  // namespace phm::plant

@@ -88,6 +88,7 @@ struct SensorParams {
   double resolver_noise_rad = 5.0e-5;
   double speed_filter_hz = 300.0;
   double lvdt_noise_m = 5.0e-6;
+  double lvdt_offset_m = 0.0;          // calibration offset (rigging error) of this unit's LVDT
   double lvdt_range_m = 0.075;
   int lvdt_bits = 16;
   double lvdt_filter_hz = 200.0;
