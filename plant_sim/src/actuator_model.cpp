@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace phm::plant {
@@ -253,6 +254,11 @@ ActuatorState ActuatorModel::initial_state() const {
   x[kDefl] = bl_center_;
   x[kDeltaTemp] = spec_.initial_winding_temp_c - ambient_c_;
   return x;
+}
+
+double ActuatorModel::fault_loop_time_constant_s() const {
+  if (!inter_turn_) return std::numeric_limits<double>::infinity();
+  return winding_l_(3, 3) / (winding_r20_[3] + fault_r_);
 }
 
 ActuatorState ActuatorModel::absolute_tolerances() const {

@@ -54,11 +54,11 @@ PairTestResult run_pair_test_monolithic(const PairTestPlan& plan, bool energy_au
 PairTestResult run_pair_test(const PlantParams& params, const HealthState& monitored, const HealthState& opposing,
                              const TestOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  if (options.execution == ExecutionMode::kCoSimulation && options.energy_audit)
+    throw std::invalid_argument("energy audit requires the monolithic execution mode");
   const PairTestPlan plan = make_pair_test_plan(params, monitored, opposing, options);
   PairTestResult r = options.execution == ExecutionMode::kMonolithic ? run_pair_test_monolithic(plan, options.energy_audit)
                                                                      : run_pair_test_cosim(plan);
-  if (options.execution == ExecutionMode::kCoSimulation && options.energy_audit)
-    throw std::invalid_argument("energy audit requires the monolithic execution mode");
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

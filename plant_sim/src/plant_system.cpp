@@ -59,7 +59,10 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
   y_[static_cast<std::size_t>(n_ - 1)] = 0.0;
   atol[static_cast<std::size_t>(n_ - 2)] = 1e-10 * solver_opts_.atol_scale;
   atol[static_cast<std::size_t>(n_ - 1)] = 1e-8 * solver_opts_.atol_scale;
-  if (level_ == InverterLevel::kAveraged && solver_opts_.averaged == AveragedIntegrator::kCvodeBdf)
+  bool use_cvode = solver_opts_.averaged == AveragedIntegrator::kCvodeBdf;
+  if (solver_opts_.averaged == AveragedIntegrator::kAuto)
+    for (const ActuatorModel* a : acts_) use_cvode = use_cvode || a->fault_loop_time_constant_s() < 2.5e-6;
+  if (level_ == InverterLevel::kAveraged && use_cvode)
     cvode_ = std::make_unique<CvodeSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
   else
     erk_ = std::make_unique<ErkSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);

@@ -6,7 +6,7 @@
 // plus the truth: faulted-phase RMS and the shorted-loop current. Usage:
 //   phm_plant_sweep [--params F] [--seeds N] [--first-seed S] [--inverter averaged|switching]
 //                   [--model eq5|interturn|both] [--max 0.7] [--step 0.05] [--phase 0|1|2]
-//                   [--cosim] [--csv FILE] [--verbose] [--rtol R] [--reinit]
+//                   [--cosim] [--csv FILE] [--verbose] [--rtol R] [--reinit] [--cvode]
 //   phm_plant_sweep --validate [--max W_f] [--seeds N] [--model ...]: co-sim vs monolithic, tolerance
 //   refinement, energy residual and switching-vs-averaged RMS differences per seed.
 
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
     std::uint64_t first_seed = 1;
     double wf_max = 0.7, wf_step = 0.05;
     InverterLevel inverter = InverterLevel::kAveraged;
-    bool cosim = false, verbose = false, reinit = false, do_validate = false;
+    bool cosim = false, verbose = false, reinit = false, do_validate = false, use_cvode = false;
     double rtol = SolverOptions{}.rtol;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
       else if (a == "--verbose") verbose = true;
       else if (a == "--validate") do_validate = true;
       else if (a == "--reinit") reinit = true;
+      else if (a == "--cvode") use_cvode = true;
       else if (a == "--rtol") rtol = std::stod(next());
       else if (a == "--inverter") {
         const std::string v = next();
@@ -202,6 +203,7 @@ int main(int argc, char** argv) {
           o.fault_model = fm;
           o.solver.rtol = rtol;
           o.solver.reinit_each_macro_step = reinit;
+          if (use_cvode) o.solver.averaged = AveragedIntegrator::kCvodeBdf;
           o.execution = cosim ? ExecutionMode::kCoSimulation : ExecutionMode::kMonolithic;
           const PairTestResult r = run_pair_test(params, mon, HealthState{}, o);
           const Features f = features(r.monitored);

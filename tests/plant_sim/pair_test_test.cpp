@@ -304,3 +304,29 @@ TEST(PairTest, ForceFightingCompensationEqualisesTheLoads) {
 
 }  // namespace
 }  // namespace phm::plant
+
+namespace phm::plant {
+namespace {
+
+TEST(PairTest, StiffOnsetOfAnInterTurnFaultIsIntegratedAndContinuous) {
+  // W_f = 1e-4 (the mission simulator's W_f0): the shorted loop's time constant is 0.6 us; the
+  // automatic choice switches to CVODE BDF. The result must join the healthy one continuously.
+  TestOptions o;
+  o.seed = 23;
+  const PairTestResult healthy = run_pair_test(default_params(), HealthState{}, HealthState{}, o);
+  const PairTestResult onset = run_pair_test(default_params(), faulted(1e-4), HealthState{}, o);
+  EXPECT_GT(onset.monitored_truth.fault_current_rms_a, 0.0);
+  EXPECT_LT(onset.monitored_truth.fault_current_rms_a, 0.1);
+  for (std::size_t j = 0; j < 3; ++j)
+    EXPECT_NEAR(onset.monitored_truth.phase_current_rms_a[j] / healthy.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3);
+}
+
+TEST(PairTest, RejectsAnEnergyAuditOfACoSimulation) {
+  TestOptions o;
+  o.execution = ExecutionMode::kCoSimulation;
+  o.energy_audit = true;
+  EXPECT_THROW(run_pair_test(default_params(), HealthState{}, HealthState{}, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace phm::plant

@@ -94,6 +94,8 @@ class ActuatorModel {
   const ActuatorTestSpec& spec() const { return spec_; }
   AcquisitionWindow take_window();
   ActuatorTruth truth() const;
+  // Time constant of the shorted-turn loop, (mu^2 L_m + mu L_ls) / (mu R + R_f); +inf without one.
+  double fault_loop_time_constant_s() const;
   // Per-state absolute tolerances for the integrators.
   ActuatorState absolute_tolerances() const;
 

@@ -29,10 +29,12 @@ struct HealthState {
 };
 
 // Integrator of the averaged level (the switching level always uses ARKODE ERK, edge to edge).
-enum class AveragedIntegrator { kArkodeErk, kCvodeBdf };
+// kAuto: ERK, except CVODE BDF when an inter-turn fault loop is stiff (time constant < 2.5 us,
+// i.e. W_f below about 4e-4 with R_f = 0.05 ohm), where ERK would need sub-microsecond steps.
+enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf };
 
 struct SolverOptions {
-  AveragedIntegrator averaged = AveragedIntegrator::kArkodeErk;
+  AveragedIntegrator averaged = AveragedIntegrator::kAuto;
   double rtol = 1.0e-4;  // halving it changes the currents' RMS by far less than 0.1 % (tested)
   double atol_scale = 1.0;             // multiplies the per-state absolute tolerances
   bool reinit_each_macro_step = false; // restart CVODE at every outer-loop sample
