@@ -76,7 +76,7 @@ double PlantSystem::attachment(int i, const double* y) const {
 
 double PlantSystem::rod_force(int i) const { return attachment(i, y_.data()); }
 
-int PlantSystem::rhs(double t, const double* y, double* yd, void* self) {
+int PlantSystem::rhs(double t, const double* y, double* yd, void* self) noexcept {
   auto* s = static_cast<PlantSystem*>(self);
   double total = 0.0;
   for (int i = 0; i < s->n_act_; ++i) {

@@ -31,7 +31,7 @@ class PlantSystem {
   SolverStats stats() const;
 
  private:
-  static int rhs(double t, const double* y, double* yd, void* self);
+  static int rhs(double t, const double* y, double* yd, void* self) noexcept;
   double attachment(int i, const double* y) const;
   void power_sample(const double* y, double& p_in, double& p_loss_cu, double& p_fric, double& p_eff,
                     double& p_damp, double& p_load) const;

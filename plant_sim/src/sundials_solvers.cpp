@@ -35,7 +35,7 @@ VectorPtr make_vector(int n, const double* init, SUNContext ctx) {
 }
 }  // namespace
 
-int CvodeSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) {
+int CvodeSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
   auto* s = static_cast<Shim*>(shim);
   return s->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
 }
@@ -82,7 +82,7 @@ long CvodeSolver::rhs_evals() const {
   return v + j;
 }
 
-int ErkSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) {
+int ErkSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
   auto* s = static_cast<Shim*>(shim);
   return s->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
 }

@@ -16,7 +16,7 @@
 namespace phm::plant::detail {
 
 // y' = f(t, y); returns 0 on success, >0 recoverable, <0 fatal.
-using RhsFn = int (*)(double t, const double* y, double* ydot, void* user);
+using RhsFn = int (*)(double t, const double* y, double* ydot, void* user) noexcept;
 
 struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
 struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
@@ -46,7 +46,7 @@ class CvodeSolver {
 
  private:
   struct Shim { RhsFn f; void* user; };
-  static int rhs(double t, N_Vector y, N_Vector yd, void* shim);
+  static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
   int n_;
   Shim shim_;
   ContextPtr ctx_;
@@ -73,7 +73,7 @@ class ErkSolver {
 
  private:
   struct Shim { RhsFn f; void* user; };
-  static int rhs(double t, N_Vector y, N_Vector yd, void* shim);
+  static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
   int n_;
   Shim shim_;
   ContextPtr ctx_;
