@@ -123,11 +123,13 @@ void SequencerNode::pump() {
   }
   if (now < resume_at_) return;
   if (schedule_.between_checks()) {
-    const double h = schedule_.fly();
-    if (config_.max_hours > 0.0 && schedule_.flight_hours() >= config_.max_hours) {
+    // The hour limit ends the run after a post-flight check, so every mission flown is checked.
+    if (config_.max_hours > 0.0 && schedule_.current_check() == CheckKind::kPostFlight &&
+        schedule_.flight_hours() >= config_.max_hours) {
       finish("flight-hour limit reached");
       return;
     }
+    const double h = schedule_.fly();
     if (config_.rate_h_per_s > 0.0 && h > 0.0) {
       resume_at_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                              std::chrono::duration<double>(h / config_.rate_h_per_s));

@@ -2,6 +2,7 @@
 #include "phm/ema_sim/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -31,7 +32,9 @@ double number(const std::string& src, int line, const std::string& key, const st
   }
   if (used != v.size()) fail(src, line, key + ": '" + v + "' is not a number");
   if (!std::isfinite(x) || x < lo || x > hi) {
-    fail(src, line, key + " = " + v + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    char range[64];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    fail(src, line, key + " = " + v + " is outside " + range);
   }
   return x;
 }

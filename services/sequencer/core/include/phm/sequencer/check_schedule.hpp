@@ -54,6 +54,7 @@ class CheckSchedule {
   // post-flight check. Returns the flight hours flown (0 for the ground turnaround).
   double fly();
 
+  CheckKind current_check() const { return check_; }
   double flight_hours() const { return flight_hours_; }
   uint64_t tests_commanded() const { return next_test_id_ - config_.first_test_id; }
   uint64_t tests_aborted() const { return aborted_; }

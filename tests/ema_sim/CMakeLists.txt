@@ -1,0 +1,4 @@
+add_executable(ema_sim_core_test scenario_test.cpp degradation_test.cpp)
+target_link_libraries(ema_sim_core_test PRIVATE phm_ema_sim_core GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(ema_sim_core_test PROPERTIES LABELS ema_sim)

@@ -1,0 +1,161 @@
+// ema_sim_bus_test.cpp: two phm-ema-sim processes coupled over phm_force (issue 4).
+//
+// - The DDS-coupled test computes what the in-process co-simulation of plant_sim computes, and agrees
+//   with the monolithic pair (currents' RMS within 0.5 %).
+// - A killed partner aborts the test with a clear status; the survivor stays up and stops cleanly.
+// - A pair plus the sequencer produce four tests per mission, two windows per test, increasing ids.
+#include "harness.hpp"
+
+#include "phm/common/idl_util.hpp"
+#include "phm/plant_sim/cosim.hpp"
+#include "phm/plant_sim/pair_test.hpp"
+#include "phm/plant_sim/test_plan.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+
+namespace phm::testing {
+namespace {
+
+std::filesystem::path write_scenario(const std::filesystem::path& dir, double wf) {
+  const auto path = dir / "pair.scn";
+  std::ofstream(path) << "seed = 5\nsurface = srf\n[actuator ema_a]\nfault_phase = a\ndegradation_speed = 0\n"
+                      << "initial_fault_ratio = " << wf << "\n[actuator ema_b]\nfault_phase = none\n";
+  return path;
+}
+
+void start_pair(TestBus& bus, const std::filesystem::path& scenario, const std::string& timeout = "3") {
+  for (const char* id : {"ema_a", "ema_b"}) {
+    bus.start("phm-ema-sim", {"--actuator", id, "--surface", "srf", "--scenario", scenario.string(),
+                              "--partner-timeout", timeout, "--log-level", "warn"});
+  }
+}
+
+void wait_active(TestBus& bus, const std::set<std::string>& instances) {
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  std::set<std::string> active;
+  collect<phm_ServiceStatus>(status, std::chrono::seconds(15), [&](const std::vector<nlohmann::json>& v) {
+    for (const nlohmann::json& j : v) if (j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("instance").get<std::string>());
+    return std::includes(active.begin(), active.end(), instances.begin(), instances.end());
+  }, bus.participant());
+  ASSERT_TRUE(std::includes(active.begin(), active.end(), instances.begin(), instances.end()));
+}
+
+void command(dds::Publisher<phm_TestCommand>& pub, uint64_t test_id, uint64_t seed, double ambient) {
+  phm_TestCommand c{};
+  idl::set_string(c.surface_id, "srf");
+  c.test_id = test_id;
+  c.kind = phm_PRE_FLIGHT;
+  idl::set_string(c.monitored_actuator, "ema_a");
+  idl::set_string(c.opposing_actuator, "ema_b");
+  c.ambient_temp_c = ambient;
+  c.seed = seed;
+  pub.write(c);
+}
+
+double rms(const nlohmann::json& seq) {
+  double s = 0.0;
+  for (const auto& x : seq) s += x.get<double>() * x.get<double>();
+  return std::sqrt(s / static_cast<double>(seq.size()));
+}
+double rms(const std::vector<float>& v) {
+  double s = 0.0;
+  for (float x : v) s += static_cast<double>(x) * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+TEST(EmaSimBus, CoupledOverDdsMatchesTheInProcessPair) {
+  TestBus bus;
+  const double wf = 0.3;
+  start_pair(bus, write_scenario(bus.dir(), wf));
+  wait_active(bus, {"ema_a", "ema_b"});
+  dds::Subscription<phm_PhaseCurrentWindow> windows(bus.participant());
+  dds::Publisher<phm_TestCommand> pub(bus.participant());
+  command(pub, 1, 42, 10.0);
+  const auto got = collect_n(windows, 2, std::chrono::seconds(60), bus.participant());
+  ASSERT_EQ(got.size(), 2u);
+
+  plant::HealthState mon;
+  mon.fault_ratio[0] = wf;
+  plant::TestOptions opt;
+  opt.seed = 42;
+  opt.ambient_temp_c = 10.0;
+  opt.execution = plant::ExecutionMode::kCoSimulation;
+  const plant::PairTestResult cosim =
+      plant::run_pair_test_cosim(plant::make_pair_test_plan(plant::default_params(), mon, {}, opt));
+  opt.execution = plant::ExecutionMode::kMonolithic;
+  const plant::PairTestResult mono = plant::run_pair_test(plant::default_params(), mon, {}, opt);
+  for (const auto& w : got) {
+    const bool monitored = w.at("role") == static_cast<int>(phm_ROLE_MONITORED);
+    EXPECT_EQ(w.at("actuator_id"), monitored ? "ema_a" : "ema_b");
+    const plant::AcquisitionWindow& ref = monitored ? cosim.monitored : cosim.opposing;
+    const plant::AcquisitionWindow& ref_mono = monitored ? mono.monitored : mono.opposing;
+    const std::vector<const std::vector<float>*> ref_phases{&ref.i_a, &ref.i_b, &ref.i_c};
+    const std::vector<const std::vector<float>*> mono_phases{&ref_mono.i_a, &ref_mono.i_b, &ref_mono.i_c};
+    int p = 0;
+    for (const char* phase : {"i_a", "i_b", "i_c"}) {
+      const double bus_rms = rms(w.at(phase));
+      const double dev_cosim = std::abs(bus_rms - rms(*ref_phases[p])) / rms(*ref_phases[p]);
+      const double dev_mono = std::abs(bus_rms - rms(*mono_phases[p])) / rms(*mono_phases[p]);
+      std::cout << (monitored ? "monitored " : "opposing  ") << phase << " RMS over DDS " << bus_rms
+                << " A; vs in-process co-simulation " << dev_cosim * 100 << " %, vs monolithic " << dev_mono * 100 << " %\n";
+      EXPECT_LT(dev_cosim, 0.005) << phase;
+      EXPECT_LT(dev_mono, 0.005) << phase;
+      ++p;
+    }
+  }
+}
+
+TEST(EmaSimBus, KilledPartnerAbortsTheTestCleanly) {
+  TestBus bus;
+  start_pair(bus, write_scenario(bus.dir(), 1e-4), "1");
+  wait_active(bus, {"ema_a", "ema_b"});
+  ASSERT_EQ(bus.children()[1].stop(SIGKILL), std::optional<int>(128 + SIGKILL));
+  dds::Subscription<phm_SimTruth> truth(bus.participant());
+  dds::Publisher<phm_TestCommand> pub(bus.participant());
+  const auto t0 = std::chrono::steady_clock::now();
+  command(pub, 1, 3, 0.0);
+  const auto got = collect_n(truth, 1, std::chrono::seconds(20), bus.participant());
+  ASSERT_EQ(got.size(), 1u) << "no status from the surviving simulator";
+  EXPECT_EQ(got[0].at("actuator_id"), "ema_a");
+  EXPECT_EQ(got[0].at("aborted"), true);
+  EXPECT_NE(got[0].at("abort_reason").get<std::string>().find("ema_b"), std::string::npos);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10)) << "the abort took too long";
+  EXPECT_TRUE(bus.children()[0].running());
+  EXPECT_EQ(bus.children()[0].stop(SIGTERM, std::chrono::milliseconds(1000)), std::optional<int>(0));
+}
+
+TEST(EmaSimBus, PairAndSequencerRunFourTestsPerMission) {
+  TestBus bus;
+  start_pair(bus, write_scenario(bus.dir(), 0.01));
+  dds::Subscription<phm_TestCommand> commands(bus.participant());
+  dds::Subscription<phm_PhaseCurrentWindow> windows(bus.participant());
+  ChildProcess& seq = bus.start("phm-sequencer", {"--surface", "srf", "--actuators", "ema_a", "ema_b", "--hours", "3",
+                                                  "--seed", "8", "--log-level", "warn"});
+  ASSERT_EQ(seq.wait(std::chrono::seconds(150)), std::optional<int>(0)) << "the sequencer did not finish";
+  const auto cmds = collect<phm_TestCommand>(commands, std::chrono::seconds(2), [](const auto&) { return false; }, bus.participant());
+  ASSERT_FALSE(cmds.empty());
+  const auto wins = collect_n(windows, 2 * cmds.size(), std::chrono::seconds(20), bus.participant());
+  std::map<uint32_t, int> per_mission;
+  uint64_t expected_id = 1;
+  for (const auto& c : cmds) {
+    EXPECT_EQ(c.at("test_id"), expected_id++) << "test ids increase by one";
+    ++per_mission[c.at("mission").get<uint32_t>()];
+  }
+  // Every mission has its pre- and post-flight check, each two tests with the roles inverted.
+  EXPECT_GE(per_mission.size(), 2u);
+  for (const auto& [m, n] : per_mission) EXPECT_EQ(n, 4) << "mission " << m;
+  EXPECT_EQ(wins.size(), 2 * cmds.size()) << "two windows (monitored, opposing) per test";
+  std::map<uint64_t, std::set<std::string>> monitored;
+  for (const auto& w : wins) {
+    if (w.at("role") == static_cast<int>(phm_ROLE_MONITORED)) monitored[w.at("test_id")].insert(w.at("actuator_id"));
+  }
+  for (const auto& c : cmds) {
+    EXPECT_EQ(monitored[c.at("test_id")], std::set<std::string>{c.at("monitored_actuator").get<std::string>()});
+  }
+}
+
+}  // namespace
+}  // namespace phm::testing

@@ -1,0 +1,4 @@
+add_executable(sequencer_core_test schedule_test.cpp)
+target_link_libraries(sequencer_core_test PRIVATE phm_sequencer_core GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(sequencer_core_test PROPERTIES LABELS sequencer)
