@@ -66,4 +66,28 @@ void BM_PredictToEol(benchmark::State& state) {
 }
 BENCHMARK(BM_PredictToEol)->Arg(300)->Arg(450)->Unit(benchmark::kMicrosecond);
 
+// Persistence cost per sample for the service's state store (full state, ~30 kB of JSON).
+void BM_SerializeState(benchmark::State& state) {
+  const test::TrueCurve curve;
+  Prognoser p(bench_config());
+  for (const FeatureSample& s : test::make_series(curve, 7, 0.3, 350.0)) p.observe(s.flight_hours, s.feature);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string text = p.serialize();
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_SerializeState)->Unit(benchmark::kMicrosecond);
+
+void BM_DeserializeState(benchmark::State& state) {
+  const test::TrueCurve curve;
+  Prognoser p(bench_config());
+  for (const FeatureSample& s : test::make_series(curve, 7, 0.3, 350.0)) p.observe(s.flight_hours, s.feature);
+  const std::string text = p.serialize();
+  for (auto _ : state) benchmark::DoNotOptimize(Prognoser::deserialize(text));
+}
+BENCHMARK(BM_DeserializeState)->Unit(benchmark::kMicrosecond);
+
 }  // namespace

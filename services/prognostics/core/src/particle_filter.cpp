@@ -15,7 +15,7 @@ ParticleFilter::ParticleFilter(const ParticleFilterOptions& options)
       weight_(Eigen::ArrayXd::Constant(options.particle_count, 1.0 / options.particle_count)),
       noise_(options.particle_count),
       normal_batch_(options.particle_count),
-      log_lik_(options.particle_count),
+      lik_(options.particle_count),
       level_tmp_(options.particle_count),
       rate_tmp_(options.particle_count) {
   assert(options.particle_count > 0);
@@ -38,12 +38,26 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
   normal_batch_.fill(rng_, noise_);
   rate_ *= ((options_.rate_noise_per_sqrt_h * sqrt_dt) * noise_).exp();
 
-  // Update (Eq. 22) with the Student-t likelihood, in the log domain.
+  // Update (Eq. 22) with the Student-t likelihood L_i ∝ q_i^{−(ν+1)/2}, q_i = 1 + (y − x_i)²/(ν σ²) ≥ 1,
+  // scaled by the best particle (q_min) so that the largest factor is exactly 1 (no underflow of all).
   const double nu = options_.student_t_dof;
   const double inv_scale = 1.0 / (nu * noise_std * noise_std);
-  log_lik_ = (-0.5 * (nu + 1.0)) * (1.0 + (y - level_).square() * inv_scale).log();  // vectorised log
-  log_lik_ -= log_lik_.maxCoeff();
-  weight_ *= log_lik_.exp();
+  lik_ = 1.0 + (y - level_).square() * inv_scale;  // q_i
+  lik_ /= lik_.minCoeff();                       // q_i / q_min ≥ 1
+  const int k = static_cast<int>(nu + 1.0);
+  if (static_cast<double>(k) == nu + 1.0 && k >= 1 && k <= 64) {
+    // Integer ν: (q/q_min)^{−k/2} = s^k with s = (q/q_min)^{−1/2}, by binary powering (sqrt and products,
+    // no transcendental functions).
+    noise_ = lik_.rsqrt();
+    lik_.setOnes();
+    for (int e = k; e > 0; e >>= 1) {
+      if (e & 1) lik_ *= noise_;
+      if (e > 1) noise_ *= noise_;
+    }
+    weight_ *= lik_;
+  } else {
+    weight_ *= ((-0.5 * (nu + 1.0)) * lik_.log()).exp();
+  }
   const double total = weight_.sum();
   if (total > 0.0 && std::isfinite(total)) {
     weight_ /= total;

@@ -176,8 +176,11 @@ void Prognoser::refit() {
   fit_ssr_ = fit.ssr;
   // σ_y: robust scale of the residuals, 1.4826·median|r| (consistent for Gaussian noise; one outlier does
   // not inflate it for a whole window), floored.
+  const ModelParameters& m = fit.params;
   Eigen::ArrayXd::SegmentReturnType r = resid_scratch_.head(n);
-  for (Eigen::Index i = 0; i < n; ++i) r(i) = std::abs(window_y_(i) - model_.value_at_tau(tau_scratch_(i)));
+  r = (window_y_.head(n) - m.a - m.b * tau_scratch_.head(n).square() -
+       m.c_ref * ((tau_scratch_.head(n) - m.tau_ref) * m.d).exp())
+          .abs();  // Eq. 24 residuals, vectorised (the exponent is ≤ 0 inside the window)
   const Eigen::Index mid = n / 2;
   std::nth_element(r.data(), r.data() + mid, r.data() + n);
   double med = r(mid);

@@ -15,7 +15,8 @@
 //
 //     w_i ← w_i · (1 + (y − x_i)² / (ν σ_y²))^{−(ν+1)/2}
 //
-// computed in the log domain and normalised. The posterior of Eq. 21 is the weighted cloud. When the
+// computed relative to the best particle (largest factor exactly 1) and normalised; for integer ν by
+// square roots and products only (ν = 4: (1/√q)⁵), otherwise by log/exp. The posterior of Eq. 21 is the weighted cloud. When the
 // effective sample size 1/Σw² falls below ess_resample_fraction·N the cloud is resampled by SYSTEMATIC
 // resampling (one uniform u ~ U[0, 1/N), copies of particle i = #{j : u + j/N ∈ [W_{i−1}, W_i)}, W the
 // cumulative weights); it has the lowest variance of the O(N) schemes and uses one random number.
@@ -99,7 +100,7 @@ class ParticleFilter {
   // Scratch, sized once.
   Eigen::ArrayXd noise_;
   NormalBatch normal_batch_;
-  Eigen::ArrayXd log_lik_;
+  Eigen::ArrayXd lik_;
   Eigen::ArrayXd level_tmp_;
   Eigen::ArrayXd rate_tmp_;
 };
