@@ -256,9 +256,11 @@ SolverStats PlantSystem::stats() const {
   if (cvode_) {
     s.steps = cvode_->steps();
     s.rhs_evals = cvode_->rhs_evals();
+    s.error_test_failures = cvode_->error_test_failures();
   } else {
     s.steps = erk_->steps();
     s.rhs_evals = erk_->rhs_evals();
+    s.error_test_failures = erk_->error_test_failures();
   }
   s.restarts = restarts_;
   return s;

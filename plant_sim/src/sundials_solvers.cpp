@@ -82,6 +82,12 @@ long CvodeSolver::rhs_evals() const {
   return v + j;
 }
 
+long CvodeSolver::error_test_failures() const {
+  long v = 0;
+  CVodeGetNumErrTestFails(mem_.get(), &v);
+  return v;
+}
+
 int ErkSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
   auto* s = static_cast<Shim*>(shim);
   return s->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
@@ -146,4 +152,12 @@ long ErkSolver::rhs_evals() const {
   return v;
 }
 
+}  // namespace phm::plant::detail
+
+namespace phm::plant::detail {
+long ErkSolver::error_test_failures() const {
+  long v = 0;
+  ERKStepGetNumErrTestFails(mem_.get(), &v);
+  return v;
+}
 }  // namespace phm::plant::detail

@@ -43,6 +43,7 @@ class CvodeSolver {
   void advance(double tout, double tstop, double* y);
   long steps() const;
   long rhs_evals() const;
+  long error_test_failures() const;
 
  private:
   struct Shim { RhsFn f; void* user; };
@@ -70,6 +71,7 @@ class ErkSolver {
   void advance(double tout, double* y);
   long steps() const;
   long rhs_evals() const;
+  long error_test_failures() const;
 
  private:
   struct Shim { RhsFn f; void* user; };

@@ -209,11 +209,11 @@ int main(int argc, char** argv) {
           const Features f = features(r.monitored);
           if (verbose)
             std::printf("#  seed %llu: ambient %.1f C, load %.0f N at %.4f s; mon force %.0f N speed %.1f rad/s "
-                        "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld; wall %.3f s\n",
+                        "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld err-fails %ld; wall %.3f s\n",
                         static_cast<unsigned long long>(o.seed), r.ambient_temp_c, r.load.force_n, r.load.time_s,
                         r.monitored_truth.mean_rod_force_n, r.monitored_truth.mean_motor_speed_rad_s,
                         r.monitored_truth.rms_position_error_m, r.opposing_truth.mean_rod_force_n, r.stats.steps,
-                        r.stats.rhs_evals, r.stats.restarts, r.wall_time_s);
+                        r.stats.rhs_evals, r.stats.restarts, r.stats.error_test_failures, r.wall_time_s);
           acc.f1 += f.f1 / seeds;
           acc.f2 += f.f2 / seeds;
           acc.f3 += f.f3 / seeds;

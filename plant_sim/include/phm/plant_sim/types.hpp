@@ -92,6 +92,7 @@ struct SolverStats {
   long steps = 0;
   long rhs_evals = 0;
   long restarts = 0;
+  long error_test_failures = 0;
 };
 
 struct PairTestResult {
