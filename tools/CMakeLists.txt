@@ -2,3 +2,4 @@
 add_executable(phm-probe probe/main.cpp)
 target_link_libraries(phm-probe PRIVATE phm_common)
 install(TARGETS phm-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_subdirectory(feature_analysis)
