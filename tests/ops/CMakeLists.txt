@@ -52,6 +52,6 @@ phm_add_ops_test(ops_sd_notify 150 sd_notify_test.cpp)
 phm_add_ops_test(ops_security_permissions 151 security_permissions_test.cpp)
 phm_add_ops_test(ops_dds_security 152 dds_security_test.cpp)
 
-add_test(NAME ops_demo_secure
-         COMMAND bash ${_ops_scripts}/demo_secure_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin 153)
-set_tests_properties(ops_demo_secure PROPERTIES LABELS ops TIMEOUT 120)
+phm_add_ops_test(ops_demo_secure 153 demo_secure_test.cpp)
+target_compile_definitions(ops_demo_secure PRIVATE PHM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PHM_DEMO_HOURS="40")
+set_tests_properties(ops_demo_secure PROPERTIES TIMEOUT 150)

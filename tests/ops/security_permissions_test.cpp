@@ -139,21 +139,41 @@ TEST_F(SecurityPermissions, EveryRoleMayPublishItsOutputsAndSubscribeItsInputsOn
 
 TEST_F(SecurityPermissions, DashboardCannotWritePhaseCurrentsButReadsRulAnomalyAndStatus) {
   dds::Participant p(test_domain(), participant_config(creds(), "dashboard"));
-  // Through the project's RAII layer, as a dashboard written against common/ would try it.
-  dds::Topic<phm_PhaseCurrentWindow> windows(p);
+  // Through the project's RAII layer, as a dashboard written against common/ would try it. With no
+  // grant at all on phm_phase_currents, Cyclone refuses the topic already (check_create_topic),
+  // so there is nothing to create a writer on; the raw C call on a topic handle is refused too.
   try {
-    dds::Writer<phm_PhaseCurrentWindow> w(p, windows);
-    ADD_FAILURE() << "a dashboard identity created a writer on phm_phase_currents";
+    dds::Topic<phm_PhaseCurrentWindow> windows(p);
+    try {
+      dds::Writer<phm_PhaseCurrentWindow> w(p, windows);
+      ADD_FAILURE() << "a dashboard identity created a writer on phm_phase_currents";
+    } catch (const dds::DdsError& e) {
+      EXPECT_EQ(e.code(), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << e.what();
+    }
   } catch (const dds::DdsError& e) {
     EXPECT_EQ(e.code(), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << e.what();
   }
+  const Access currents = try_access(p, "phm_phase_currents");
+  EXPECT_EQ(currents.writer, DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
+  // Where it may read, the topic exists and still no writer can be made on it.
   dds::Topic<phm_RulEstimate> rul(p);
   EXPECT_NO_THROW(dds::Reader<phm_RulEstimate> r(p, rul));
-  EXPECT_THROW(dds::Writer<phm_RulEstimate> w(p, rul), dds::DdsError);
+  try {
+    dds::Writer<phm_RulEstimate> w(p, rul);
+    ADD_FAILURE() << "a dashboard identity created a writer on phm_rul";
+  } catch (const dds::DdsError& e) {
+    EXPECT_EQ(e.code(), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << e.what();
+  }
+  dds::Topic<phm_AnomalyStatus> anomaly(p);
+  EXPECT_NO_THROW(dds::Reader<phm_AnomalyStatus> r(p, anomaly));
   dds::Topic<phm_ServiceStatus> status(p);
   EXPECT_NO_THROW(dds::Reader<phm_ServiceStatus> r(p, status));
   // Not even a heartbeat: a dashboard identity publishes nothing (so it cannot run a phm service).
   EXPECT_THROW(dds::Writer<phm_ServiceStatus> w(p, status), dds::DdsError);
+  // And it reads nothing else (features, windows, commands, ground truth).
+  for (const char* t : {"phm_feature", "phm_phase_currents", "phm_test_command", "phm_sim_truth", "phm_force"}) {
+    EXPECT_EQ(try_access(p, t).reader, DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) << t;
+  }
 }
 
 TEST_F(SecurityPermissions, PermissionsSignedByAnotherCaAreRefused) {

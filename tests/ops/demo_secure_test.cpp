@@ -1,0 +1,113 @@
+// demo_secure_test.cpp: `./phm demo --secure` (tools/demo.sh --secure) runs the whole fleet with
+// DDS Security: while it runs, phm-watch with the run's own `watch` identity sees both actuators'
+// feature series and every service ACTIVE on the bus, and phm-watch without credentials sees
+// nothing at all; the demo ends with exit 0. Observed as phm-watch --once --json output (the fleet
+// as read from DDS), never from the demo's logs.
+#include "ops_support.hpp"
+
+#include <regex>
+#include <set>
+
+namespace phm::testing::ops {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::optional<nlohmann::json> last_json(const std::string& text) {
+  std::optional<nlohmann::json> last;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line.front() != '{') continue;
+    try {
+      last = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::parse_error&) {
+    }
+  }
+  return last;
+}
+
+class DemoSecure : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    if (HasFailure()) {
+      for (const ChildProcess& c : procs_) std::cerr << "----- " << c.name() << " -----\n" << c.log() << '\n';
+    }
+    // SIGTERM first: the demo's trap stops the services it started.
+    for (ChildProcess& c : procs_) c.stop(SIGTERM, 10s);
+  }
+  // phm-watch --once --json on the demo's domain with `dds_config`; the JSON it printed.
+  std::optional<nlohmann::json> watch_once(const std::string& dds_config, const std::filesystem::path& dir) {
+    procs_.emplace_back("phm-watch", std::vector<std::string>{(bin_dir() / "phm-watch").string(), "--domain",
+                                                              std::to_string(test_domain()), "--dds-config", dds_config,
+                                                              "--log-level", "warn", "--once", "--json", "--wait", "2"},
+                        dir);
+    ChildProcess& w = procs_.back();
+    if (w.wait(15s) != std::optional<int>(0)) return std::nullopt;
+    return last_json(w.log());
+  }
+  std::deque<ChildProcess> procs_;
+};
+
+TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
+  ScratchDir dir("demo");
+  const auto t0 = std::chrono::steady_clock::now();
+  procs_.emplace_back("demo", std::vector<std::string>{"/bin/bash", (std::filesystem::path(PHM_SOURCE_DIR) / "tools/demo.sh").string(),
+                                                       bin_dir().string(), "--secure", "--no-watch", "--hours", PHM_DEMO_HOURS,
+                                                       "--domain", std::to_string(test_domain()), "--state-dir",
+                                                       (dir.path() / "state").string()},
+                      dir.path());
+  ChildProcess& demo = procs_.back();
+
+  // The run folder, from the demo's first line.
+  std::filesystem::path run;
+  const std::regex run_line("phm demo: logs and state in (\\S+)");
+  for (auto deadline = std::chrono::steady_clock::now() + 60s; run.empty() && std::chrono::steady_clock::now() < deadline;) {
+    std::smatch m;
+    const std::string log = demo.log();
+    if (std::regex_search(log, m, run_line)) run = m[1].str();
+    else std::this_thread::sleep_for(100ms);
+    ASSERT_TRUE(demo.running() || !run.empty()) << "the demo ended before it started its fleet";
+  }
+  ASSERT_FALSE(run.empty()) << "no 'logs and state in' line";
+  const std::string watch_config = file_uri(run / "security" / "watch" / "cyclone.xml");
+  ASSERT_TRUE(std::filesystem::exists(run / "security" / "watch" / "cyclone.xml"));
+
+  // Secured view: both actuators with features, the six services ACTIVE.
+  const std::set<std::string> services = {"phm-feature", "phm-anomaly", "phm-prognostics", "phm-ema-sim", "phm-sequencer"};
+  nlohmann::json seen;
+  bool complete = false;
+  for (auto deadline = std::chrono::steady_clock::now() + 60s; !complete && std::chrono::steady_clock::now() < deadline && demo.running();) {
+    auto j = watch_once(watch_config, dir.path());
+    if (!j) continue;
+    seen = *j;
+    std::set<std::string> actuators, active;
+    int sims = 0;
+    for (const auto& a : seen.at("actuators")) {
+      if (a.at("f1").is_number()) actuators.insert(a.at("actuator_id").get<std::string>());
+    }
+    for (const auto& s : seen.at("services")) {
+      if (s.at("state") == "ACTIVE" && services.count(s.at("service").get<std::string>())) {
+        active.insert(s.at("service").get<std::string>());
+        sims += s.at("service") == "phm-ema-sim";
+      }
+    }
+    complete = actuators.count("ema_l1") && actuators.count("ema_l2") && active == services && sims == 2;
+  }
+  ASSERT_TRUE(complete) << "the secured watch never saw the whole fleet; last view: " << seen.dump();
+
+  // Without credentials: the same bus is empty.
+  ASSERT_TRUE(demo.running()) << "the demo ended before the unsecured check; raise PHM_DEMO_HOURS";
+  const auto blind = watch_once(dds_config_uri(), dir.path());
+  ASSERT_TRUE(blind.has_value());
+  EXPECT_TRUE(blind->at("actuators").empty()) << blind->dump();
+  EXPECT_TRUE(blind->at("services").empty()) << blind->dump();
+
+  EXPECT_EQ(demo.wait(90s), std::optional<int>(0)) << "the secured demo did not complete";
+  std::cout << "secured demo (" << PHM_DEMO_HOURS << " flight hours) took "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+  std::filesystem::remove_all(run);
+}
+
+}  // namespace
+}  // namespace phm::testing::ops
