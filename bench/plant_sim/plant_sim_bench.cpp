@@ -1,6 +1,10 @@
 // Real-time factor of one 1-second §4 pair test (both actuators + surface), per inverter level
-// and execution mode. The counter "realtime_x" is simulated seconds per wall-clock second.
+// and execution mode. The counter "realtime_x" is simulated seconds per CPU second.
+// The inter-turn rows compare, in one process, the default (quasi-steady fault loop for
+// tau_f < 10 us) with the full model (reduction off: the former kAuto, CVODE for tau_f < 2.5 us).
 #include <benchmark/benchmark.h>
+
+#include <string>
 
 #include "phm/plant_sim/plant_sim.hpp"
 
@@ -8,7 +12,7 @@ namespace {
 
 using namespace phm::plant;
 
-void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, double wf) {
+void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, double wf, bool reduce = true) {
   const PlantParams p = default_params();
   HealthState mon;
   mon.fault_ratio[0] = wf;
@@ -18,6 +22,7 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
     o.seed = seed++;
     o.inverter = level;
     o.execution = mode;
+    if (!reduce) o.solver.quasi_steady_fault_loop_below_s = 0.0;
     PairTestResult r = run_pair_test(p, mon, HealthState{}, o);
     benchmark::DoNotOptimize(r.monitored.i_a.data());
   }
@@ -36,6 +41,22 @@ BENCHMARK(BM_PairTestAveragedCoSim)->Unit(benchmark::kMillisecond)->MinTime(2.0)
 BENCHMARK(BM_PairTestAveragedInterTurn03)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestSwitchingMonolithic)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_PairTestSwitchingCoSim)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// Cost per test against W_f (inter-turn model, averaged, monolithic): reduced and full.
+const int kRegistered = [] {
+  for (double wf : {1e-4, 1e-3, 1e-2, 0.05}) {
+    for (bool reduce : {true, false}) {
+      const std::string name = std::string("BM_PairTestAveragedInterTurn/wf:") + std::to_string(wf).substr(0, 6) +
+                               (reduce ? "/quasi_steady" : "/full");
+      auto* b = benchmark::RegisterBenchmark(name.c_str(), [wf, reduce](benchmark::State& s) {
+        run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, wf, reduce);
+      });
+      b->Unit(benchmark::kMillisecond);
+      if (!reduce && wf < 2e-3) b->Iterations(3); else b->MinTime(1.0);
+    }
+  }
+  return 0;
+}();
 
 }  // namespace
 

@@ -80,6 +80,7 @@ struct ActuatorModel::Electrical {
   Vec3 pole_u = Vec3::Zero();
   Eigen::Vector3d di = Eigen::Vector3d::Zero();
   double copper_w = 0.0;
+  double i_f = 0.0;  // shorted-loop current (state, or its quasi-steady value)
   double xi_d_dot = 0.0, xi_q_dot = 0.0;
 };
 
@@ -213,6 +214,10 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   // Constant over a test and solved at every RHS evaluation: keep its inverse (formed once from
   // the LU factors; the matrix is well conditioned, cond < 1e3 for W_f <= 0.9).
   network_inv_ = network.partialPivLu().inverse();
+  network_ = network;
+  // Singular perturbation of a very fast shorted-turn loop (SolverOptions): only with kAuto.
+  qss_fault_ = inter_turn_ && spec_.solver.averaged == AveragedIntegrator::kAuto &&
+               fault_loop_time_constant_s() < spec_.solver.quasi_steady_fault_loop_below_s;
 
   // Controller design on the nominal parameters.
   ratio_rad_per_m_ = transmission_ratio_rad_per_m(n);
@@ -329,18 +334,12 @@ void ActuatorModel::evaluate_electrical(const double* x, Electrical& e) const no
   std::swap(sn5[1], sn5[2]);
   e.dlam = -flux_ * (sn + 5.0 * h5_ * sn5);  // d lambda_j / d theta_e (Eq. 2 flux shape)
 
-  const Eigen::Vector3d xi(x[kIa], x[kIb], x[kIf]);
+  const Eigen::Vector3d xi(x[kIa], x[kIb], qss_fault_ ? 0.0 : x[kIf]);
   e.iw = winding_map_ * xi;
   const double temp = ambient_c_ + x[kDeltaTemp];
   e.r = winding_r20_ * (1.0 + alpha_cu_ * (temp - t_ref_));
   Eigen::Vector4d ew;
-  double torque = 0.0;
-  for (int w = 0; w < 4; ++w) {
-    const double dl = flux_share_[w] * e.dlam[winding_phase_[w]];
-    ew[w] = dl * we;
-    torque += dl * e.iw[w];
-  }
-  e.torque = pole_pairs_ * torque;  // Eq. 3
+  for (int w = 0; w < 4; ++w) ew[w] = flux_share_[w] * e.dlam[winding_phase_[w]] * we;
 
   Vec3 duty;
   if (spec_.inverter == InverterLevel::kAveraged) {
@@ -358,10 +357,38 @@ void ActuatorModel::evaluate_electrical(const double* x, Electrical& e) const no
   Eigen::Vector3d rhs;
   rhs[0] = e.pole_u[0] - e.pole_u[2];
   rhs[1] = e.pole_u[1] - e.pole_u[2];
-  rhs[2] = inter_turn_ ? fault_r_ * x[kIf] : 0.0;
+  rhs[2] = inter_turn_ ? fault_r_ * xi[2] : 0.0;
   rhs -= constraint_ * drop;
-  e.di = network_inv_ * rhs;
-  e.copper_w = e.r.dot(e.iw.cwiseProduct(e.iw)) + (inter_turn_ ? fault_r_ * x[kIf] * x[kIf] : 0.0);
+  if (qss_fault_) {
+    // Quasi-steady shorted loop (tau_f far below every time scale the integrator resolves):
+    // drop the L di_f/dt terms (the loop's own L_ff di_f/dt, O(mu tau_f omega) relative, and
+    // its O(mu^2) coupling into the line-line rows) and solve N[:, 0:2] [di_a, di_b] = rhs(i_f),
+    // i.e. [N_0 N_1 -k] [di_a di_b i_f]^T = rhs(0) with k = d rhs / d i_f.
+    Eigen::Vector3d k = -(constraint_ * e.r.cwiseProduct(winding_map_.col(2)));
+    k[2] += fault_r_;
+    Eigen::Matrix3d mq;
+    mq.col(0) = network_.col(0);
+    mq.col(1) = network_.col(1);
+    mq.col(2) = -k;
+    const Eigen::Vector3d sol = mq.inverse() * rhs;
+    e.di = Eigen::Vector3d(sol[0], sol[1], 0.0);
+    e.i_f = sol[2];
+    e.iw += winding_map_.col(2) * e.i_f;
+  } else {
+    e.di = network_inv_ * rhs;
+    e.i_f = inter_turn_ ? x[kIf] : 0.0;
+  }
+  double torque = 0.0;
+  for (int w = 0; w < 4; ++w) torque += flux_share_[w] * e.dlam[winding_phase_[w]] * e.iw[w];
+  e.torque = pole_pairs_ * torque;  // Eq. 3
+  e.copper_w = e.r.dot(e.iw.cwiseProduct(e.iw)) + (inter_turn_ ? fault_r_ * e.i_f * e.i_f : 0.0);
+}
+
+void ActuatorModel::project_algebraic_states(double* x) const noexcept {
+  if (!qss_fault_) return;
+  Electrical e;
+  evaluate_electrical(x, e);
+  x[kIf] = e.i_f;
 }
 
 double ActuatorModel::motor_torque_nm(const double* x) const {

@@ -61,7 +61,8 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
   atol[static_cast<std::size_t>(n_ - 1)] = 1e-8 * solver_opts_.atol_scale;
   bool use_cvode = solver_opts_.averaged == AveragedIntegrator::kCvodeBdf;
   if (solver_opts_.averaged == AveragedIntegrator::kAuto)
-    for (const ActuatorModel* a : acts_) use_cvode = use_cvode || a->fault_loop_time_constant_s() < 2.5e-6;
+    for (const ActuatorModel* a : acts_)
+      use_cvode = use_cvode || (!a->fault_loop_quasi_steady() && a->fault_loop_time_constant_s() < 2.5e-6);
   if (level_ == InverterLevel::kAveraged && use_cvode)
     cvode_ = std::make_unique<CvodeSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
   else
@@ -72,6 +73,10 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
 double PlantSystem::attachment(int i, const double* y) const {
   const double* x = y + kActuatorStates * i;
   return attachment_force(surface_, acts_[i]->rod_position_m(x), acts_[i]->rod_velocity_mps(x), y[n_ - 2], y[n_ - 1]);
+}
+
+void PlantSystem::project(double* y) const {
+  for (int i = 0; i < n_act_; ++i) acts_[i]->project_algebraic_states(y + kActuatorStates * i);
 }
 
 double PlantSystem::rod_force(int i) const { return attachment(i, y_.data()); }
@@ -140,6 +145,7 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
         cvode_->advance(j == acq_per_step_ ? t1 : ts, t1, y_.data());
       else
         erk_->advance(j == acq_per_step_ ? t1 : ts, y_.data());
+      project(y_.data());
       const double dt = (j == acq_per_step_ ? t1 : ts) - t_prev;
       if (s - 1 >= acq_first_ && s <= acq_end_) {
         for (int i = 0; i < n_act_; ++i)
@@ -196,7 +202,9 @@ void PlantSystem::advance_switching(std::uint64_t k) {
     auto piece = [&](double te) {
       if (te <= t) return;
       left = y_;
+      project(left.data());  // quasi-steady i_f with this piece's pole states
       erk_->integrate_piece(t, te, y_.data());
+      project(y_.data());
       if (in_window)
         for (int i = 0; i < n_act_; ++i)
           acts_[i]->accumulate_truth(te - t, left.data() + kActuatorStates * i, y_.data() + kActuatorStates * i);

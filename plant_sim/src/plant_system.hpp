@@ -33,6 +33,8 @@ class PlantSystem {
  private:
   static int rhs(double t, const double* y, double* yd, void* self) noexcept;
   double attachment(int i, const double* y) const;
+  // Writes the algebraic (quasi-steady) states of every actuator into y.
+  void project(double* y) const;
   void power_sample(const double* y, double& p_in, double& p_loss_cu, double& p_fric, double& p_eff,
                     double& p_damp, double& p_load) const;
   double stored_energy(const double* y) const;

@@ -7,6 +7,7 @@
 //   phm_plant_sweep [--params F] [--seeds N] [--first-seed S] [--inverter averaged|switching]
 //                   [--model eq5|interturn|both] [--max 0.7] [--step 0.05] [--phase 0|1|2]
 //                   [--cosim] [--csv FILE] [--verbose] [--rtol R] [--reinit] [--cvode]
+//   phm_plant_sweep --qss-check [--seeds N] [--inverter ...]: quasi-steady fault loop vs full model
 //   phm_plant_sweep --validate [--max W_f] [--seeds N] [--model ...]: co-sim vs monolithic, tolerance
 //   refinement, energy residual and switching-vs-averaged RMS differences per seed.
 
@@ -129,6 +130,43 @@ int validate(const PlantParams& params, std::uint64_t first_seed, int seeds, dou
   return 0;
 }
 
+// --qss-check: error of the quasi-steady fault-loop reduction against the full model (same ERK,
+// same tolerances, same seed), per W_f, and the CPU cost of each (quoted in docs/plant-model.md).
+int qss_check(const PlantParams& params, std::uint64_t first_seed, int seeds, InverterLevel inverter) {
+  std::printf("# quasi-steady fault loop vs full model (ERK both), %s level, %d seed(s) from %llu\n",
+              inverter == InverterLevel::kAveraged ? "averaged" : "switching", seeds,
+              static_cast<unsigned long long>(first_seed));
+  std::printf("%8s %5s %10s %10s %10s %10s %10s %10s %10s %9s %9s\n", "W_f", "seed", "tau_f[us]", "dPhRMS%", "dIfRMS%",
+              "df1%", "df2[mA]", "df3[mA]", "f2[mA]", "wall_qss", "wall_full");
+  for (double wf : {1e-4, 1e-3, 1e-2, 0.05}) {
+    for (int s = 0; s < seeds; ++s) {
+      HealthState mon;
+      mon.fault_ratio[0] = wf;
+      TestOptions o;
+      o.seed = first_seed + static_cast<std::uint64_t>(s);
+      o.inverter = inverter;
+      o.solver.quasi_steady_fault_loop_below_s = 1.0;  // force the reduction at every W_f
+      const PairTestResult q = run_pair_test(params, mon, HealthState{}, o);
+      o.solver.averaged = AveragedIntegrator::kArkodeErk;  // full model
+      const PairTestResult f = run_pair_test(params, mon, HealthState{}, o);
+      double d_ph = 0;
+      for (std::size_t j = 0; j < 3; ++j)
+        d_ph = std::max(d_ph, std::abs(q.monitored_truth.phase_current_rms_a[j] / f.monitored_truth.phase_current_rms_a[j] - 1));
+      const Features fq = features(q.monitored), ff = features(f.monitored);
+      const PlantParams& p = params;
+      const double lm = -2.0 * p.motor.mutual_inductance_h, lls = p.motor.self_inductance_h - lm;
+      const double tau = (wf * wf * lm + wf * lls) / (wf * p.motor.phase_resistance_ohm + p.fault.inter_turn_resistance_ohm);
+      std::printf("%8.0e %5llu %10.3f %10.5f %10.4f %10.5f %10.4f %10.4f %10.3f %9.3f %9.3f\n", wf,
+                  static_cast<unsigned long long>(o.seed), 1e6 * tau, 100 * d_ph,
+                  100 * (q.monitored_truth.fault_current_rms_a / f.monitored_truth.fault_current_rms_a - 1),
+                  100 * (fq.f1 / ff.f1 - 1), 1e3 * (fq.f2 - ff.f2), 1e3 * (fq.f3 - ff.f3), 1e3 * ff.f2, q.wall_time_s,
+                  f.wall_time_s);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -138,7 +176,7 @@ int main(int argc, char** argv) {
     std::uint64_t first_seed = 1;
     double wf_max = 0.7, wf_step = 0.05;
     InverterLevel inverter = InverterLevel::kAveraged;
-    bool cosim = false, verbose = false, reinit = false, do_validate = false, use_cvode = false;
+    bool cosim = false, verbose = false, reinit = false, do_validate = false, use_cvode = false, do_qss = false;
     double rtol = SolverOptions{}.rtol;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -157,6 +195,7 @@ int main(int argc, char** argv) {
       else if (a == "--cosim") cosim = true;
       else if (a == "--verbose") verbose = true;
       else if (a == "--validate") do_validate = true;
+      else if (a == "--qss-check") do_qss = true;
       else if (a == "--reinit") reinit = true;
       else if (a == "--cvode") use_cvode = true;
       else if (a == "--rtol") rtol = std::stod(next());
@@ -173,6 +212,7 @@ int main(int argc, char** argv) {
     if (model == "eq5" || model == "both") models.push_back(FaultModel::kPaperEq5);
     if (model == "interturn" || model == "both") models.push_back(FaultModel::kInterTurn);
     if (models.empty()) throw std::invalid_argument("--model eq5|interturn|both");
+    if (do_qss) return qss_check(params, first_seed, seeds, inverter);
     if (do_validate) {
       for (FaultModel fm : models) validate(params, first_seed, seeds, wf_max, fm);
       return 0;

@@ -330,3 +330,55 @@ TEST(PairTest, RejectsAnEnergyAuditOfACoSimulation) {
 
 }  // namespace
 }  // namespace phm::plant
+
+namespace phm::plant {
+namespace {
+
+// The quasi-steady (singular-perturbation) reduction of a very fast shorted-turn loop, used by
+// kAuto for tau_f < 10 us, against the full model integrated by the same ERK with the same
+// tolerances and seed. Measured (phm_plant_sweep --qss-check, 1 s tests, seed 1): phase RMS
+// 0.0022 % (W_f 1e-4) and 0.0019 % (1e-3), loop RMS 0.008 % / 0.010 %; forced at W_f 0.05 it
+// would be 0.33 % / 0.69 %, which is why the threshold stops at 10 us. 0.2 s profile (cost).
+TEST(PairTest, QuasiSteadyFaultLoopMatchesTheFullModel) {
+  for (double wf : {1e-4, 1e-3}) {
+    TestOptions o;
+    o.seed = 7;
+    const PairTestPlan plan = make_pair_test_plan(short_test_params(), faulted(wf), HealthState{}, o);
+    EXPECT_TRUE(ActuatorModel(plan.spec[0]).fault_loop_quasi_steady()) << wf;
+    const PairTestResult reduced = run_pair_test(short_test_params(), faulted(wf), HealthState{}, o);
+    o.solver.averaged = AveragedIntegrator::kArkodeErk;  // full model, same integrator
+    const PairTestResult full = run_pair_test(short_test_params(), faulted(wf), HealthState{}, o);
+    for (std::size_t j = 0; j < 3; ++j)
+      EXPECT_NEAR(reduced.monitored_truth.phase_current_rms_a[j] / full.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3)
+          << wf;
+    EXPECT_NEAR(reduced.monitored_truth.fault_current_rms_a / full.monitored_truth.fault_current_rms_a, 1.0, 1e-3) << wf;
+    const Rms3 a = window_rms(reduced.monitored), b = window_rms(full.monitored);
+    EXPECT_NEAR(a.f1() / b.f1(), 1.0, 1e-3) << wf;
+    EXPECT_NEAR(a.f3(), b.f3(), 1e-3) << wf;  // A; the healthy f3 is about 0.01 A
+  }
+}
+
+// Cost: with the reduction the stiff onset (W_f = 1e-4) takes no more integrator work than a
+// healthy test (deterministic counts, not timings).
+TEST(PairTest, StiffOnsetCostsNoMoreThanAHealthyTest) {
+  TestOptions o;
+  o.seed = 9;
+  const PairTestResult healthy = run_pair_test(default_params(), HealthState{}, HealthState{}, o);
+  const PairTestResult onset = run_pair_test(default_params(), faulted(1e-4), HealthState{}, o);
+  EXPECT_LE(onset.stats.rhs_evals, healthy.stats.rhs_evals * 11 / 10);
+  EXPECT_LE(onset.stats.steps, healthy.stats.steps * 11 / 10);
+}
+
+// The reduction is deterministic too: same seed, bit-identical samples at W_f = 1e-4.
+TEST(PairTest, QuasiSteadyFaultLoopIsBitDeterministic) {
+  TestOptions o;
+  o.seed = 4;
+  const PairTestResult a = run_pair_test(short_test_params(), faulted(1e-4), HealthState{}, o);
+  const PairTestResult b = run_pair_test(short_test_params(), faulted(1e-4), HealthState{}, o);
+  ASSERT_EQ(a.monitored.i_a.size(), b.monitored.i_a.size());
+  EXPECT_EQ(0, std::memcmp(a.monitored.i_a.data(), b.monitored.i_a.data(), a.monitored.i_a.size() * sizeof(float)));
+  EXPECT_EQ(a.monitored_truth.fault_current_rms_a, b.monitored_truth.fault_current_rms_a);
+}
+
+}  // namespace
+}  // namespace phm::plant

@@ -96,6 +96,11 @@ class ActuatorModel {
   ActuatorTruth truth() const;
   // Time constant of the shorted-turn loop, (mu^2 L_m + mu L_ls) / (mu R + R_f); +inf without one.
   double fault_loop_time_constant_s() const;
+  // True when the shorted-turn loop current is algebraic (quasi-steady reduction, see
+  // SolverOptions): x[kIf] is then not integrated (dx[kIf] = 0) and the model uses the
+  // algebraic value; project_algebraic_states writes it into x[kIf] (for truth and outputs).
+  bool fault_loop_quasi_steady() const { return qss_fault_; }
+  void project_algebraic_states(double* x) const noexcept;
   // Per-state absolute tolerances for the integrators.
   ActuatorState absolute_tolerances() const;
 
@@ -127,6 +132,8 @@ class ActuatorModel {
   Eigen::Matrix<double, 4, 3> winding_map_ = Eigen::Matrix<double, 4, 3>::Zero();  // I_w = C x_i
   Eigen::Matrix<double, 3, 4> constraint_ = Eigen::Matrix<double, 3, 4>::Zero();   // A
   Eigen::Matrix3d network_inv_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d network_ = Eigen::Matrix3d::Identity();
+  bool qss_fault_ = false;
   double fault_r_ = 0.0;
   // Constants derived from the parameters.
   int pole_pairs_ = 4;

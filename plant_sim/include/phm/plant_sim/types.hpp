@@ -29,8 +29,12 @@ struct HealthState {
 };
 
 // Integrator of the averaged level (the switching level always uses ARKODE ERK, edge to edge).
-// kAuto: ERK, except CVODE BDF when an inter-turn fault loop is stiff (time constant < 2.5 us,
-// i.e. W_f below about 4e-4 with R_f = 0.05 ohm), where ERK would need sub-microsecond steps.
+// kAuto: ERK. An inter-turn fault loop whose time constant is below
+// SolverOptions::quasi_steady_fault_loop_below_s (10 us: W_f below about 1.7e-3 with R_f = 0.05 ohm;
+// at W_f = 1e-4 the loop's 0.6 us would force sub-microsecond ERK steps) is reduced to its
+// quasi-steady state (singular perturbation: its circuit equation with L_ff di_f/dt dropped,
+// solved together with the phase equations; both inverter levels). With that reduction disabled (threshold 0), kAuto falls back
+// to CVODE BDF for such a loop. kArkodeErk and kCvodeBdf always integrate the full model.
 enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf };
 
 struct SolverOptions {
@@ -38,6 +42,9 @@ struct SolverOptions {
   double rtol = 1.0e-4;  // halving it changes the currents' RMS by far less than 0.1 % (tested)
   double atol_scale = 1.0;             // multiplies the per-state absolute tolerances
   bool reinit_each_macro_step = false; // restart CVODE at every outer-loop sample
+  // kAuto only: fault-loop time constants below this are treated as quasi-steady (see above);
+  // the measured error bound is asserted by test QuasiSteadyFaultLoopMatchesTheFullModel.
+  double quasi_steady_fault_loop_below_s = 1.0e-5;
 };
 
 struct TestOptions {
