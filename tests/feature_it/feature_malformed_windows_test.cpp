@@ -1,0 +1,218 @@
+// feature_malformed_windows_test.cpp: phm-feature as a real process on loopback DDS, fed by this test
+// process with every class of malformed window of docs/services/feature.md interleaved with valid
+// monitored and opposing windows. Afterwards the service still answers, the ServiceStatus counts match
+// (received = every window sent, rejected = every malformed one), and features appear exactly for the
+// valid monitored windows. Assertions are on DDS samples only.
+#include "../integration/harness.hpp"
+
+#include "phm/common/idl_util.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <thread>
+
+namespace phm::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+// The owned data of one window; to_sample() lends it to a phm_PhaseCurrentWindow for one write.
+struct Window {
+  std::string actuator = "ema_it1";
+  uint64_t test_id = 0;
+  double flight_hours = 0.0;
+  double sample_rate_hz = 10000.0;
+  phm_ActuatorRole role = phm_ROLE_MONITORED;
+  std::vector<float> i[3], v[3], ihat[3];
+
+  phm_PhaseCurrentWindow to_sample() const {
+    phm_PhaseCurrentWindow s{};
+    idl::set_string(s.actuator_id, actuator);
+    idl::set_string(s.surface_id, "aileron_it");
+    s.test_id = test_id;
+    s.flight_hours = flight_hours;
+    s.sample_rate_hz = sample_rate_hz;
+    s.role = role;
+    idl::borrow_sequence(s.i_a, i[0]);
+    idl::borrow_sequence(s.i_b, i[1]);
+    idl::borrow_sequence(s.i_c, i[2]);
+    idl::borrow_sequence(s.v_a, v[0]);
+    idl::borrow_sequence(s.v_b, v[1]);
+    idl::borrow_sequence(s.v_c, v[2]);
+    idl::borrow_sequence(s.ihat_a, ihat[0]);
+    idl::borrow_sequence(s.ihat_b, ihat[1]);
+    idl::borrow_sequence(s.ihat_c, ihat[2]);
+    return s;
+  }
+};
+
+// A balanced three-phase window at 200 Hz (5 cycles in 250 samples at 10 kHz), phase a scaled by
+// `imbalance`, with voltages and theoretical currents of the same length.
+Window valid_window(uint64_t test_id, std::size_t n = 250, double imbalance = 1.02) {
+  Window w;
+  w.test_id = test_id;
+  w.flight_hours = 1.5 * static_cast<double>(test_id);
+  for (std::size_t p = 0; p < 3; ++p) {
+    const double phase = -2.0 * std::numbers::pi * static_cast<double>(p) / 3.0;
+    const double amp = p == 0 ? 8.0 * imbalance : 8.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = static_cast<double>(k) / w.sample_rate_hz;
+      const double arg = 2.0 * std::numbers::pi * 200.0 * t + phase;
+      w.i[p].push_back(static_cast<float>(amp * std::cos(arg)));
+      w.v[p].push_back(static_cast<float>(40.0 * std::cos(arg + 0.3)));
+      w.ihat[p].push_back(static_cast<float>(8.0 * std::cos(arg)));
+    }
+  }
+  return w;
+}
+
+// The newest ServiceStatus of phm-feature/<instance> seen so far that satisfies `pred`.
+bool wait_status(dds::Subscription<phm_ServiceStatus>& sub, const TestBus& bus, const std::string& instance,
+                 std::chrono::milliseconds timeout, const std::function<bool(const nlohmann::json&)>& pred,
+                 nlohmann::json* last = nullptr) {
+  bool ok = false;
+  collect<phm_ServiceStatus>(sub, timeout, [&](const std::vector<nlohmann::json>& got) {
+    for (const auto& j : got) {
+      if (j.at("service") == "phm-feature" && j.at("instance") == instance) {
+        if (last) *last = j;
+        if (pred(j)) ok = true;
+      }
+    }
+    return ok;
+  }, bus.participant());
+  return ok;
+}
+
+TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
+  TestBus bus;
+  const std::filesystem::path config = bus.dir() / "feature.json";
+  std::ofstream(config) << R"({"max_samples": 256, "min_samples": 16})";
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  dds::Subscription<phm_FeatureSample> features(bus.participant());
+  dds::Publisher<phm_PhaseCurrentWindow> windows(bus.participant());
+  bus.start("phm-feature", {"--instance", "fit", "--config", config.string(), "--heartbeat", "0.1",
+                            "--state-dir", bus.dir().string(), "--log-level", "warn"});
+  ASSERT_TRUE(wait_status(status, bus, "fit", 15s, [](const nlohmann::json& j) {
+    return j.at("state") == static_cast<int>(phm_ACTIVE);
+  })) << "phm-feature never became active";
+  const auto match_deadline = std::chrono::steady_clock::now() + 10s;
+  while (windows.writer().matched_readers() < 1 && std::chrono::steady_clock::now() < match_deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GE(windows.writer().matched_readers(), 1u);
+
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<Window> sent;
+  std::set<uint64_t> expected_features;  // test ids of ema_it1 that must give a feature
+  std::size_t malformed = 0;
+  auto good = [&](Window w) {
+    expected_features.insert(w.test_id);
+    sent.push_back(std::move(w));
+  };
+  auto bad = [&](Window w) {
+    ++malformed;
+    sent.push_back(std::move(w));
+  };
+
+  good(valid_window(1));
+  {  // NaN in a current
+    Window w = valid_window(2);
+    w.i[1][17] = nan;
+    bad(w);
+  }
+  good(valid_window(2));  // the rejected window did not use up test id 2
+  {  // infinity in a voltage
+    Window w = valid_window(3);
+    w.v[2][3] = -inf;
+    bad(w);
+  }
+  {  // an opposing window: no feature and no rejection
+    Window w = valid_window(3);
+    w.role = phm_ROLE_OPPOSING;
+    sent.push_back(w);
+  }
+  {  // unequal phase lengths
+    Window w = valid_window(3);
+    w.i[2].pop_back();
+    bad(w);
+  }
+  bad(valid_window(3, 10));   // too few samples (< 16)
+  bad(valid_window(3, 300));  // too many samples (> max_samples 256 from the config file)
+  {  // zero sample rate
+    Window w = valid_window(3);
+    w.sample_rate_hz = 0.0;
+    bad(w);
+  }
+  {  // negative sample rate
+    Window w = valid_window(3);
+    w.sample_rate_hz = -10000.0;
+    bad(w);
+  }
+  {  // empty actuator id
+    Window w = valid_window(3);
+    w.actuator = "";
+    bad(w);
+  }
+  {  // voltages of the wrong length
+    Window w = valid_window(3);
+    for (auto& v : w.v) v.resize(100);
+    bad(w);
+  }
+  good(valid_window(3));
+  bad(valid_window(3));  // repeated test id
+  bad(valid_window(1));  // out-of-order test id
+  {  // an opposing window of the partner actuator
+    Window w = valid_window(4);
+    w.actuator = "ema_it2";
+    w.role = phm_ROLE_OPPOSING;
+    sent.push_back(w);
+  }
+  good(valid_window(5));
+  // After all of that the service still answers.
+  good(valid_window(6, 256, 1.10));
+
+  for (const Window& w : sent) windows.write(w.to_sample());
+
+  const std::vector<nlohmann::json> got = collect<phm_FeatureSample>(features, 15s, [&](const auto& v) {
+    for (const auto& j : v) if (j.at("actuator_id") == "ema_it1" && j.at("test_id") == 6) return true;
+    return false;
+  }, bus.participant());
+  // The last window's feature arrived; the service handles the windows in order, so everything before
+  // it has been handled. Nothing else may still be on its way.
+  std::vector<nlohmann::json> all = got;
+  const auto late = collect<phm_FeatureSample>(features, 500ms, [](const auto&) { return false; }, bus.participant());
+  all.insert(all.end(), late.begin(), late.end());
+
+  std::multiset<uint64_t> feature_ids;
+  for (const auto& j : all) {
+    EXPECT_EQ(j.at("actuator_id"), "ema_it1") << "a feature for another actuator: " << j.dump();
+    feature_ids.insert(j.at("test_id").get<uint64_t>());
+    EXPECT_GT(j.at("f1").get<double>(), 5.0) << j.dump();
+    EXPECT_TRUE(j.at("neg_seq_ratio").is_number()) << j.dump();
+  }
+  EXPECT_EQ(feature_ids, std::multiset<uint64_t>(expected_features.begin(), expected_features.end()));
+  // The imbalanced last window reads as more asymmetric than the first (the features are real).
+  double nsr_1 = 0.0, nsr_6 = 0.0;
+  for (const auto& j : all) {
+    if (j.at("test_id") == 1) nsr_1 = j.at("neg_seq_ratio").get<double>();
+    if (j.at("test_id") == 6) nsr_6 = j.at("neg_seq_ratio").get<double>();
+  }
+  EXPECT_GT(nsr_6, 2.0 * nsr_1);
+
+  nlohmann::json last;
+  const bool counted = wait_status(status, bus, "fit", 10s, [&](const nlohmann::json& j) {
+    return j.at("received").get<uint64_t>() >= sent.size();
+  }, &last);
+  ASSERT_TRUE(counted) << "last status: " << last.dump();
+  EXPECT_EQ(last.at("received").get<uint64_t>(), sent.size()) << last.dump();
+  EXPECT_EQ(last.at("rejected").get<uint64_t>(), malformed) << last.dump();
+  EXPECT_EQ(last.at("published").get<uint64_t>(), expected_features.size()) << last.dump();
+  EXPECT_EQ(malformed, 11u);
+}
+
+}  // namespace
+}  // namespace phm::testing
