@@ -216,8 +216,13 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   network_inv_ = network.partialPivLu().inverse();
   network_ = network;
   // Singular perturbation of a very fast shorted-turn loop (SolverOptions): only with kAuto.
+  // Switching level: i_f also follows the PWM edges (transformer coupling), so tau_f must be far
+  // below the carrier period too: at most T_pwm / 20 (2.5 us at 20 kHz).
+  double qss_below = spec_.solver.quasi_steady_fault_loop_below_s;
+  if (spec_.inverter == InverterLevel::kSwitching)
+    qss_below = std::min(qss_below, 0.05 / spec_.nominal.epu.pwm_frequency_hz);
   qss_fault_ = inter_turn_ && spec_.solver.averaged == AveragedIntegrator::kAuto &&
-               fault_loop_time_constant_s() < spec_.solver.quasi_steady_fault_loop_below_s;
+               fault_loop_time_constant_s() < qss_below;
 
   // Controller design on the nominal parameters.
   ratio_rad_per_m_ = transmission_ratio_rad_per_m(n);
