@@ -23,6 +23,7 @@ constexpr double kThreshold = 24.0;
 PrognoserConfig test_config() {
   PrognoserConfig cfg;  // defaults: N = 100, 500 particles, seed 42
   cfg.with_threshold(kThreshold);
+  cfg.repeated_time = RepeatedTimePolicy::kReject;  // the strict policy; the default is tested below
   return cfg;
 }
 
@@ -300,6 +301,39 @@ TEST(Prognoser, DeserializeRejectsCorruptState) {
   j["config"]["particle_count"] = 3;
   EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
   EXPECT_TRUE(Prognoser::deserialize(good).has_value());
+}
+
+}  // namespace
+}  // namespace phm::prognostics
+
+namespace phm::prognostics {
+namespace {
+
+// The service default: the post-flight check of a mission and the pre-flight check of the next share
+// the operating time; the second is another measurement of the same state.
+TEST(Prognoser, SameTimeSampleIsASecondMeasurementOfTheSameState) {
+  const test::TrueCurve curve;
+  const std::vector<FeatureSample> s = test::make_series(curve, 8, 0.3, 300.0);
+  PrognoserConfig cfg;
+  cfg.with_threshold(kThreshold);
+  ASSERT_EQ(cfg.repeated_time, RepeatedTimePolicy::kMeasurementUpdate);
+  Prognoser p(cfg);
+  for (const FeatureSample& x : s) ASSERT_TRUE(p.observe(x.flight_hours, x.feature).accepted);
+  const double level_before = p.filter().level_mean();
+  const std::size_t accepted = p.accepted_count();
+  const double t = s.back().flight_hours;
+  const StepResult r = p.observe(t, curve(t) + 0.5);  // a higher reading at the same time
+  ASSERT_TRUE(r.accepted);
+  EXPECT_EQ(p.accepted_count(), accepted + 1);
+  // No propagation: the particles did not move; the weights moved the estimate towards the reading.
+  EXPECT_GT(p.filter().level_mean(), level_before);
+  EXPECT_TRUE(p.predict().valid);
+  // Going backwards is still refused.
+  EXPECT_EQ(p.observe(t - 0.75, 1.0).reason, RejectReason::kTimeWentBackwards);
+  // And the state still round-trips exactly.
+  const auto q = Prognoser::deserialize(p.serialize());
+  ASSERT_TRUE(q.has_value());
+  EXPECT_EQ(q->serialize(), p.serialize());
 }
 
 }  // namespace

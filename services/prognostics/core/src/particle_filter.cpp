@@ -30,7 +30,9 @@ void ParticleFilter::initialize(double level, double level_std) {
 }
 
 FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double y, double noise_std) {
-  assert(noise_std > 0.0 && dt_h > 0.0);
+  // dt_h == 0: a second measurement at the same time; the prediction below leaves the particles
+  // where they are (zero increment, zero process noise) and only the weights are updated.
+  assert(noise_std > 0.0 && dt_h >= 0.0);
   const double sqrt_dt = std::sqrt(dt_h);
   // Prediction (Eq. 20): the tuned Eq. 24 increment scaled per particle, plus process noise.
   normal_batch_.fill(rng_, noise_);

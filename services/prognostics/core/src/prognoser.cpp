@@ -112,7 +112,7 @@ StepResult Prognoser::observe(double flight_hours, double feature) {
     out.reason = RejectReason::kNonFiniteFeature;
   } else if (window_count_ > 0 && flight_hours < last_t_h_) {
     out.reason = RejectReason::kTimeWentBackwards;
-  } else if (window_count_ > 0 && flight_hours == last_t_h_) {
+  } else if (window_count_ > 0 && flight_hours == last_t_h_ && config_.repeated_time == RepeatedTimePolicy::kReject) {
     out.reason = RejectReason::kRepeatedTime;
   }
   if (out.reason != RejectReason::kNone) {
@@ -273,8 +273,10 @@ std::optional<Prognoser> Prognoser::deserialize(const std::string& text, std::st
     const Eigen::ArrayXd wy = unhex_array(j.at("window_y"));
     if (wt.size() != wy.size() || wt.size() > p.window_t_h_.size()) return fail("window size mismatch");
     if (!wt.allFinite() || !wy.allFinite()) return fail("non-finite window");
+    // Times increase; equal neighbours only where the policy takes a second measurement at a time.
+    const bool equal_ok = p.config_.repeated_time == RepeatedTimePolicy::kMeasurementUpdate;
     for (Eigen::Index i = 1; i < wt.size(); ++i)
-      if (!(wt(i) > wt(i - 1))) return fail("window times not increasing");
+      if (!(wt(i) > wt(i - 1) || (equal_ok && wt(i) == wt(i - 1)))) return fail("window times not increasing");
     if (wt.size() > 0 && (wt(wt.size() - 1) != p.last_t_h_ || !p.has_origin_)) return fail("window/time mismatch");
     p.window_count_ = static_cast<std::size_t>(wt.size());
     p.window_t_h_.head(wt.size()) = wt;

@@ -47,7 +47,8 @@ std::optional<std::string> PrognoserConfig::validate() const {
 }
 
 nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
-  return nlohmann::json{{"window_size", c.window_size},
+  return nlohmann::json{{"repeated_time", c.repeated_time == RepeatedTimePolicy::kReject ? "reject" : "measurement_update"},
+                        {"window_size", c.window_size},
                         {"min_fit_points", c.min_fit_points},
                         {"min_noise_std", c.min_noise_std},
                         {"time_scale_h", c.fit.time_scale_h},
@@ -89,7 +90,12 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
       const auto need_integer = [&]() {
         if (!v.is_number_integer()) throw std::invalid_argument(key + ": must be an integer");
       };
-      if (key == "window_size") { need_unsigned(); c.window_size = v.get<std::size_t>(); }
+      if (key == "repeated_time") {
+        if (v == "reject") c.repeated_time = RepeatedTimePolicy::kReject;
+        else if (v == "measurement_update") c.repeated_time = RepeatedTimePolicy::kMeasurementUpdate;
+        else throw std::invalid_argument(key + ": must be \"measurement_update\" or \"reject\"");
+      }
+      else if (key == "window_size") { need_unsigned(); c.window_size = v.get<std::size_t>(); }
       else if (key == "min_fit_points") { need_unsigned(); c.min_fit_points = v.get<std::size_t>(); }
       else if (key == "min_noise_std") { need_number(); c.min_noise_std = v.get<double>(); }
       else if (key == "time_scale_h") { need_number(); c.fit.time_scale_h = v.get<double>(); }

@@ -14,7 +14,15 @@
 
 namespace phm::prognostics {
 
+// A feature at the same time as the previous one: the post-flight check of a mission and the
+// pre-flight check of the next are at the same operating time (no flight in between).
+enum class RepeatedTimePolicy {
+  kMeasurementUpdate,  // a second measurement of the same state: weights updated, no propagation
+  kReject,             // refused with RejectReason::kRepeatedTime
+};
+
 struct PrognoserConfig {
+  RepeatedTimePolicy repeated_time = RepeatedTimePolicy::kMeasurementUpdate;
   std::size_t window_size = 100;    // N, moving window of the model tuning (§6; §7 discusses 30)
   std::size_t min_fit_points = 30;  // the filter starts once the window holds this many samples
   double min_noise_std = 1e-6;      // floor of σ_y, feature units

@@ -1,0 +1,157 @@
+// prognostics_bus_test.cpp: phm-anomaly → phm-prognostics on the bus (issue 6).
+//
+// The test process publishes a seeded feature series per actuator (flat, then growing as Eq. 24
+// f(t) = A + B t² + C e^{D t}, with noise). The anomaly service declares the fault, the prognostics
+// service publishes RUL percentiles after every later feature. Checked:
+// - percentiles ordered, and an estimate for every feature after detection;
+// - a prognostics service SIGKILLed mid-series and restarted on its state directory ends with the
+//   same estimate, per test id, as an undisturbed run (no test id missing, none different);
+// - a dashboard joining after the run gets the last estimate of every actuator.
+#include "harness.hpp"
+
+#include "phm/common/idl_util.hpp"
+
+#include <cmath>
+#include <map>
+#include <random>
+
+namespace phm::testing {
+namespace {
+
+constexpr int kSamples = 260;
+const std::vector<std::string> kActuators{"ema_p1", "ema_p2"};
+
+double feature_at(int k, int actuator, std::mt19937_64& rng) {
+  const double t = 0.75 * k;                         // flight hours: two checks per 1.5 h mission
+  const double onset = 0.75 * (140 + 20 * actuator);  // the fault grows after the baseline
+  const double dt = std::max(0.0, t - onset);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  return 6.0 + 2e-4 * dt * dt + 0.05 * (std::exp(0.03 * dt) - 1.0) + noise(rng);
+}
+
+std::vector<phm_FeatureSample> series() {
+  std::vector<phm_FeatureSample> out;
+  std::mt19937_64 rng(77);
+  for (int k = 1; k <= kSamples; ++k) {
+    for (std::size_t a = 0; a < kActuators.size(); ++a) {
+      phm_FeatureSample s{};
+      idl::set_string(s.actuator_id, kActuators[a]);
+      s.test_id = static_cast<uint64_t>(k);
+      s.flight_hours = 0.75 * k;
+      s.f1 = feature_at(k, static_cast<int>(a), rng);
+      s.f2 = s.f3 = s.fv = s.i_neg_a = s.i_pos_a = s.neg_seq_ratio = s.z_neg_ohm = 0.0;
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> service_args(const std::filesystem::path& state, const char* instance) {
+  return {"--state-dir", state.string(), "--instance", instance, "--log-level", "warn", "--threshold", "9.0"};
+}
+
+void wait_reader(dds::Publisher<phm_FeatureSample>& pub, uint32_t n) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while (pub.writer().matched_readers() < n && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(pub.writer().matched_readers(), n);
+}
+
+using Estimates = std::map<std::pair<std::string, uint64_t>, nlohmann::json>;
+
+Estimates run(bool kill_midway) {
+  TestBus bus;
+  const auto state = bus.dir() / "state";
+  std::filesystem::create_directories(state);
+  dds::Subscription<phm_RulEstimate> rul(bus.participant());
+  bus.start("phm-anomaly", service_args(state, "pa"));
+  ChildProcess* prog = &bus.start("phm-prognostics", service_args(state, "pp"));
+  dds::Publisher<phm_FeatureSample> pub(bus.participant());
+  wait_reader(pub, 2);
+  Estimates got;
+  auto drain = [&](std::chrono::milliseconds quiet) {
+    collect<phm_RulEstimate>(rul, quiet, [](const auto&) { return false; }, bus.participant());
+  };
+  auto take = [&] {
+    rul.reader().take_each([&](const phm_RulEstimate& e, const dds_sample_info_t&) {
+      got[{idl::get_string(e.actuator_id), e.test_id}] = json_io::to_json(e);
+    });
+  };
+  const std::vector<phm_FeatureSample> all = series();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    pub.write(all[i]);
+    if (kill_midway && i == all.size() * 3 / 4) {
+      // Let some estimates out, then kill without warning and restart on the same state.
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      take();
+      EXPECT_EQ(prog->stop(SIGKILL), std::optional<int>(128 + SIGKILL));
+      prog = &bus.start("phm-prognostics", service_args(state, "pp"));
+      wait_reader(pub, 2);
+    }
+  }
+  // Wait until both actuators have an estimate for the last feature.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    take();
+    if (got.count({kActuators[0], kSamples}) && got.count({kActuators[1], kSamples})) break;
+    drain(std::chrono::milliseconds(100));
+  }
+  take();
+  // A dashboard joining now gets the newest estimate of each actuator.
+  ChildProcess& dash = bus.start("phm-probe", {"--log-level", "warn", "expect", "--topic", "phm_rul", "--latest",
+                                               "--count", "2", "--timeout", "10"});
+  EXPECT_EQ(dash.wait(std::chrono::seconds(12)), std::optional<int>(0));
+  int last_seen = 0;
+  for (const auto& line : {dash.log()}) {
+    std::istringstream in(line);
+    std::string l;
+    while (std::getline(in, l)) {
+      if (l.empty() || l[0] != '{') continue;
+      const auto j = nlohmann::json::parse(l);
+      EXPECT_EQ(j.at("test_id"), kSamples) << "the late joiner did not get the last estimate";
+      ++last_seen;
+    }
+  }
+  EXPECT_EQ(last_seen, 2);
+  return got;
+}
+
+TEST(PrognosticsBus, EstimatesAfterDetectionAreOrderedAndComplete) {
+  const Estimates got = run(false);
+  for (const std::string& a : kActuators) {
+    uint64_t first = 0;
+    int valid = 0;
+    for (uint64_t k = 1; k <= kSamples; ++k) {
+      auto it = got.find({a, k});
+      if (it == got.end()) {
+        EXPECT_EQ(first, 0u) << a << ": estimate missing for test " << k << " after the first at " << first;
+        continue;
+      }
+      if (first == 0) first = k;
+      const auto& e = it->second;
+      if (e.at("valid").get<bool>()) {
+        ++valid;
+        EXPECT_LE(e.at("rul_p05_h").get<double>(), e.at("rul_p50_h").get<double>());
+        EXPECT_LE(e.at("rul_p50_h").get<double>(), e.at("rul_p95_h").get<double>());
+      }
+    }
+    EXPECT_GT(first, 100u) << a << ": no prognosis before the baseline";
+    EXPECT_GT(valid, 10) << a << ": too few valid estimates";
+  }
+}
+
+TEST(PrognosticsBus, KillAndRestartGivesTheSameEstimates) {
+  const Estimates undisturbed = run(false);
+  const Estimates restarted = run(true);
+  ASSERT_FALSE(undisturbed.empty());
+  EXPECT_EQ(restarted.size(), undisturbed.size()) << "estimates missing or extra after the restart";
+  for (const auto& [key, e] : undisturbed) {
+    auto it = restarted.find(key);
+    ASSERT_NE(it, restarted.end()) << key.first << " test " << key.second << " missing after the restart";
+    EXPECT_EQ(it->second.dump(), e.dump()) << key.first << " test " << key.second;
+  }
+}
+
+}  // namespace
+}  // namespace phm::testing
