@@ -202,9 +202,7 @@ void PlantSystem::advance_switching(std::uint64_t k) {
     auto piece = [&](double te) {
       if (te <= t) return;
       left = y_;
-      project(left.data());  // quasi-steady i_f with this piece's pole states
       erk_->integrate_piece(t, te, y_.data());
-      project(y_.data());
       if (in_window)
         for (int i = 0; i < n_act_; ++i)
           acts_[i]->accumulate_truth(te - t, left.data() + kActuatorStates * i, y_.data() + kActuatorStates * i);

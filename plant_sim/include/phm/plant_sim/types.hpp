@@ -33,7 +33,7 @@ struct HealthState {
 // SolverOptions::quasi_steady_fault_loop_below_s (10 us: W_f below about 1.7e-3 with R_f = 0.05 ohm;
 // at W_f = 1e-4 the loop's 0.6 us would force sub-microsecond ERK steps) is reduced to its
 // quasi-steady state (singular perturbation: its circuit equation with L_ff di_f/dt dropped,
-// solved together with the phase equations; switching level: below min(threshold, T_pwm / 20)). With that reduction disabled (threshold 0), kAuto falls back
+// solved together with the phase equations; averaged level only). With that reduction disabled (threshold 0), kAuto falls back
 // to CVODE BDF for such a loop. kArkodeErk and kCvodeBdf always integrate the full model.
 enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf };
 
