@@ -310,7 +310,8 @@ namespace {
 
 TEST(PairTest, StiffOnsetOfAnInterTurnFaultIsIntegratedAndContinuous) {
   // W_f = 1e-4 (the mission simulator's W_f0): the shorted loop's time constant is 0.6 us; the
-  // automatic choice switches to CVODE BDF. The result must join the healthy one continuously.
+  // automatic choice treats the loop as quasi-steady (with that reduction off: CVODE BDF). The
+  // result must join the healthy one continuously.
   TestOptions o;
   o.seed = 23;
   const PairTestResult healthy = run_pair_test(default_params(), HealthState{}, HealthState{}, o);
