@@ -163,11 +163,12 @@ std::vector<FeatureMetrics> evaluate(const std::vector<GridPoint>& points) {
     m.name = std::string(feature::kFeatureNames[k]);
     std::vector<double> wf, f;
     std::map<double, std::vector<double>> by_level;
-    bool all_finite = true;
+    std::size_t runs = 0;
     for (const GridPoint& p : points) {
       if (!p.ok) continue;
+      ++runs;
       if (!std::isfinite(p.values[k])) {
-        all_finite = false;
+        ++m.nan_runs;  // the detectors ignore such a sample; the metrics use the finite ones
         continue;
       }
       wf.push_back(p.wf);
@@ -175,7 +176,7 @@ std::vector<FeatureMetrics> evaluate(const std::vector<GridPoint>& points) {
       by_level[p.wf].push_back(p.values[k]);
     }
     m.points = f.size();
-    m.computable = all_finite && !f.empty();
+    m.computable = !f.empty() && static_cast<double>(m.nan_runs) <= kMaxNanFraction * static_cast<double>(runs);
     if (!m.computable) {
       out.push_back(m);
       continue;

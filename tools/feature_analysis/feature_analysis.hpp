@@ -84,10 +84,15 @@ struct Cubic {
 std::optional<Cubic> fit_cubic(const std::vector<double>& x, const std::vector<double>& y);
 double pearson(const std::vector<double>& x, const std::vector<double>& y);  // NaN if undefined
 
+// A feature NaN in more than this fraction of the runs is not a candidate (fv, z_neg without voltage
+// sensors; the sequence features when the rotor turns less than min_cycles in the window).
+inline constexpr double kMaxNanFraction = 0.05;
+
 struct FeatureMetrics {
   std::string name;
-  bool computable = false;  // finite in every successful run
-  std::size_t points = 0;
+  bool computable = false;  // finite in all but at most kMaxNanFraction of the successful runs
+  std::size_t points = 0;   // finite values used
+  std::size_t nan_runs = 0;
   double accuracy = 0.0;     // Pearson r with W_f
   double precision = 0.0;    // mean |f - fhat| / |fhat|
   double sensitivity = 0.0;  // (mean(0.1) - mean(0)) / std(0)

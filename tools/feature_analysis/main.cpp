@@ -5,7 +5,7 @@
 //   phm-feature-analysis [--levels 15] [--wf-max 0.7] [--seeds 20] [--seed 1] [--jobs 2]
 //                        [--fault-model inter-turn|eq5] [--inverter averaged|switching] [--phase 0]
 //                        [--params FILE] [--csv FILE] [--json FILE] [--min-accuracy 0.9]
-//                        [--fit-map FEATURE... --map-out FILE]
+//                        [--fit-map FEATURE... --map-out FILE] [--from-csv FILE]
 //   phm-feature-analysis --detector-study --map-in FILE [--study-seed S] [--degrading 6]
 //                        [--healthy 4] [--healthy-length 250] [--life-min 200] [--life-max 260]
 //                        [--study-features f1,neg_seq_ratio]
@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,6 +43,7 @@ struct Options {
   std::string map_out, map_in;
   bool detector_study = false;
   std::vector<std::string> study_features;
+  std::string from_csv;
 };
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -54,9 +56,38 @@ std::string setup_text(const Options& o) {
   return s.str();
 }
 
+// Reads a --csv file back (wf,seed,<kFeatureNames...>): re-analysis without re-simulation.
+std::vector<fa::GridPoint> read_points_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  std::getline(in, line);
+  std::string want = "wf,seed";
+  for (auto name : phm::feature::kFeatureNames) want += "," + std::string(name);
+  if (line != want) throw std::runtime_error(path + ": header is not '" + want + "'");
+  std::vector<fa::GridPoint> points;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::istringstream row(line);
+    std::string cell;
+    fa::GridPoint p;
+    std::getline(row, cell, ',');
+    p.wf = std::stod(cell);
+    std::getline(row, cell, ',');
+    p.test_seed = std::stoull(cell);
+    for (double& v : p.values) {
+      if (!std::getline(row, cell, ',')) throw std::runtime_error(path + ": short row '" + line + "'");
+      v = std::strtod(cell.c_str(), nullptr);  // "nan" reads as NaN
+    }
+    p.ok = true;
+    points.push_back(p);
+  }
+  return points;
+}
+
 int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<fa::GridPoint> points = fa::run_grid(setup, o.grid);
+  const std::vector<fa::GridPoint> points = o.from_csv.empty() ? fa::run_grid(setup, o.grid) : read_points_csv(o.from_csv);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::size_t failed = 0;
   for (const fa::GridPoint& p : points) {
@@ -74,21 +105,21 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
               "%.1f s wall on %d thread(s)\n",
               o.grid.levels, o.grid.wf_max, o.grid.replicates, static_cast<unsigned long long>(o.grid.seed),
               setup_text(o).c_str(), points.size(), failed, wall_s, o.grid.jobs);
-  std::printf("%-14s %9s %11s %12s %12s %12s %12s %9s\n", "feature", "accuracy", "precision%", "sensitivity",
-              "healthy", "healthy_std", "at_0.6", "ratio");
+  std::printf("%-14s %9s %11s %12s %12s %12s %12s %9s %5s\n", "feature", "accuracy", "precision%", "sensitivity",
+              "healthy", "healthy_std", "at_0.6", "ratio", "NaN");
   for (const fa::FeatureMetrics& m : metrics) {
     if (!m.computable) {
-      std::printf("%-14s not computable in every run (NaN)\n", m.name.c_str());
+      std::printf("%-14s NaN in %zu of %zu runs: not a candidate\n", m.name.c_str(), m.nan_runs, m.nan_runs + m.points);
       continue;
     }
-    std::printf("%-14s %9.4f %11.3f %12.4g %12.5g %12.4g %12.5g %9.4g%s\n", m.name.c_str(), m.accuracy,
-                100.0 * m.precision, m.sensitivity, m.healthy_mean, m.healthy_std, m.mean_at_06, m.ratio_06,
+    std::printf("%-14s %9.4f %11.3f %12.4g %12.5g %12.4g %12.5g %9.4g %5zu%s\n", m.name.c_str(), m.accuracy,
+                100.0 * m.precision, m.sensitivity, m.healthy_mean, m.healthy_std, m.mean_at_06, m.ratio_06, m.nan_runs,
                 (m.at_01_from_fit || m.at_06_from_fit) ? "  (0.1/0.6 from the cubic)" : "");
   }
   std::printf("# selected: %s: %s\n", sel.feature.c_str(), sel.reason.c_str());
   std::printf("# selected without voltage sensors: %s: %s\n", sel_current.feature.c_str(), sel_current.reason.c_str());
 
-  if (!o.csv.empty()) {
+  if (!o.csv.empty() && o.from_csv.empty()) {
     std::ofstream out(o.csv);
     if (!out) throw std::runtime_error(o.csv + ": cannot open");
     out << "wf,seed";
@@ -116,7 +147,7 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
                  {"wall_s", wall_s}};
     j["plant"] = {{"fault_model", o.fault_model}, {"inverter", o.inverter}, {"faulted_phase", o.phase}};
     j["selection_rule"] =
-        "among the features finite in every run with |accuracy| >= " + std::to_string(o.min_accuracy) +
+        "among the features finite in at least 95 % of the runs with |accuracy| >= " + std::to_string(o.min_accuracy) +
         ", the largest |sensitivity|; if none qualifies, the largest |accuracy|";
     j["selected"] = {{"feature", sel.feature}, {"reason", sel.reason}};
     j["selected_current_only"] = {{"feature", sel_current.feature}, {"reason", sel_current.reason}};
@@ -124,6 +155,7 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
       j["features"][m.name] = {{"computable", m.computable},
                                {"needs_voltage_sensors", fa::needs_voltage_sensors(m.name)},
                                {"points", m.points},
+                               {"nan_runs", m.nan_runs},
                                {"accuracy", num(m.accuracy)},
                                {"precision", num(m.precision)},
                                {"sensitivity", num(m.sensitivity)},
@@ -153,10 +185,15 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
       maps[f]["monotone"] = monotone;
     }
     if (!o.map_out.empty()) {
-      const std::string first = o.fit_features.front();
+      // A phm-anomaly configuration: the particle-filter detector on the first fitted feature whose map
+      // is strictly monotone (the filter rejects any other); "maps" holds every fitted feature, "fit"
+      // how they were obtained.
+      std::string first;
+      for (const std::string& f : o.fit_features) {
+        if (first.empty() && maps[f]["monotone"].get<bool>()) first = f;
+      }
+      if (first.empty()) throw std::runtime_error("no fitted map is strictly monotone: no detector configuration");
       nlohmann::json j;
-      // A phm-anomaly configuration: the particle-filter detector on the first fitted feature with
-      // its map; "maps" holds every fitted feature, "fit" how they were obtained.
       j["feature"] = first;
       nlohmann::json det = {{"kind", "pf"}, {"map", map_json(*fa::fit_eq19_map(points, first).value)}};
       j["detector"] = det;
@@ -185,7 +222,12 @@ int run_detector_study(const Options& o, const fa::PlantSetup& setup) {
     if (sel != "f1") features.push_back(sel);
   }
   std::vector<fa::DetectorSpec> specs;
+  std::vector<std::string> skipped;
+  std::vector<std::string> unique;
   for (const std::string& f : features) {
+    if (std::find(unique.begin(), unique.end(), f) == unique.end()) unique.push_back(f);
+  }
+  for (const std::string& f : unique) {
     if (!maps_doc.at("maps").contains(f)) throw std::runtime_error(o.map_in + " holds no map of " + f);
     const nlohmann::json& mj = maps_doc.at("maps").at(f);
     const phm::anomaly::CubicMap map{mj.at("a").get<double>(), mj.at("b").get<double>(), mj.at("c").get<double>(),
@@ -199,7 +241,12 @@ int run_detector_study(const Options& o, const fa::PlantSetup& setup) {
     pf.kind = phm::anomaly::DetectorKind::kParticleFilter;
     pf.map = map;
     specs.push_back({f, data});
-    specs.push_back({f, pf});
+    // The filter needs a map that names one W_f per feature value (validate() rejects it otherwise).
+    if (phm::anomaly::is_strictly_monotone(map, 1.0 - pf.max_fault_ratio, 1.0)) {
+      specs.push_back({f, pf});
+    } else {
+      skipped.push_back(f);
+    }
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<fa::SeriesData> series = fa::build_series(setup, o.study);
@@ -220,6 +267,10 @@ int run_detector_study(const Options& o, const fa::PlantSetup& setup) {
               o.study.healthy_length, tests, failed, setup_text(o).c_str(), wall_s, sim_s, o.study.jobs);
   std::printf("%-14s %-5s %9s %10s %11s %8s %8s %10s %10s\n", "feature", "det", "decisions", "type1/dec",
               "series_FA", "early", "type2", "mean_Wf", "mean_h");
+  for (const std::string& f : skipped) {
+    std::printf("# pf on %s not run: its Eq. 19 map is not strictly monotone on w_f [%.2f, 1]\n", f.c_str(),
+                1.0 - phm::anomaly::DetectorConfig{}.max_fault_ratio);
+  }
   for (const fa::DetectorRates& r : rates) {
     std::printf("%-14s %-5s %9zu %10.4f %11.3f %8.3f %8.3f %10.4f %10.1f\n", r.feature.c_str(), r.detector.c_str(),
                 r.decisions, r.per_decision_type1, r.per_series_false_alarm, r.early, r.type2,
@@ -233,6 +284,7 @@ int run_detector_study(const Options& o, const fa::PlantSetup& setup) {
                   {"wf_initial", o.study.wf_initial}, {"wf_missed", o.study.wf_missed}, {"wf_early", o.study.wf_early},
                   {"life_checks", {o.study.life_checks_min, o.study.life_checks_max}}, {"plant_tests", tests},
                   {"failed", failed}, {"wall_s", wall_s}, {"map_in", o.map_in}};
+    j["pf_not_run_non_monotone_map"] = skipped;
     for (const fa::DetectorRates& r : rates) {
       j["rates"].push_back({{"feature", r.feature}, {"detector", r.detector}, {"decisions", r.decisions},
                             {"per_decision_type1", num(r.per_decision_type1)},
@@ -265,6 +317,8 @@ int main(int argc, char** argv) {
   app.add_option("--params", o.params_file, "plant parameter file (default: the documented aileron EMA)");
   app.add_option("--csv", o.csv, "write every grid point: wf,seed,<features>");
   app.add_option("--json", o.json, "write the summary as JSON");
+  app.add_option("--from-csv", o.from_csv, "analyse the points of an earlier --csv file instead of simulating "
+                                           "(the grid options then only label the output)");
   app.add_option("--min-accuracy", o.min_accuracy, "selection rule: minimum |accuracy|")->check(CLI::Range(0.0, 1.0));
   app.add_option("--fit-map", o.fit_features, "fit Eq. 19 for these features (the first one is the detector's)");
   app.add_option("--map-out", o.map_out, "write the fitted maps as a phm-anomaly configuration");
