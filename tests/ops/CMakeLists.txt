@@ -53,5 +53,5 @@ phm_add_ops_test(ops_security_permissions 151 security_permissions_test.cpp)
 phm_add_ops_test(ops_dds_security 152 dds_security_test.cpp)
 
 phm_add_ops_test(ops_demo_secure 153 demo_secure_test.cpp)
-target_compile_definitions(ops_demo_secure PRIVATE PHM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PHM_DEMO_HOURS="40")
+target_compile_definitions(ops_demo_secure PRIVATE PHM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PHM_DEMO_HOURS="3")
 set_tests_properties(ops_demo_secure PROPERTIES TIMEOUT 150)

@@ -36,13 +36,15 @@ class DemoSecure : public ::testing::Test {
     // SIGTERM first: the demo's trap stops the services it started.
     for (ChildProcess& c : procs_) c.stop(SIGTERM, 10s);
   }
-  // phm-watch --once --json on the demo's domain with `dds_config`; the JSON it printed.
-  std::optional<nlohmann::json> watch_once(const std::string& dds_config, const std::filesystem::path& dir) {
+  // Starts phm-watch --once --json on the demo's domain with `dds_config`.
+  ChildProcess& start_watch(const std::string& dds_config, const std::filesystem::path& dir) {
     procs_.emplace_back("phm-watch", std::vector<std::string>{(bin_dir() / "phm-watch").string(), "--domain",
                                                               std::to_string(test_domain()), "--dds-config", dds_config,
                                                               "--log-level", "warn", "--once", "--json", "--wait", "2"},
                         dir);
-    ChildProcess& w = procs_.back();
+    return procs_.back();
+  }
+  static std::optional<nlohmann::json> result(ChildProcess& w) {
     if (w.wait(15s) != std::optional<int>(0)) return std::nullopt;
     return last_json(w.log());
   }
@@ -54,6 +56,7 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
   const auto t0 = std::chrono::steady_clock::now();
   procs_.emplace_back("demo", std::vector<std::string>{"/bin/bash", (std::filesystem::path(PHM_SOURCE_DIR) / "tools/demo.sh").string(),
                                                        bin_dir().string(), "--secure", "--no-watch", "--hours", PHM_DEMO_HOURS,
+                                                       "--rate", "0.2",  // at least 15 s: time to look at it
                                                        "--domain", std::to_string(test_domain()), "--state-dir",
                                                        (dir.path() / "state").string()},
                       dir.path());
@@ -73,21 +76,28 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
   const std::string watch_config = file_uri(run / "security" / "watch" / "cyclone.xml");
   ASSERT_TRUE(std::filesystem::exists(run / "security" / "watch" / "cyclone.xml"));
 
-  // Secured view: both actuators with features, the six services ACTIVE.
+  // Secured view: both actuators with features, the six services ACTIVE. Each round, a watcher
+  // without credentials listens on the same bus at the same time.
   const std::set<std::string> services = {"phm-feature", "phm-anomaly", "phm-prognostics", "phm-ema-sim", "phm-sequencer"};
-  nlohmann::json seen;
+  nlohmann::json seen, blind;
+  pid_t blind_pid = 0;
   bool complete = false;
   for (auto deadline = std::chrono::steady_clock::now() + 60s; !complete && std::chrono::steady_clock::now() < deadline && demo.running();) {
-    auto j = watch_once(watch_config, dir.path());
-    if (!j) continue;
+    ChildProcess& secured_watch = start_watch(watch_config, dir.path());
+    ChildProcess& blind_watch = start_watch(dds_config_uri(), dir.path());
+    blind_pid = blind_watch.pid();
+    auto j = result(secured_watch);
+    auto b = result(blind_watch);
+    if (!j || !b) continue;
     seen = *j;
+    blind = *b;
     std::set<std::string> actuators, active;
     int sims = 0;
     for (const auto& a : seen.at("actuators")) {
       if (a.at("f1").is_number()) actuators.insert(a.at("actuator_id").get<std::string>());
     }
     for (const auto& s : seen.at("services")) {
-      if (s.at("state") == "ACTIVE" && services.count(s.at("service").get<std::string>())) {
+      if (s.at("state") == "active" && services.count(s.at("service").get<std::string>())) {
         active.insert(s.at("service").get<std::string>());
         sims += s.at("service") == "phm-ema-sim";
       }
@@ -96,12 +106,11 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
   }
   ASSERT_TRUE(complete) << "the secured watch never saw the whole fleet; last view: " << seen.dump();
 
-  // Without credentials: the same bus is empty.
-  ASSERT_TRUE(demo.running()) << "the demo ended before the unsecured check; raise PHM_DEMO_HOURS";
-  const auto blind = watch_once(dds_config_uri(), dir.path());
-  ASSERT_TRUE(blind.has_value());
-  EXPECT_TRUE(blind->at("actuators").empty()) << blind->dump();
-  EXPECT_TRUE(blind->at("services").empty()) << blind->dump();
+  // Without credentials, at the same time: the bus is empty (but for the watcher's own heartbeat).
+  EXPECT_TRUE(blind.at("actuators").empty()) << blind.dump();
+  for (const auto& s : blind.at("services")) {
+    EXPECT_EQ(s.at("pid").get<pid_t>(), blind_pid) << "seen without credentials: " << s.dump();
+  }
 
   EXPECT_EQ(demo.wait(90s), std::optional<int>(0)) << "the secured demo did not complete";
   std::cout << "secured demo (" << PHM_DEMO_HOURS << " flight hours) took "
