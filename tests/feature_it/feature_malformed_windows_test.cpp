@@ -118,15 +118,18 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
     sent.push_back(std::move(w));
   };
 
+  // Every malformed window of a content class carries a fresh test id above all valid ones: were it
+  // wrongly accepted, it would publish a feature of its own and make the later valid windows out of
+  // order, so both the feature set and the counts below would differ.
   good(valid_window(1));
   {  // NaN in a current
-    Window w = valid_window(2);
+    Window w = valid_window(51);
     w.i[1][17] = nan;
     bad(w);
   }
-  good(valid_window(2));  // the rejected window did not use up test id 2
+  good(valid_window(2));
   {  // infinity in a voltage
-    Window w = valid_window(3);
+    Window w = valid_window(52);
     w.v[2][3] = -inf;
     bad(w);
   }
@@ -136,29 +139,29 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
     sent.push_back(w);
   }
   {  // unequal phase lengths
-    Window w = valid_window(3);
+    Window w = valid_window(53);
     w.i[2].pop_back();
     bad(w);
   }
-  bad(valid_window(3, 10));   // too few samples (< 16)
-  bad(valid_window(3, 300));  // too many samples (> max_samples 256 from the config file)
+  bad(valid_window(54, 10));   // too few samples (< 16)
+  bad(valid_window(55, 300));  // too many samples (> max_samples 256 from the config file)
   {  // zero sample rate
-    Window w = valid_window(3);
+    Window w = valid_window(56);
     w.sample_rate_hz = 0.0;
     bad(w);
   }
   {  // negative sample rate
-    Window w = valid_window(3);
+    Window w = valid_window(57);
     w.sample_rate_hz = -10000.0;
     bad(w);
   }
   {  // empty actuator id
-    Window w = valid_window(3);
+    Window w = valid_window(58);
     w.actuator = "";
     bad(w);
   }
   {  // voltages of the wrong length
-    Window w = valid_window(3);
+    Window w = valid_window(59);
     for (auto& v : w.v) v.resize(100);
     bad(w);
   }
