@@ -18,19 +18,21 @@ set(CPACK_PACKAGE_VENDOR "phm")
 set(CPACK_PACKAGE_CONTACT "${PHM_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_INSTALL_PREFIX /usr)       # with CPACK_SET_DESTDIR, the prefix CPack installs with
 set(CPACK_SET_DESTDIR ON)
-set(CPACK_STRIP_FILES OFF)
+set(CPACK_STRIP_FILES ON)   # no debug info in the .deb (a -dbgsym package is not made)
 
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)   # phm_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${PHM_PACKAGE_MAINTAINER}")
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
+# Long description (CPack puts CPACK_PACKAGE_DESCRIPTION_SUMMARY on the first line and indents these).
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
-"prognostics and health management of flight-control electro-mechanical actuators
- A distributed PHM system over Cyclone DDS: simulated actuators and the test
- sequencer, the feature, anomaly and prognostics services as systemd units
- (phm.target), the operator's watcher phm-watch, phm-probe, and phm-security,
- which makes DDS Security credentials (CA, identities, governance, permissions).")
+"A distributed prognostics and health management system for flight-control
+electro-mechanical actuators over Cyclone DDS: simulated actuators and the test
+sequencer, the feature, anomaly and prognostics services as systemd units
+(phm.target), the operator's watcher phm-watch, phm-probe, and phm-security,
+which makes DDS Security credentials (CA, identities, governance, permissions).")
 # Shared libraries from dpkg-shlibdeps; the DDS Security plugins are loaded at run time from
 # libddsc0debian, so it is named as well; openssl makes the credentials, systemd runs the units.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
@@ -38,7 +40,7 @@ set(CPACK_DEBIAN_PACKAGE_DEPENDS "libddsc0debian (>= 0.10), systemd")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "openssl")
 
 # Maintainer scripts and the conffiles list.
-file(GLOB _phm_conf_sources RELATIVE ${PROJECT_SOURCE_DIR}/deploy/config
+file(GLOB _phm_conf_sources CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/deploy/config
      ${PROJECT_SOURCE_DIR}/deploy/config/*.json ${PROJECT_SOURCE_DIR}/deploy/config/*.env
      ${PROJECT_SOURCE_DIR}/deploy/config/ema-sim/*.env)
 set(_phm_conffiles "/etc/phm/cyclone.xml\n")

@@ -27,7 +27,8 @@ field() { dpkg-deb -f "$DEB" "$1"; }
 [ "$(field Version)" = "$VERSION" ] || fail "Version: $(field Version)"
 [ "$(field Architecture)" = "$(dpkg --print-architecture)" ] || fail "Architecture: $(field Architecture)"
 [[ "$(field Maintainer)" =~ ^.+\ \<.+@.+\>$ ]] || fail "Maintainer: '$(field Maintainer)'"
-field Description | head -1 | grep -q . || fail "no Description"
+[ -n "$(field Description)" ] || fail "no Description"
+[ "$(field Description | wc -l)" -ge 3 ] || fail "no long description"
 DEPENDS="$(field Depends)"
 echo "Depends: $DEPENDS"
 for d in libddsc0debian systemd libspdlog libsqlite3 libsystemd0; do
@@ -68,7 +69,7 @@ for u in "$ROOT"/lib/systemd/system/*.service; do
   exe="$(sed -n 's/^ExecStart=\([^ ]*\).*/\1/p' "$u")"
   case "$exe" in /usr/bin/phm-*) [ -x "$ROOT$exe" ] || fail "$(basename "$u"): $exe not in the package" ;;
                  *) fail "$(basename "$u"): ExecStart '$exe' is not /usr/bin/phm-*" ;; esac
-  for p in $(grep -o '/etc/phm/[A-Za-z0-9_./%-]*' "$u" | sed 's/%i/ema_l1/g' | sort -u); do
+  for p in $(grep -v '^#' "$u" | grep -o '/etc/phm/[A-Za-z0-9_./%-]*' | sed 's/%i/ema_l1/g' | sort -u); do
     case "$p" in /etc/phm/feature.env|/etc/phm/anomaly.env|/etc/phm/prognostics.env|/etc/phm/security/*) continue ;; esac
     [ -e "$ROOT$p" ] || fail "$(basename "$u") names $p, which the package does not ship"
   done
