@@ -64,7 +64,7 @@ start() {  # $1: participant (for its DDS config and log), rest: command line
 
 echo "phm demo: logs and state in $RUN"
 start feature "$BIN/phm-feature" --state-dir "$STATE"
-start anomaly "$BIN/phm-anomaly" --state-dir "$STATE"
+start anomaly "$BIN/phm-anomaly" --state-dir "$STATE" --config "$ROOT/deploy/config/anomaly.json"
 start prognostics "$BIN/phm-prognostics" --state-dir "$STATE" --config "$ROOT/deploy/config/prognostics.json"
 start ema_l1 "$BIN/phm-ema-sim" --actuator ema_l1 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE"
 start ema_l2 "$BIN/phm-ema-sim" --actuator ema_l2 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE"

@@ -17,7 +17,7 @@ namespace phm::anomaly {
 
 struct AnomalyNodeConfig {
   DetectorConfig detector;
-  std::string feature = "f1";
+  std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::string state_dir;
   static AnomalyNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
 };

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   app.add_option("--state-dir", state_dir, "directory of the embedded state store (overrides state_dir)");
   app.add_option("--feature", feature, "feature the detector runs on (overrides feature)");
   app.add_option("--detector", detector, "'data' (§5.2) or 'pf' (§5.3) (overrides detector.kind)");
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
   return phm::service::guarded_main("phm-anomaly", [&] {
     nlohmann::json config = phm::service::load_config(common);
     phm::service::setup_logging("phm-anomaly", common.log_level);

@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   offline->add_option("--csv", rt_opt.csv, "write the sampled waveforms to this CSV file");
   offline->add_flag("--json", rt_opt.json, "one JSON object on one line");
   offline->add_flag("--cosim", rt_opt.cosim, "run the pair as two co-simulated actuators");
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
 
   if (offline->parsed()) {
     return service::guarded_main("phm-ema-sim", [&] {

@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   CLI::App app{"phm-feature: phase-current windows in (phm_phase_currents), health features out (phm_feature)"};
   phm::service::add_common_options(app, common);
   app.add_option("--state-dir", state_dir, "directory of the embedded state store (overrides state_dir)");
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
   return phm::service::guarded_main("phm-feature", [&] {
     const nlohmann::json config = phm::service::load_config(common);
     phm::service::setup_logging("phm-feature", common.log_level);

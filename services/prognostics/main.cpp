@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   app.add_option("--state-dir", state_dir, "directory of the embedded state store (overrides state_dir)");
   app.add_option("--feature", feature, "feature to predict on (overrides feature)");
   app.add_option("--threshold", threshold, "failure threshold on the feature (overrides threshold)");
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
   return phm::service::guarded_main("phm-prognostics", [&] {
     nlohmann::json config = phm::service::load_config(common);
     phm::service::setup_logging("phm-prognostics", common.log_level);

@@ -24,6 +24,20 @@ std::optional<double> select(const phm_FeatureSample& s, const std::string& name
   return std::nullopt;
 }
 
+// Failure threshold per feature: its mean value at the end-of-life fault ratio W_f = 0.6 in our plant
+// model (as the paper's 24 A was in its own), measured by
+//   phm-feature-analysis --levels 15 --seeds 40 --seed 1   (docs/services/feature.md)
+std::optional<double> default_threshold(const std::string& feature) {
+  if (feature == "f1") return 11.50;
+  if (feature == "f2") return 0.543;
+  if (feature == "f3") return 0.660;
+  if (feature == "fv") return 0.0234;
+  if (feature == "i_neg") return 0.685;
+  if (feature == "neg_seq_ratio") return 0.0440;
+  if (feature == "z_neg") return 10.32;
+  return std::nullopt;
+}
+
 std::string exact(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%a", v);
@@ -41,7 +55,14 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
     if (!p.config) throw service::ConfigError("prognoser: " + p.error);
     out.prognoser = *p.config;
   }
-  if (c.contains("threshold")) out.prognoser.with_threshold(service::config_value<double>(c, "threshold", 0.0));
+  const bool zone_given = c.contains("prognoser") && (c.at("prognoser").contains("hazard_lower") || c.at("prognoser").contains("hazard_upper"));
+  if (c.contains("threshold")) {
+    out.prognoser.with_threshold(service::config_value<double>(c, "threshold", 0.0));
+  } else if (!zone_given) {
+    const auto t = default_threshold(out.feature);
+    if (!t) throw service::ConfigError("no default threshold for feature '" + out.feature + "': set 'threshold'");
+    out.prognoser.with_threshold(*t);
+  }
   if (auto err = out.prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
   phm_FeatureSample probe{};
   if (!select(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");

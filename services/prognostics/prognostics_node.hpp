@@ -20,7 +20,7 @@ namespace phm::prognostics {
 
 struct PrognosticsNodeConfig {
   PrognoserConfig prognoser;
-  std::string feature = "f1";
+  std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::size_t history_size = 200;  // features kept per actuator before detection
   std::string state_dir;
   static PrognosticsNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("--test-timeout", c.test_timeout_s, "seconds before an unreported test is aborted")->check(CLI::PositiveNumber);
   app.add_option("--sim-wait", c.sim_wait_s, "seconds to wait for the simulators at start")->check(CLI::PositiveNumber);
   app.add_option("--state-dir", c.state_dir, "directory of the embedded state store");
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
   return phm::service::guarded_main("phm-sequencer", [&] {
     phm::service::load_config(common);
     phm::service::setup_logging("phm-sequencer", common.log_level);

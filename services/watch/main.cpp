@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", o.json, "write one JSON object per line instead of tables");
   app.add_option("--wait", o.wait_s, "seconds to listen before --once/--services print")->check(CLI::Range(0.1, 600.0));
   app.add_option("--refresh", o.refresh_s, "seconds between refreshes of the live view")->check(CLI::Range(0.1, 60.0));
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-watch", [&] {
     service::load_config(o.common);
     service::setup_logging("phm-watch", o.common.log_level);

@@ -47,7 +47,9 @@ std::vector<phm_FeatureSample> series() {
 }
 
 std::vector<std::string> service_args(const std::filesystem::path& state, const char* instance) {
-  return {"--state-dir", state.string(), "--instance", instance, "--log-level", "warn", "--threshold", "9.0"};
+  std::vector<std::string> a{"--state-dir", state.string(), "--instance", instance, "--log-level", "warn"};
+  if (std::string(instance) == "pp") a.insert(a.end(), {"--threshold", "9.0"});
+  return a;
 }
 
 void wait_reader(dds::Publisher<phm_FeatureSample>& pub, uint32_t n) {
@@ -70,9 +72,6 @@ Estimates run(bool kill_midway) {
   dds::Publisher<phm_FeatureSample> pub(bus.participant());
   wait_reader(pub, 2);
   Estimates got;
-  auto drain = [&](std::chrono::milliseconds quiet) {
-    collect<phm_RulEstimate>(rul, quiet, [](const auto&) { return false; }, bus.participant());
-  };
   auto take = [&] {
     rul.reader().take_each([&](const phm_RulEstimate& e, const dds_sample_info_t&) {
       got[{idl::get_string(e.actuator_id), e.test_id}] = json_io::to_json(e);
@@ -86,8 +85,14 @@ Estimates run(bool kill_midway) {
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
       take();
       EXPECT_EQ(prog->stop(SIGKILL), std::optional<int>(128 + SIGKILL));
+      // The dead reader counts as matched until its lease expires: wait for the new one to match.
+      const uint32_t before = pub.writer().matched_readers_total();
       prog = &bus.start("phm-prognostics", service_args(state, "pp"));
-      wait_reader(pub, 2);
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+      while (pub.writer().matched_readers_total() <= before && std::chrono::steady_clock::now() < until) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      EXPECT_GT(pub.writer().matched_readers_total(), before) << "the restarted service never matched";
     }
   }
   // Wait until both actuators have an estimate for the last feature.
@@ -95,7 +100,7 @@ Estimates run(bool kill_midway) {
   while (std::chrono::steady_clock::now() < deadline) {
     take();
     if (got.count({kActuators[0], kSamples}) && got.count({kActuators[1], kSamples})) break;
-    drain(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   take();
   // A dashboard joining now gets the newest estimate of each actuator.

@@ -106,6 +106,8 @@ TEST(Services, ExitCodes) {
     if (exe == "phm-ema-sim") args.insert(args.end(), {"--actuator", "a1", "--surface", "s1"});
     ChildProcess& c = bus.start(exe, args);
     EXPECT_EQ(c.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with a malformed config file";
+    ChildProcess& typo = bus.start(exe, {"--no-such-option"});
+    EXPECT_EQ(typo.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with an unknown option";
     ChildProcess& missing = bus.start(exe, {"--config", (bus.dir() / "absent.json").string()});
     EXPECT_EQ(missing.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with a missing config file";
   }

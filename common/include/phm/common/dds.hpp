@@ -193,6 +193,13 @@ class Writer {
     check(dds_get_publication_matched_status(entity_.handle(), &st), "dds_get_publication_matched_status");
     return st.current_count;
   }
+  // Readers matched since the writer was created (a restarted reader counts again, while the dead
+  // one still counts in matched_readers() until its lease expires).
+  uint32_t matched_readers_total() const {
+    dds_publication_matched_status_t st{};
+    check(dds_get_publication_matched_status(entity_.handle(), &st), "dds_get_publication_matched_status");
+    return st.total_count;
+  }
   // Blocks until every matched reliable reader acknowledged what was written, or the timeout.
   bool wait_for_acks(std::chrono::milliseconds timeout) {
     const dds_return_t rc = dds_wait_for_acks(entity_.handle(), to_duration(timeout));

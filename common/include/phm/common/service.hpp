@@ -52,6 +52,16 @@ struct CommonOptions {
 
 void add_common_options(CLI::App& app, CommonOptions& options);
 
+// Parses the command line: --help exits 0, a command-line error is a configuration error (78, so
+// systemd does not restart a unit with a typo in its arguments).
+#define PHM_CLI_PARSE(app, argc, argv)                                   \
+  try {                                                                  \
+    (app).parse((argc), (argv));                                         \
+  } catch (const CLI::ParseError& e) {                                   \
+    const int cli_rc = (app).exit(e);                                    \
+    return cli_rc == 0 ? 0 : ::phm::service::kExitConfig;                \
+  }
+
 // Reads the JSON configuration file named by --config (an empty object when none). The key
 // "dds_config" in it is honoured when --dds-config was not given. Throws ConfigError.
 nlohmann::json load_config(CommonOptions& options);
