@@ -44,7 +44,7 @@ StateStore::StateStore(const std::filesystem::path& file) : path_(file) {
   }
   sqlite3_busy_timeout(db_, 5000);
   exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=FULL");
+  exec("PRAGMA synchronous=NORMAL");
   exec("CREATE TABLE IF NOT EXISTS kv (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB NOT NULL,"
        " PRIMARY KEY (ns, key)) WITHOUT ROWID");
   exec("CREATE TABLE IF NOT EXISTS processed (ns TEXT NOT NULL, actuator TEXT NOT NULL, test_id INTEGER NOT NULL,"

@@ -89,6 +89,9 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
         t.history_ids.push_back(h.at(2).get<uint64_t>());
       }
       t.detected_at_test = j.at("detected_at_test").get<uint64_t>();
+      if (j.contains("pending_detection") && !j.at("pending_detection").is_null()) {
+        t.pending_detection = j.at("pending_detection").get<uint64_t>();
+      }
       t.last_test_id = j.at("last_test_id").get<uint64_t>();
       if (!j.at("prognoser").is_null()) {
         std::string err;
@@ -122,6 +125,7 @@ void PrognosticsNode::save(const std::string& actuator, const Track& t, std::opt
     j["history"].push_back({exact(t.history[i].flight_hours), exact(t.history[i].feature), t.history_ids[i]});
   }
   j["detected_at_test"] = t.detected_at_test;
+  j["pending_detection"] = t.pending_detection ? nlohmann::json(*t.pending_detection) : nlohmann::json(nullptr);
   j["last_test_id"] = t.last_test_id;
   j["prognoser"] = t.prognoser ? nlohmann::json(t.prognoser->serialize()) : nlohmann::json(nullptr);
   store_->transaction([&] {
@@ -180,9 +184,14 @@ void PrognosticsNode::on_anomaly(const phm_AnomalyStatus& s) {
   if (!s.detected) return;
   auto it = tracks_.find(actuator);
   if (it == tracks_.end()) return reject(actuator, "unknown_actuator", "detection for an actuator without features");
-  if (it->second.prognoser) return;  // already started (latched detection, or a replay)
-  start(actuator, it->second, s.test_id);
-  save(actuator, it->second, std::nullopt);
+  Track& t = it->second;
+  if (t.prognoser || t.pending_detection) return;  // already started or waiting (latched detection, replay)
+  if (t.last_test_id >= s.test_id) {
+    start(actuator, t, s.test_id);
+  } else {
+    t.pending_detection = s.test_id;  // the feature of that test is still on its way
+  }
+  save(actuator, t, std::nullopt);
 }
 
 void PrognosticsNode::on_feature(const phm_FeatureSample& s) {
@@ -211,7 +220,11 @@ void PrognosticsNode::on_feature(const phm_FeatureSample& s) {
     t.history.pop_front();
     t.history_ids.pop_front();
   }
-  if (t.prognoser) {
+  if (!t.prognoser && t.pending_detection && s.test_id >= *t.pending_detection) {
+    const uint64_t k = *t.pending_detection;
+    t.pending_detection.reset();
+    start(actuator, t, k);  // observes and publishes the history after k, this feature included
+  } else if (t.prognoser) {
     const StepResult r = t.prognoser->observe(s.flight_hours, value);
     if (!r.accepted) {
       reject(actuator, std::string(to_string(r.reason)), "refused by the filter");

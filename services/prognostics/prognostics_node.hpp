@@ -37,6 +37,9 @@ class PrognosticsNode {
     std::optional<Prognoser> prognoser;  // set from detection on
     uint64_t detected_at_test = 0;
     uint64_t last_test_id = 0;
+    // A detection for a test whose feature has not arrived yet (the two topics are independent):
+    // the prognosis starts when the history reaches it.
+    std::optional<uint64_t> pending_detection;
   };
   void on_feature(const phm_FeatureSample& s);
   void on_anomaly(const phm_AnomalyStatus& s);

@@ -146,11 +146,12 @@ TEST(LateJoiner, GetsTheLastSampleOfEveryActuator) {
   ChildProcess& dash = bus.start("phm-probe", {"--log-level", "warn", "expect", "--topic", "phm_rul", "--latest",
                                                "--count", "5", "--timeout", "10"});
   EXPECT_EQ(dash.wait(std::chrono::seconds(12)), std::optional<int>(0));
-  // And in-process, the last of each actuator is the one with test id 40.
+  // And in-process, the newest sample of each actuator is the one with test id 40.
   dds::Subscription<phm_RulEstimate> sub(bus.participant(), dds::qos::latest_reader());
-  const auto got = collect_n(sub, 5, std::chrono::seconds(5), bus.participant());
-  ASSERT_EQ(got.size(), 5u);
-  for (const auto& j : got) EXPECT_EQ(j.at("test_id"), 40);
+  std::vector<std::string> ids;
+  for (int a = 0; a < 5; ++a) ids.push_back("ema_t" + std::to_string(a));
+  const auto newest = newest_per_key(sub, ids, 40, std::chrono::seconds(5), bus.participant());
+  for (const std::string& id : ids) EXPECT_EQ(newest.count(id) ? newest.at(id) : 0u, 40u) << id;
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 // themselves, plus a "processed" set of (actuator, test id) so a sample replayed after a restart
 // is recognised and not counted twice. Writes of one sample's consequences go in one transaction,
 // so a SIGKILL leaves either the state before or the state after the sample, never a mix.
-// synchronous=FULL: a committed transaction survives a power cut, not only a process crash.
+// WAL with synchronous=NORMAL: a committed transaction survives any process crash; a power cut can
+// lose the newest transactions (never corrupt the file), which the upstream replay then re-delivers.
 #pragma once
 
 #include <cstdint>

@@ -3,7 +3,7 @@
 // One place decides how each topic behaves on the bus (docs/topics.md explains why):
 //  - kStream  (phase currents, features, anomaly, RUL): reliable, transient-local, KEEP_ALL on the
 //    writer so live readers lose nothing, and a durability-service depth so that a late joiner (a
-//    restarted service, a dashboard) gets the last kReplayDepth samples of every actuator.
+//    restarted service, a dashboard) gets the recent samples of every actuator (depths below).
 //  - kCommand (test commands): reliable, volatile, KEEP_ALL: a command is for who is there now.
 //  - kLockstep (force exchange): reliable, volatile, KEEP_ALL: every step matters and none is stale.
 //  - kStatus (heartbeats, ground truth): reliable, transient-local, last sample per key.
@@ -18,14 +18,20 @@ namespace phm::dds {
 
 namespace qos {
 
-// How many samples per actuator a transient-local stream topic replays to a late joiner.
-inline constexpr int32_t kReplayDepth = 32;
+// How many samples per actuator a transient-local stream topic replays to a late joiner, such as a
+// service restarted after a crash: it must cover what the service had received but not processed
+// when it died. Features, detections and estimates are small (about 150 B), so a deep replay costs
+// little; an acquisition window is about 180 kB, so its replay is shallower.
+inline constexpr int32_t kReplayDepth = 1024;
+inline constexpr int32_t kWindowReplayDepth = 32;
 
-inline Qos stream_writer() {
+inline Qos stream_writer(int32_t depth) {
   Qos q;
-  q.reliable(std::chrono::milliseconds(2000)).transient_local().keep_all().durability_service_keep_last(kReplayDepth);
+  q.reliable(std::chrono::milliseconds(2000)).transient_local().keep_all().durability_service_keep_last(depth);
   return q;
 }
+inline Qos stream_writer() { return stream_writer(kReplayDepth); }
+inline Qos window_writer() { return stream_writer(kWindowReplayDepth); }
 // A processing service reads every sample of a stream.
 inline Qos stream_reader() {
   Qos q;
@@ -73,7 +79,7 @@ inline Qos status_reader() {
 
 // The topic QoS is the writer's (Cyclone uses it as the default for both ends).
 PHM_TOPIC(phm_TestCommand, "phm_test_command", qos::command, qos::command, qos::command)
-PHM_TOPIC(phm_PhaseCurrentWindow, "phm_phase_currents", qos::stream_writer, qos::stream_writer, qos::stream_reader)
+PHM_TOPIC(phm_PhaseCurrentWindow, "phm_phase_currents", qos::window_writer, qos::window_writer, qos::stream_reader)
 PHM_TOPIC(phm_ForceSample, "phm_force", qos::lockstep, qos::lockstep, qos::lockstep)
 PHM_TOPIC(phm_FeatureSample, "phm_feature", qos::stream_writer, qos::stream_writer, qos::stream_reader)
 PHM_TOPIC(phm_AnomalyStatus, "phm_anomaly", qos::stream_writer, qos::stream_writer, qos::stream_reader)
