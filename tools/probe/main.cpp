@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
   exp->add_option("--timeout", o.timeout_s, "seconds before giving up (exit 1)");
   exp->add_option("--match", o.match_text, "count only samples whose fields equal this JSON object's");
   exp->add_flag("--latest", o.latest, "read as a dashboard does: the newest sample per key");
-  CLI11_PARSE(app, argc, argv);
+  PHM_CLI_PARSE(app, argc, argv);
 
   return phm::service::guarded_main("phm-probe", [&] {
     phm::service::load_config(o.common);
