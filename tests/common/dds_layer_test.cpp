@@ -1,0 +1,163 @@
+// dds_layer_test.cpp: the RAII layer over the Cyclone C API, in one process (no child processes):
+// round trip of every topic type, the named QoS profiles as Cyclone reads them back, error paths.
+#include "phm/common/dds.hpp"
+#include "phm/common/idl_util.hpp"
+#include "phm/common/json_io.hpp"
+#include "phm/common/state_store.hpp"
+#include "phm/common/topic_registry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+namespace phm {
+namespace {
+
+std::string loopback() { return std::string("file://") + PHM_DDS_CONFIG; }
+constexpr dds_domainid_t kDomain = 229;  // this executable's own domain; only in-process traffic
+
+template <typename T>
+void round_trip(const dds::Participant& p) {
+  dds::Subscription<T> sub(p);
+  dds::Publisher<T> pub(p);
+  json_io::SampleHolder<T> h;
+  nlohmann::json j = json_io::to_json(T{});
+  // Give every string field a value and every sequence some samples, so nothing round-trips by luck.
+  for (auto& [k, v] : j.items()) {
+    if (v.is_string()) v = "id_" + k;
+    else if (v.is_array() && k != "segments") v = {1.5, -2.25, 3.0};
+    else if (v.is_number_float() || v.is_null()) v = 0.5;
+    else if (v.is_number_unsigned()) v = 7;
+  }
+  json_io::from_json(j, h);
+  pub.write(h.sample);
+  dds::WaitSet ws(p);
+  ws.attach(sub.condition(), 1);
+  std::vector<nlohmann::json> got;
+  for (int i = 0; i < 50 && got.empty(); ++i) {
+    ws.wait(std::chrono::milliseconds(100));
+    sub.reader().take_each([&](const T& s, const dds_sample_info_t&) { got.push_back(json_io::to_json(s)); });
+  }
+  ASSERT_EQ(got.size(), 1u) << dds::TopicTraits<T>::kName;
+  EXPECT_EQ(got[0], j) << dds::TopicTraits<T>::kName;
+}
+
+TEST(DdsLayer, EveryTopicTypeRoundTripsInProcess) {
+  dds::Participant p(kDomain, loopback());
+  for (std::string_view topic : dds::kAllTopics) {
+    ASSERT_TRUE(dds::with_topic_type(topic, [&]<typename T>() { round_trip<T>(p); })) << topic;
+  }
+  EXPECT_FALSE(dds::with_topic_type("phm_no_such_topic", []<typename T>() {}));
+}
+
+TEST(DdsLayer, QosProfilesAreWhatCycloneSees) {
+  dds::Qos q = dds::qos::stream_writer();
+  dds_reliability_kind_t rel;
+  dds_duration_t blocking;
+  ASSERT_TRUE(dds_qget_reliability(q.get(), &rel, &blocking));
+  EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+  EXPECT_EQ(blocking, DDS_SECS(2));
+  dds_durability_kind_t dur;
+  ASSERT_TRUE(dds_qget_durability(q.get(), &dur));
+  EXPECT_EQ(dur, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_history_kind_t hist;
+  int32_t depth;
+  ASSERT_TRUE(dds_qget_history(q.get(), &hist, &depth));
+  EXPECT_EQ(hist, DDS_HISTORY_KEEP_ALL);
+  dds_duration_t cleanup;
+  dds_history_kind_t ds_hist;
+  int32_t ds_depth, a, b, c;
+  ASSERT_TRUE(dds_qget_durability_service(q.get(), &cleanup, &ds_hist, &ds_depth, &a, &b, &c));
+  EXPECT_EQ(ds_hist, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(ds_depth, dds::qos::kReplayDepth);
+  ASSERT_TRUE(dds_qget_durability_service(dds::qos::window_writer().get(), &cleanup, &ds_hist, &ds_depth, &a, &b, &c));
+  EXPECT_EQ(ds_depth, dds::qos::kWindowReplayDepth);
+
+  ASSERT_TRUE(dds_qget_history(dds::qos::latest_reader().get(), &hist, &depth));
+  EXPECT_EQ(hist, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, 1);
+  ASSERT_TRUE(dds_qget_durability(dds::qos::command().get(), &dur));
+  EXPECT_EQ(dur, DDS_DURABILITY_VOLATILE);
+  ASSERT_TRUE(dds_qget_history(dds::qos::lockstep().get(), &hist, &depth));
+  EXPECT_EQ(hist, DDS_HISTORY_KEEP_ALL);
+  // Copies are deep and independent.
+  dds::Qos copy = q;
+  copy.best_effort();
+  ASSERT_TRUE(dds_qget_reliability(q.get(), &rel, &blocking));
+  EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+}
+
+TEST(DdsLayer, CheckTurnsNegativeCodesIntoExceptions) {
+  EXPECT_EQ(dds::check(5, "ok"), 5);
+  try {
+    dds::check(DDS_RETCODE_BAD_PARAMETER, "dds_something");
+    FAIL();
+  } catch (const dds::DdsError& e) {
+    EXPECT_EQ(e.code(), DDS_RETCODE_BAD_PARAMETER);
+    EXPECT_NE(std::string(e.what()).find("dds_something"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find(dds_strretcode(DDS_RETCODE_BAD_PARAMETER)), std::string::npos);
+  }
+}
+
+TEST(DdsLayer, ErrorPathsThrowAndLeakNothing) {
+  // An invalid configuration is refused when the domain is created.
+  EXPECT_THROW(dds::Participant(kDomain - 1, "<CycloneDDS><Domain><NoSuchElement/></Domain></CycloneDDS>"), dds::DdsError);
+  // A writer whose QoS is inconsistent (KEEP_LAST depth 0) is refused.
+  dds::Participant p(kDomain, loopback());
+  dds::Topic<phm_FeatureSample> topic(p);
+  dds::Qos bad;
+  bad.keep_last(0);
+  EXPECT_THROW(dds::Writer<phm_FeatureSample>(p, topic, bad), dds::DdsError);
+  // Moving an entity transfers ownership; the moved-from handle is empty and deletes nothing.
+  dds::GuardCondition g(p);
+  const dds_entity_t h = g.handle();
+  dds::GuardCondition moved(std::move(g));
+  EXPECT_EQ(moved.handle(), h);
+  moved.set(true);
+  EXPECT_TRUE(moved.triggered());
+  // The waitset wakes for the guard condition at once.
+  dds::WaitSet ws(p);
+  ws.attach(moved.handle(), 42);
+  const auto fired = ws.wait(std::chrono::seconds(5));
+  ASSERT_EQ(fired.size(), 1u);
+  EXPECT_EQ(fired[0], 42);
+}
+
+TEST(IdlUtil, BoundedStringsRefuseWhatDoesNotFit) {
+  phm_FeatureSample s{};
+  // string<kMaxIdLength = 64>: 64 characters and the terminator.
+  EXPECT_TRUE(idl::set_string(s.actuator_id, std::string(64, 'x')));
+  EXPECT_FALSE(idl::set_string(s.actuator_id, std::string(65, 'y')));
+  EXPECT_EQ(idl::get_string(s.actuator_id), std::string(64, 'x'));
+  char unterminated[4] = {'a', 'b', 'c', 'd'};
+  EXPECT_EQ(idl::get_string(unterminated), "abcd");
+}
+
+TEST(StateStore, KeepsValuesAcrossReopenAndRollsBackOnError) {
+  const auto dir = std::filesystem::temp_directory_path() / ("phm-store-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    state::StateStore s(dir / "t.db");
+    s.put("ns", "k", std::string("v\0w", 3));
+    s.mark_processed("ns", "ema", 7);
+    EXPECT_THROW(s.transaction([&] {
+      s.put("ns", "k", "changed");
+      s.mark_processed("ns", "ema", 8);
+      throw std::runtime_error("crash in the middle");
+    }), std::runtime_error);
+  }
+  state::StateStore s(dir / "t.db");
+  EXPECT_EQ(s.get("ns", "k"), std::optional<std::string>(std::string("v\0w", 3)));
+  EXPECT_TRUE(s.processed("ns", "ema", 7));
+  EXPECT_FALSE(s.processed("ns", "ema", 8)) << "the rolled-back transaction left a trace";
+  EXPECT_FALSE(s.get("other", "k").has_value());
+  s.erase("ns", "k");
+  EXPECT_FALSE(s.get("ns", "k").has_value());
+  EXPECT_THROW(state::StateStore(dir / "no/such/dir/t.db"), state::StateStoreError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace phm
