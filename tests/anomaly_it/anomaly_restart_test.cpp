@@ -165,16 +165,18 @@ TEST_P(AnomalyRestart, SigkillMidSeriesEndsWithTheUndisturbedDetectionAndCountsN
   ASSERT_TRUE(wait_active(status, bus, "rst", second.pid()));
   ASSERT_TRUE(wait_new_match(pub, before));
   // The still-running writer replays its last kReplayDepth features (transient-local) to the restarted
-  // reader; let that finish before new data flow, so the replays are really exercised.
+  // reader, or all it wrote when that is fewer; let that finish before new data flow, so the replays
+  // are really exercised.
+  const uint64_t expected_replays = std::min<uint64_t>(dds::qos::kReplayDepth, kKillAfter);
   nlohmann::json replayed;
   collect<phm_ServiceStatus>(status, 10s, [&](const std::vector<nlohmann::json>& got) {
     for (const auto& j : got) {
       if (j.at("instance") == "rst" && j.at("pid").get<pid_t>() == second.pid()) replayed = j;
     }
-    return !replayed.is_null() && replayed.at("received").get<uint64_t>() >= dds::qos::kReplayDepth;
+    return !replayed.is_null() && replayed.at("received").get<uint64_t>() >= expected_replays;
   }, bus.participant());
   ASSERT_FALSE(replayed.is_null());
-  EXPECT_EQ(replayed.at("received").get<uint64_t>(), dds::qos::kReplayDepth) << replayed.dump();
+  EXPECT_EQ(replayed.at("received").get<uint64_t>(), expected_replays) << replayed.dump();
   EXPECT_EQ(replayed.at("published").get<uint64_t>(), 0u) << "a replayed feature was processed again";
   // An already processed feature sent again with a different value must change nothing.
   Point resent = series[kKillAfter - 3];
@@ -210,10 +212,10 @@ TEST_P(AnomalyRestart, SigkillMidSeriesEndsWithTheUndisturbedDetectionAndCountsN
       if (j.at("instance") == "rst" && j.at("pid").get<pid_t>() == second.pid()) counted = j;
     }
     return !counted.is_null() && counted.at("published").get<uint64_t>() >= fresh &&
-           counted.at("received").get<uint64_t>() >= fresh + 1 + dds::qos::kReplayDepth;
+           counted.at("received").get<uint64_t>() >= fresh + 1 + expected_replays;
   }, bus.participant());
   ASSERT_FALSE(counted.is_null());
-  EXPECT_GE(counted.at("received").get<uint64_t>(), fresh + 1 + dds::qos::kReplayDepth) << counted.dump();
+  EXPECT_GE(counted.at("received").get<uint64_t>(), fresh + 1 + expected_replays) << counted.dump();
   EXPECT_EQ(counted.at("published").get<uint64_t>(), fresh) << counted.dump();
   std::printf("restarted service: %s\n", counted.dump().c_str());
   EXPECT_EQ(second.stop(SIGTERM), std::optional<int>(0));
