@@ -2,6 +2,7 @@
 #include "anomaly_node.hpp"
 
 #include "phm/anomaly/detector_factory.hpp"
+#include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
 
 #include <cmath>
@@ -11,19 +12,6 @@ namespace phm::anomaly {
 namespace {
 constexpr const char* kNs = "anomaly";
 constexpr std::size_t kMaxActuators = 4096;
-
-// The FeatureSample fields a detector may run on.
-std::optional<double> select(const phm_FeatureSample& s, const std::string& name) {
-  if (name == "f1") return s.f1;
-  if (name == "f2") return s.f2;
-  if (name == "f3") return s.f3;
-  if (name == "fv") return s.fv;
-  if (name == "i_neg") return s.i_neg_a;
-  if (name == "i_pos") return s.i_pos_a;
-  if (name == "neg_seq_ratio") return s.neg_seq_ratio;
-  if (name == "z_neg") return s.z_neg_ohm;
-  return std::nullopt;
-}
 }  // namespace
 
 AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
@@ -37,7 +25,7 @@ AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
   }
   if (auto err = validate(out.detector)) throw service::ConfigError("detector: " + err->message);
   phm_FeatureSample probe{};
-  if (!select(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
+  if (!idl::feature_field(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
   return out;
 }
 
@@ -78,7 +66,7 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s) {
   const std::string actuator = idl::get_string(s.actuator_id);
   if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
   if (store_ && store_->processed(kNs, actuator, s.test_id)) return;  // replay or duplicate: done already
-  const double value = *select(s, config_.feature);
+  const double value = *idl::feature_field(s, config_.feature);
   if (!std::isfinite(value)) return reject(actuator, "non_finite_feature", config_.feature + " is not finite");
   if (!std::isfinite(s.flight_hours) || s.flight_hours < 0.0) {
     return reject(actuator, "bad_flight_hours", "flight hours not finite or negative");

@@ -1,6 +1,7 @@
 // prognostics_node.cpp: see prognostics_node.hpp.
 #include "prognostics_node.hpp"
 
+#include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
 
 #include <cmath>
@@ -11,18 +12,6 @@ namespace {
 constexpr const char* kNs = "prognostics";
 constexpr const char* kNsFeature = "prognostics/feature";
 constexpr std::size_t kMaxActuators = 4096;
-
-std::optional<double> select(const phm_FeatureSample& s, const std::string& name) {
-  if (name == "f1") return s.f1;
-  if (name == "f2") return s.f2;
-  if (name == "f3") return s.f3;
-  if (name == "fv") return s.fv;
-  if (name == "i_neg") return s.i_neg_a;
-  if (name == "i_pos") return s.i_pos_a;
-  if (name == "neg_seq_ratio") return s.neg_seq_ratio;
-  if (name == "z_neg") return s.z_neg_ohm;
-  return std::nullopt;
-}
 
 // Failure threshold per feature: its mean value at the end-of-life fault ratio W_f = 0.6 in our plant
 // model (as the paper's 24 A was in its own), measured by
@@ -65,7 +54,7 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   }
   if (auto err = out.prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
   phm_FeatureSample probe{};
-  if (!select(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
+  if (!idl::feature_field(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
   if (out.history_size < out.prognoser.min_fit_points) {
     throw service::ConfigError("history_size must be at least prognoser.min_fit_points");
   }
@@ -199,7 +188,7 @@ void PrognosticsNode::on_feature(const phm_FeatureSample& s) {
   const std::string actuator = idl::get_string(s.actuator_id);
   if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
   if (store_ && store_->processed(kNsFeature, actuator, s.test_id)) return;  // replay: done already
-  const double value = *select(s, config_.feature);
+  const double value = *idl::feature_field(s, config_.feature);
   if (!std::isfinite(value)) return reject(actuator, "non_finite_feature", config_.feature + " is not finite");
   if (!std::isfinite(s.flight_hours)) return reject(actuator, "bad_flight_hours", "flight hours not finite");
   if (tracks_.size() >= kMaxActuators && !tracks_.count(actuator)) {
