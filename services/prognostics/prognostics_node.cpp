@@ -27,11 +27,6 @@ std::optional<double> default_threshold(const std::string& feature) {
   return std::nullopt;
 }
 
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
 }  // namespace
 
 PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) {
@@ -70,24 +65,10 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
   if (!config_.state_dir.empty()) {
     store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) / "prognostics.db");
     for (const auto& [actuator, blob] : store_->list(kNs)) {
-      const nlohmann::json j = nlohmann::json::parse(blob);
-      Track t;
-      for (const auto& h : j.at("history")) {
-        t.history.push_back(FeatureSample{std::strtod(h.at(0).get<std::string>().c_str(), nullptr),
-                                          std::strtod(h.at(1).get<std::string>().c_str(), nullptr)});
-        t.history_ids.push_back(h.at(2).get<uint64_t>());
-      }
-      t.detected_at_test = j.at("detected_at_test").get<uint64_t>();
-      if (j.contains("pending_detection") && !j.at("pending_detection").is_null()) {
-        t.pending_detection = j.at("pending_detection").get<uint64_t>();
-      }
-      t.last_test_id = j.at("last_test_id").get<uint64_t>();
-      if (!j.at("prognoser").is_null()) {
-        std::string err;
-        t.prognoser = Prognoser::deserialize(j.at("prognoser").get<std::string>(), &err);
-        if (!t.prognoser) throw std::runtime_error("state store: corrupt prognoser of '" + actuator + "': " + err);
-      }
-      tracks_.emplace(actuator, std::move(t));
+      std::string err;
+      std::optional<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob, &err);
+      if (!t) throw std::runtime_error("state store: corrupt track of '" + actuator + "': " + err);
+      tracks_.emplace(actuator, std::move(*t));
     }
     if (!tracks_.empty()) spdlog::info("restored {} actuators", tracks_.size());
   }
@@ -104,31 +85,21 @@ void PrognosticsNode::reject(const std::string& actuator, const std::string& key
   log_.warn(key, "rejected sample of '" + actuator + "': " + key + ": " + why);
 }
 
-PrognosticsNode::Track& PrognosticsNode::track(const std::string& actuator) { return tracks_[actuator]; }
-
-void PrognosticsNode::save(const std::string& actuator, const Track& t, std::optional<uint64_t> processed_test) {
+void PrognosticsNode::save(const std::string& actuator, const ActuatorTrack& t, std::optional<uint64_t> processed_test) {
   if (!store_) return;
-  nlohmann::json j;
-  j["history"] = nlohmann::json::array();
-  for (std::size_t i = 0; i < t.history.size(); ++i) {
-    j["history"].push_back({exact(t.history[i].flight_hours), exact(t.history[i].feature), t.history_ids[i]});
-  }
-  j["detected_at_test"] = t.detected_at_test;
-  j["pending_detection"] = t.pending_detection ? nlohmann::json(*t.pending_detection) : nlohmann::json(nullptr);
-  j["last_test_id"] = t.last_test_id;
-  j["prognoser"] = t.prognoser ? nlohmann::json(t.prognoser->serialize()) : nlohmann::json(nullptr);
+  const std::string blob = t.serialize();
   store_->transaction([&] {
-    store_->put(kNs, actuator, j.dump());
+    store_->put(kNs, actuator, blob);
     if (processed_test) store_->mark_processed(kNsFeature, actuator, *processed_test);
   });
 }
 
-void PrognosticsNode::publish(const std::string& actuator, const Track& t, uint64_t test_id, double flight_hours) {
-  const RulEstimate e = t.prognoser->predict();
+void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o) {
+  const RulEstimate& e = o.estimate;
   phm_RulEstimate out{};
   idl::set_string(out.actuator_id, actuator);
-  out.test_id = test_id;
-  out.flight_hours = flight_hours;
+  out.test_id = o.test_id;
+  out.flight_hours = o.flight_hours;
   out.valid = e.valid;
   out.rul_p05_h = e.valid ? e.rul_p05_h : idl::kNaN;
   out.rul_p50_h = e.valid ? e.rul_p50_h : idl::kNaN;
@@ -138,48 +109,39 @@ void PrognosticsNode::publish(const std::string& actuator, const Track& t, uint6
   out.model_b = e.b;
   out.model_c = e.c;
   out.model_d = e.d;
+  out.model_origin_h = e.origin_h;
   out.threshold = e.threshold;
   idl::set_string(out.feature, config_.feature);
   rul_.write(out);
   rt_.count_published();
 }
 
-void PrognosticsNode::start(const std::string& actuator, Track& t, uint64_t detection_test_id) {
-  t.prognoser.emplace(config_.prognoser);
-  t.detected_at_test = detection_test_id;
-  // History up to the detection initialises the filter; features already received after it (the
-  // two topics are independent, so a feature can overtake the anomaly status) are observed and
-  // published in order.
-  std::vector<FeatureSample> before;
-  for (std::size_t i = 0; i < t.history.size(); ++i) {
-    if (t.history_ids[i] <= detection_test_id) before.push_back(t.history[i]);
+void PrognosticsNode::handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r) {
+  if (r.started) {
+    spdlog::info("'{}': fault declared at test {}, prognosis started", actuator, t.detected_at_test());
   }
-  t.prognoser->initialize(before);
-  spdlog::info("'{}': fault declared at test {}, prognosis started on {} features", actuator, detection_test_id,
-               before.size());
-  publish(actuator, t, detection_test_id, before.empty() ? 0.0 : before.back().flight_hours);
-  for (std::size_t i = 0; i < t.history.size(); ++i) {
-    if (t.history_ids[i] > detection_test_id) {
-      t.prognoser->observe(t.history[i].flight_hours, t.history[i].feature);
-      publish(actuator, t, t.history_ids[i], t.history[i].flight_hours);
-    }
+  if (r.forced_releases > 0) {
+    log_.warn("anomaly_status_overdue", "'" + actuator + "': " + std::to_string(r.forced_releases) +
+                                            " feature(s) released without their anomaly status");
   }
+  for (const TrackOutput& o : r.outputs) publish(actuator, o);
 }
 
 void PrognosticsNode::on_anomaly(const phm_AnomalyStatus& s) {
   rt_.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
   if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
-  if (!s.detected) return;
+  // A status can overtake its own feature (independent topics, or a replay after a restart): it is
+  // kept in the track (its test id releases the waiting features; a detection waits for its feature).
   auto it = tracks_.find(actuator);
-  if (it == tracks_.end()) return reject(actuator, "unknown_actuator", "detection for an actuator without features");
-  Track& t = it->second;
-  if (t.prognoser || t.pending_detection) return;  // already started or waiting (latched detection, replay)
-  if (t.last_test_id >= s.test_id) {
-    start(actuator, t, s.test_id);
-  } else {
-    t.pending_detection = s.test_id;  // the feature of that test is still on its way
+  if (it == tracks_.end()) {
+    if (tracks_.size() >= kMaxActuators) return reject(actuator, "too_many_actuators", "actuator table full");
+    it = tracks_.emplace(actuator, ActuatorTrack(config_.track())).first;
   }
+  ActuatorTrack& t = it->second;
+  const TrackResult r = t.on_anomaly(s.test_id, s.detected);
+  handle(actuator, t, r);
+  if (r.reject == TrackReject::kFilterRefused) reject(actuator, "filter_refused", r.detail);
   save(actuator, t, std::nullopt);
 }
 
@@ -188,39 +150,18 @@ void PrognosticsNode::on_feature(const phm_FeatureSample& s) {
   const std::string actuator = idl::get_string(s.actuator_id);
   if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
   if (store_ && store_->processed(kNsFeature, actuator, s.test_id)) return;  // replay: done already
-  const double value = *idl::feature_field(s, config_.feature);
-  if (!std::isfinite(value)) return reject(actuator, "non_finite_feature", config_.feature + " is not finite");
-  if (!std::isfinite(s.flight_hours)) return reject(actuator, "bad_flight_hours", "flight hours not finite");
-  if (tracks_.size() >= kMaxActuators && !tracks_.count(actuator)) {
-    return reject(actuator, "too_many_actuators", "actuator table full");
+  auto it = tracks_.find(actuator);
+  if (it == tracks_.end()) {
+    if (tracks_.size() >= kMaxActuators) return reject(actuator, "too_many_actuators", "actuator table full");
+    it = tracks_.emplace(actuator, ActuatorTrack(config_.track())).first;
   }
-  Track& t = track(actuator);
-  if (t.last_test_id != 0 && s.test_id <= t.last_test_id) {
-    return reject(actuator, "out_of_order_test_id",
-                  "test id " + std::to_string(s.test_id) + " after " + std::to_string(t.last_test_id));
+  ActuatorTrack& t = it->second;
+  const TrackResult r = t.on_feature(s.test_id, s.flight_hours, *idl::feature_field(s, config_.feature));
+  if (r.reject != TrackReject::kNone && r.reject != TrackReject::kFilterRefused) {
+    return reject(actuator, std::string(to_string(r.reject)), r.detail);
   }
-  if (!t.history.empty() && s.flight_hours <= t.history.back().flight_hours) {
-    return reject(actuator, "time_went_backwards", "flight hours did not increase");
-  }
-  t.last_test_id = s.test_id;
-  t.history.push_back(FeatureSample{s.flight_hours, value});
-  t.history_ids.push_back(s.test_id);
-  while (t.history.size() > config_.history_size) {
-    t.history.pop_front();
-    t.history_ids.pop_front();
-  }
-  if (!t.prognoser && t.pending_detection && s.test_id >= *t.pending_detection) {
-    const uint64_t k = *t.pending_detection;
-    t.pending_detection.reset();
-    start(actuator, t, k);  // observes and publishes the history after k, this feature included
-  } else if (t.prognoser) {
-    const StepResult r = t.prognoser->observe(s.flight_hours, value);
-    if (!r.accepted) {
-      reject(actuator, std::string(to_string(r.reason)), "refused by the filter");
-    } else {
-      publish(actuator, t, s.test_id, s.flight_hours);
-    }
-  }
+  handle(actuator, t, r);
+  if (r.reject == TrackReject::kFilterRefused) reject(actuator, "filter_refused", r.detail);
   save(actuator, t, s.test_id);
 }
 

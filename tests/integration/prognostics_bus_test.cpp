@@ -4,7 +4,7 @@
 // f(t) = A + B t² + C e^{D t}, with noise). The anomaly service declares the fault, the prognostics
 // service publishes RUL percentiles after every later feature. Checked:
 // - percentiles ordered, and an estimate for every feature after detection;
-// - a prognostics service SIGKILLed mid-series and restarted on its state directory ends with the
+// - a prognostics service SIGKILLed twice mid-series (before and after the detection) and restarted on its state directory ends with the
 //   same estimate, per test id, as an undisturbed run (no test id missing, none different);
 // - a dashboard joining after the run gets the last estimate of every actuator.
 #include "harness.hpp"
@@ -83,7 +83,8 @@ Estimates run(bool kill_midway) {
   const std::vector<phm_FeatureSample> all = series();
   for (std::size_t i = 0; i < all.size(); ++i) {
     pub.write(all[i]);
-    if (kill_midway && i == all.size() * 3 / 4) {
+    // Kills before the detection (test 65) and after it (test 195).
+    if (kill_midway && (i == all.size() / 4 || i == all.size() * 3 / 4)) {
       // Let some estimates out, then kill without warning and restart on the same state.
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
       take();
@@ -143,12 +144,10 @@ TEST(PrognosticsBus, EstimatesAfterDetectionAreOrderedAndComplete) {
   }
 }
 
-// DISABLED, known failure (open, issue 6): after a SIGKILL and restart of phm-prognostics, the
-// estimates from the detection on differ deterministically from the undisturbed run's (e.g. test 160:
-// model A 5.9873 vs 5.9978), although Prognoser's own kill-and-restart equivalence holds bit for bit
-// (tests/prognostics, RestartEquivalence). The difference is in the node's recovery path (history,
-// pending detection or replay handling), not yet found. Run with --gtest_also_run_disabled_tests.
-TEST(PrognosticsBus, DISABLED_KillAndRestartGivesTheSameEstimates) {
+// Before ActuatorTrack this failed: the history at the moment the detection arrived depended on how
+// far the features had run ahead of the anomaly statuses, so a restarted (or merely slower) service
+// started the prognosis on other features.
+TEST(PrognosticsBus, KillAndRestartGivesTheSameEstimates) {
   const Estimates undisturbed = run(false);
   const Estimates restarted = run(true);
   ASSERT_FALSE(undisturbed.empty());

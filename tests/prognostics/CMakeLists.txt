@@ -4,6 +4,7 @@ add_executable(test_prognostics
   particle_filter_test.cpp
   predictor_test.cpp
   prognoser_test.cpp
+  actuator_track_test.cpp
   prognoser_config_test.cpp
   metrics_test.cpp)
 target_include_directories(test_prognostics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

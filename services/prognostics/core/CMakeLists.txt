@@ -3,6 +3,7 @@
 # phm_prognostics_metrics: §6.2 metrics (Eq. 26–27, α-λ, prognostic horizon, interval coverage).
 # No DDS, no database.
 add_library(phm_prognostics_core STATIC
+  src/actuator_track.cpp
   src/degradation_model.cpp
   src/particle_filter.cpp
   src/predictor.cpp

@@ -1,6 +1,8 @@
 // Prognoser: window + model tuning + SIR filter + long-term prediction, and exact persistence of it all.
 #include "phm/prognostics/prognoser.hpp"
 
+#include "hex_float.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -14,21 +16,8 @@ namespace phm::prognostics {
 
 namespace {
 
-// Doubles persist as hex-float text ("1.8p+1"): exact, and inf/nan survive too.
-std::string hex(double v) {
-  char buf[64];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::hex);
-  assert(r.ec == std::errc{});
-  return std::string(buf, r.ptr);
-}
-
-double unhex(const nlohmann::json& j) {
-  const std::string& s = j.get_ref<const std::string&>();
-  double v = 0.0;
-  const std::from_chars_result r = std::from_chars(s.data(), s.data() + s.size(), v, std::chars_format::hex);
-  if (r.ec != std::errc{} || r.ptr != s.data() + s.size()) throw std::invalid_argument("bad hex double: " + s);
-  return v;
-}
+using detail::hex;
+using detail::unhex;
 
 nlohmann::json hex_array(const Eigen::ArrayXd& a, Eigen::Index n) {
   nlohmann::json out = nlohmann::json::array();

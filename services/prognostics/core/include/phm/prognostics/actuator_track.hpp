@@ -1,0 +1,108 @@
+// ActuatorTrack: what phm-prognostics does for one actuator, as pure computation (no DDS, no database),
+// so that the service and the evaluation (phm-eval) run the same code.
+//
+// Two input streams meet here: the feature series (one sample per monitored test) and the anomaly
+// service's status per test. The prognosis starts at the first test the anomaly service declares
+// faulty, k, on the feature history up to k (the last history_size features with test id <= k), and
+// from then on publishes an estimate after every feature (§6, Fig. 8).
+//
+// Determinism. The two streams are independent on the bus, so a feature can overtake the status of
+// its own test or of earlier tests. If features were appended to the history as they arrive, the
+// history at the moment the detection arrives would depend on timing (a late detection finds later
+// features in the history, and the oldest ones pushed out of it). So, until the prognosis has
+// started, a feature with test id i waits until a status with test id >= i has arrived (the anomaly
+// service publishes one status per accepted feature, in test order; a feature it rejected is released
+// by the status of the next test). The output sequence is then a function of the two series only,
+// whatever the arrival order, and a restart from serialize() continues it exactly.
+// A waiting list longer than max_waiting (the anomaly service absent for that long) releases its
+// oldest feature without a status; that is the one case where timing can matter, and it is reported.
+#pragma once
+
+#include "phm/prognostics/prognoser.hpp"
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace phm::prognostics {
+
+struct TrackConfig {
+  PrognoserConfig prognoser;
+  std::size_t history_size = 200;  // features kept before the detection (at least min_fit_points)
+  std::size_t max_waiting = 1024;  // features waiting for their anomaly status (the replay depth)
+};
+
+enum class TrackReject {
+  kNone,
+  kNonFiniteFeature,
+  kBadFlightHours,       // not finite, or negative
+  kOutOfOrderTestId,     // test id not above the last one received
+  kTimeWentBackwards,    // flight hours below the last received (equal is allowed: §5.1 checks
+                         // at the same flight hours, the Prognoser's repeated-time policy decides)
+  kFilterRefused,        // the Prognoser refused the sample (its reason in the detail)
+};
+[[nodiscard]] std::string_view to_string(TrackReject r) noexcept;
+
+// One estimate to publish: after the feature of test_id (or at the detection's test).
+struct TrackOutput {
+  std::uint64_t test_id = 0;
+  double flight_hours = 0.0;
+  RulEstimate estimate;
+};
+
+struct TrackResult {
+  TrackReject reject = TrackReject::kNone;  // the input (or, kFilterRefused, a released feature) refused
+  std::string detail;
+  std::vector<TrackOutput> outputs;  // in order
+  bool started = false;              // the prognosis started on this input
+  std::size_t forced_releases = 0;   // features released without their status (max_waiting reached)
+};
+
+class ActuatorTrack {
+ public:
+  explicit ActuatorTrack(TrackConfig config);
+
+  TrackResult on_feature(std::uint64_t test_id, double flight_hours, double value);
+  TrackResult on_anomaly(std::uint64_t test_id, bool detected);
+
+  [[nodiscard]] bool started() const noexcept { return prognoser_.has_value(); }
+  [[nodiscard]] std::uint64_t detected_at_test() const noexcept { return detected_at_test_; }
+  [[nodiscard]] std::uint64_t last_test_id() const noexcept { return last_arrived_id_; }
+  [[nodiscard]] std::size_t waiting() const noexcept { return waiting_.size(); }
+  [[nodiscard]] const std::optional<Prognoser>& prognoser() const noexcept { return prognoser_; }
+
+  // Exact persistence (doubles as hex floats). deserialize() also reads the state written by the
+  // service before this class existed (history, detected_at_test, pending_detection, last_test_id,
+  // prognoser). nullopt and *error on malformed or inconsistent text.
+  [[nodiscard]] std::string serialize() const;
+  [[nodiscard]] static std::optional<ActuatorTrack> deserialize(const TrackConfig& config, const std::string& text,
+                                                                std::string* error = nullptr);
+  static constexpr std::string_view kFormat = "phm.prognostics.track/1";
+
+ private:
+  struct Entry {
+    std::uint64_t test_id = 0;
+    double flight_hours = 0.0;
+    double value = 0.0;
+  };
+  void drain(TrackResult& out, bool force_all);
+  void process(const Entry& e, TrackResult& out);
+  void start(std::uint64_t detection_test_id, TrackResult& out);
+  void observe(const Entry& e, TrackResult& out);
+
+  TrackConfig config_;
+  std::deque<Entry> history_;  // processed features before the start (the last history_size)
+  std::deque<Entry> waiting_;  // received, waiting for the anomaly status of their test
+  std::optional<Prognoser> prognoser_;
+  std::optional<std::uint64_t> pending_detection_;  // detection seen, its feature not processed yet
+  std::uint64_t detected_at_test_ = 0;
+  std::uint64_t anomaly_seen_ = 0;     // highest test id of an anomaly status received
+  std::uint64_t last_arrived_id_ = 0;  // highest feature test id received (processed or waiting)
+  std::uint64_t last_processed_id_ = 0;
+  double last_arrived_h_ = -1.0;       // flight hours of that feature (-1: none yet)
+};
+
+}  // namespace phm::prognostics

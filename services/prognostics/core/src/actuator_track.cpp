@@ -1,0 +1,201 @@
+// ActuatorTrack: see actuator_track.hpp.
+#include "phm/prognostics/actuator_track.hpp"
+
+#include "hex_float.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace phm::prognostics {
+
+using detail::hex;
+using detail::unhex;
+
+std::string_view to_string(TrackReject r) noexcept {
+  switch (r) {
+    case TrackReject::kNone: return "none";
+    case TrackReject::kNonFiniteFeature: return "non_finite_feature";
+    case TrackReject::kBadFlightHours: return "bad_flight_hours";
+    case TrackReject::kOutOfOrderTestId: return "out_of_order_test_id";
+    case TrackReject::kTimeWentBackwards: return "time_went_backwards";
+    case TrackReject::kFilterRefused: return "filter_refused";
+  }
+  return "unknown";
+}
+
+ActuatorTrack::ActuatorTrack(TrackConfig config) : config_(std::move(config)) {}
+
+TrackResult ActuatorTrack::on_feature(std::uint64_t test_id, double flight_hours, double value) {
+  TrackResult out;
+  if (!std::isfinite(value)) {
+    out.reject = TrackReject::kNonFiniteFeature;
+    out.detail = "feature not finite";
+  } else if (!std::isfinite(flight_hours) || flight_hours < 0.0) {
+    out.reject = TrackReject::kBadFlightHours;
+    out.detail = "flight hours not finite or negative";
+  } else if (last_arrived_id_ != 0 && test_id <= last_arrived_id_) {
+    out.reject = TrackReject::kOutOfOrderTestId;
+    out.detail = "test id " + std::to_string(test_id) + " after " + std::to_string(last_arrived_id_);
+  } else if (flight_hours < last_arrived_h_) {
+    out.reject = TrackReject::kTimeWentBackwards;
+    out.detail = "flight hours decreased";
+  }
+  if (out.reject != TrackReject::kNone) return out;
+  last_arrived_id_ = test_id;
+  last_arrived_h_ = flight_hours;
+  waiting_.push_back(Entry{test_id, flight_hours, value});
+  drain(out, false);
+  return out;
+}
+
+TrackResult ActuatorTrack::on_anomaly(std::uint64_t test_id, bool detected) {
+  TrackResult out;
+  anomaly_seen_ = std::max(anomaly_seen_, test_id);
+  if (detected && !prognoser_ && !pending_detection_) {
+    if (last_processed_id_ >= test_id) {
+      start(test_id, out);  // its feature was released already (forced release, or statuses out of order)
+    } else {
+      pending_detection_ = test_id;
+    }
+  }
+  drain(out, false);
+  return out;
+}
+
+void ActuatorTrack::drain(TrackResult& out, bool force_all) {
+  while (!waiting_.empty()) {
+    const bool due = prognoser_.has_value() || waiting_.front().test_id <= anomaly_seen_ || force_all;
+    const bool overflow = waiting_.size() > config_.max_waiting;
+    if (!due && !overflow) break;
+    if (!due) ++out.forced_releases;
+    const Entry e = waiting_.front();
+    waiting_.pop_front();
+    process(e, out);
+  }
+}
+
+void ActuatorTrack::process(const Entry& e, TrackResult& out) {
+  last_processed_id_ = e.test_id;
+  if (prognoser_) return observe(e, out);
+  history_.push_back(e);
+  while (history_.size() > config_.history_size) history_.pop_front();
+  if (pending_detection_ && e.test_id >= *pending_detection_) {
+    const std::uint64_t k = *pending_detection_;
+    pending_detection_.reset();
+    start(k, out);  // observes and publishes the history after k, this feature included
+  }
+}
+
+void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
+  prognoser_.emplace(config_.prognoser);
+  detected_at_test_ = detection_test_id;
+  out.started = true;
+  std::vector<FeatureSample> before;
+  for (const Entry& e : history_) {
+    if (e.test_id <= detection_test_id) before.push_back(FeatureSample{e.flight_hours, e.value});
+  }
+  prognoser_->initialize(before);
+  out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours,
+                                    prognoser_->predict()});
+  for (const Entry& e : history_) {
+    if (e.test_id > detection_test_id) observe(e, out);
+  }
+  history_.clear();  // the Prognoser keeps its own window from here on
+  drain(out, false);
+}
+
+void ActuatorTrack::observe(const Entry& e, TrackResult& out) {
+  const StepResult r = prognoser_->observe(e.flight_hours, e.value);
+  if (!r.accepted) {
+    out.reject = TrackReject::kFilterRefused;
+    out.detail = std::string(to_string(r.reason));
+    return;
+  }
+  out.outputs.push_back(TrackOutput{e.test_id, e.flight_hours, prognoser_->predict()});
+}
+
+namespace {
+nlohmann::json entries_to_json(const auto& entries) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& e : entries) a.push_back({e.test_id, hex(e.flight_hours), hex(e.value)});
+  return a;
+}
+}  // namespace
+
+std::string ActuatorTrack::serialize() const {
+  nlohmann::json j{{"format", kFormat},
+                   {"history", entries_to_json(history_)},
+                   {"waiting", entries_to_json(waiting_)},
+                   {"pending_detection", pending_detection_ ? nlohmann::json(*pending_detection_) : nlohmann::json()},
+                   {"detected_at_test", detected_at_test_},
+                   {"anomaly_seen", anomaly_seen_},
+                   {"last_arrived_id", last_arrived_id_},
+                   {"last_processed_id", last_processed_id_},
+                   {"last_arrived_h", hex(last_arrived_h_)},
+                   {"prognoser", prognoser_ ? nlohmann::json(prognoser_->serialize()) : nlohmann::json()}};
+  return j.dump();
+}
+
+std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config, const std::string& text,
+                                                        std::string* error) {
+  const auto fail = [error](const std::string& why) -> std::optional<ActuatorTrack> {
+    if (error != nullptr) *error = why;
+    return std::nullopt;
+  };
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    ActuatorTrack t(config);
+    if (!j.at("prognoser").is_null()) {
+      std::string err;
+      t.prognoser_ = Prognoser::deserialize(j.at("prognoser").get<std::string>(), &err);
+      if (!t.prognoser_) return fail("prognoser: " + err);
+    }
+    if (j.contains("pending_detection") && !j.at("pending_detection").is_null()) {
+      t.pending_detection_ = j.at("pending_detection").get<std::uint64_t>();
+    }
+    t.detected_at_test_ = j.at("detected_at_test").get<std::uint64_t>();
+    if (!j.contains("format")) {
+      // The service's state before ActuatorTrack: history entries [t "%a", y "%a", test id].
+      for (const auto& h : j.at("history")) {
+        const Entry e{h.at(2).get<std::uint64_t>(), std::strtod(h.at(0).get<std::string>().c_str(), nullptr),
+                      std::strtod(h.at(1).get<std::string>().c_str(), nullptr)};
+        if (!t.prognoser_) t.history_.push_back(e);
+        t.last_arrived_h_ = e.flight_hours;
+      }
+      t.last_arrived_id_ = t.last_processed_id_ = t.anomaly_seen_ = j.at("last_test_id").get<std::uint64_t>();
+      if (t.prognoser_) t.last_arrived_h_ = std::max(t.last_arrived_h_, t.prognoser_->predict().prediction_time_h);
+      return t;
+    }
+    if (j.at("format").get<std::string>() != kFormat) return fail("unknown format " + j.at("format").dump());
+    const auto read_entries = [](const nlohmann::json& a, std::deque<Entry>& into) {
+      for (const auto& e : a) into.push_back(Entry{e.at(0).get<std::uint64_t>(), unhex(e.at(1)), unhex(e.at(2))});
+    };
+    read_entries(j.at("history"), t.history_);
+    read_entries(j.at("waiting"), t.waiting_);
+    t.anomaly_seen_ = j.at("anomaly_seen").get<std::uint64_t>();
+    t.last_arrived_id_ = j.at("last_arrived_id").get<std::uint64_t>();
+    t.last_processed_id_ = j.at("last_processed_id").get<std::uint64_t>();
+    t.last_arrived_h_ = unhex(j.at("last_arrived_h"));
+    if (t.prognoser_ && !t.history_.empty()) return fail("history kept after the start");
+    if (t.history_.size() > config.history_size) return fail("history longer than history_size");
+    std::uint64_t prev = 0;
+    for (const Entry& e : t.history_) {
+      if (e.test_id <= prev) return fail("history test ids not increasing");
+      prev = e.test_id;
+    }
+    if (!t.history_.empty() && t.history_.back().test_id != t.last_processed_id_) return fail("history/processed mismatch");
+    for (const Entry& e : t.waiting_) {
+      if (e.test_id <= prev || !std::isfinite(e.value) || !std::isfinite(e.flight_hours)) return fail("bad waiting entry");
+      prev = e.test_id;
+    }
+    if (prev > t.last_arrived_id_) return fail("waiting beyond the last arrival");
+    return t;
+  } catch (const std::exception& e) {
+    return fail(std::string("malformed track state: ") + e.what());
+  }
+}
+
+}  // namespace phm::prognostics
