@@ -3,8 +3,10 @@
 //   phm-ema-sim --actuator ema_l1 --surface aileron_l [--scenario FILE] [--state-dir DIR]
 //   phm-ema-sim run-test --fault-ratio 0.3 [--phase a] [--seed 7] [--inverter averaged|switching]
 //               [--fault-model inter-turn|eq5] [--csv waves.csv] --json
+//   phm-ema-sim life --scenario FILE... [--eol-fault-ratio 0.6]   (lives without the plant)
 #include "ema_sim_node.hpp"
 
+#include "phm/ema_sim/life.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/plant_sim/pair_test.hpp"
 
@@ -89,6 +91,36 @@ int run_test(const RunTestOptions& o) {
   return service::kExitOk;
 }
 
+// The life of each degrading actuator of each scenario (life.hpp), one JSON object per line.
+int print_lives(const std::vector<std::string>& files, double eol, const std::string& params_file) {
+  const plant::PlantParams params = load_plant_params(params_file);
+  const ema_sim::DegradationLaw law = ema_sim::default_law();
+  for (const std::string& file : files) {
+    ema_sim::Scenario s;
+    try {
+      s = ema_sim::load_scenario(file);
+    } catch (const ema_sim::ScenarioError& e) {
+      throw service::ConfigError(e.what());
+    }
+    for (const ema_sim::ActuatorScenario& a : s.actuators) {
+      if (!a.fault_phase) continue;
+      ema_sim::LifeOptions lo;
+      lo.end_of_life_fault_ratio = eol;
+      const ema_sim::LifeResult r = ema_sim::life_of(a, s.seed, law, params, lo);
+      nlohmann::json j{{"scenario", file}, {"seed", s.seed}, {"surface", s.surface}, {"actuator", a.id},
+                       {"fault_phase", std::string(1, static_cast<char>('a' + *a.fault_phase))},
+                       {"degradation_speed", a.degradation_speed}, {"magnet_health", a.magnet_health},
+                       {"efficiency_factor", a.efficiency_factor}, {"eol_fault_ratio", eol},
+                       {"life_h", r.life_h ? nlohmann::json(*r.life_h) : nlohmann::json(nullptr)},
+                       {"missions", r.missions}, {"mean_winding_temp_c", r.mean_winding_temp_c},
+                       {"mean_arrhenius_factor", r.mean_arrhenius_factor},
+                       {"alpha_per_c", law.alpha_per_c}, {"beta_per_h", law.beta_per_h}};
+      std::cout << j.dump() << '\n';
+    }
+  }
+  return service::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,8 +151,21 @@ int main(int argc, char** argv) {
   offline->add_option("--csv", rt_opt.csv, "write the sampled waveforms to this CSV file");
   offline->add_flag("--json", rt_opt.json, "one JSON object on one line");
   offline->add_flag("--cosim", rt_opt.cosim, "run the pair as two co-simulated actuators");
+  std::vector<std::string> life_files;
+  double life_eol = 0.6;
+  std::string life_params;
+  auto* life = app.add_subcommand("life", "print the life of each scenario's degrading actuator (no plant, no DDS)");
+  life->add_option("--scenario", life_files, "scenario files")->required()->expected(1, 1000);
+  life->add_option("--eol-fault-ratio", life_eol, "end of life (§6.1)")->check(CLI::Range(1e-6, 0.95));
+  life->add_option("--params", life_params, "plant parameter file");
   PHM_CLI_PARSE(app, argc, argv);
 
+  if (life->parsed()) {
+    return service::guarded_main("phm-ema-sim", [&] {
+      service::setup_logging("phm-ema-sim", common.log_level);
+      return print_lives(life_files, life_eol, life_params);
+    });
+  }
   if (offline->parsed()) {
     return service::guarded_main("phm-ema-sim", [&] {
       service::setup_logging("phm-ema-sim", common.log_level);

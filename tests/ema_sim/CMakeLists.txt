@@ -1,4 +1,5 @@
-add_executable(ema_sim_core_test scenario_test.cpp degradation_test.cpp)
+add_executable(ema_sim_core_test scenario_test.cpp degradation_test.cpp fleet_scenarios_test.cpp)
 target_link_libraries(ema_sim_core_test PRIVATE phm_ema_sim_core GTest::gtest_main)
+target_compile_definitions(ema_sim_core_test PRIVATE PHM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios")
 include(GoogleTest)
 gtest_discover_tests(ema_sim_core_test PROPERTIES LABELS ema_sim)

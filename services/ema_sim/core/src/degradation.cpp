@@ -13,7 +13,7 @@ namespace phm::ema_sim {
 
 DegradationLaw default_law() {
   DegradationLaw law;
-  law.beta_per_h = 0.1;
+  law.beta_per_h = 0.038;
   return law;
 }
 

@@ -5,9 +5,10 @@
 // the phase current needed to hold the segment's mean load. The segment is cut into sub-segments;
 // on each, Eq. 7 advances the fault ratio of the degrading phase:
 //   W_f(t + Δt) = W_f(t) · exp(γ Δt),   γ = β · exp(α · T_w)
-// α = ln 2 / 10 K⁻¹ is the insulation-ageing rule of thumb (the rate doubles every 10 °C), β sets
-// the time scale (docs/plant-model.md: lives to W_f = 0.6 of about 300 to 600 flight hours for
-// degradation speeds 1.5 .. 0.75); a scenario's degradation_speed multiplies β.
+// α = ln 2 / 10 K⁻¹ is the insulation-ageing rule of thumb (the rate doubles every 10 °C); β =
+// 0.038 h⁻¹ puts the life to W_f = 0.6 at degradation speed 1 at about 430 flight hours with the
+// §5.1 missions (378 .. 497 h over 20 mission seeds), the middle of the 300 .. 600 h of the paper's
+// data sets; a scenario's degradation_speed multiplies β (docs/services/ema-sim.md, "Lives").
 #pragma once
 
 #include "phm/ema_sim/scenario.hpp"
