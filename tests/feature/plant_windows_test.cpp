@@ -25,14 +25,7 @@ PlantCase run(double fault_ratio_a, std::uint64_t seed) {
   options.seed = seed;
   PlantCase c{{}, plant::run_pair_test(plant::default_params(), monitored, opposing, options)};
   const plant::AcquisitionWindow& w = c.result.monitored;
-  WindowView v;
-  v.actuator_id = "ema_left";
-  v.test_id = seed;
-  v.flight_hours = 1.0;
-  v.sample_rate_hz = w.sample_rate_hz;
-  v.i_a = w.i_a; v.i_b = w.i_b; v.i_c = w.i_c;
-  v.v_a = w.v_a; v.v_b = w.v_b; v.v_c = w.v_c;
-  v.ihat_a = w.ihat_a; v.ihat_b = w.ihat_b; v.ihat_c = w.ihat_c;
+  const WindowView v = make_view(w, "ema_left", seed, 1.0);
   const auto rejection = validate_window(v, ValidationLimits{});
   EXPECT_FALSE(rejection.has_value()) << rejection->message;
   if (!rejection) c.features = compute_features(v, FeatureOptions{});

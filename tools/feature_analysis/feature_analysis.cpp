@@ -79,19 +79,7 @@ FeatureVector run_one_test(const PlantSetup& setup, double fault_ratio, std::uin
   o.fault_model = setup.fault_model;
   const plant::PairTestResult r = plant::run_pair_test(setup.params, monitored, plant::HealthState{}, o);
   const plant::AcquisitionWindow& w = r.monitored;
-  feature::WindowView v;
-  v.actuator_id = "monitored";
-  v.test_id = 1;
-  v.sample_rate_hz = w.sample_rate_hz;
-  v.i_a = w.i_a;
-  v.i_b = w.i_b;
-  v.i_c = w.i_c;
-  v.v_a = w.v_a;
-  v.v_b = w.v_b;
-  v.v_c = w.v_c;
-  v.ihat_a = w.ihat_a;
-  v.ihat_b = w.ihat_b;
-  v.ihat_c = w.ihat_c;
+  const feature::WindowView v = feature::make_view(w, "monitored");
   if (auto rej = feature::validate_window(v, feature::ValidationLimits{})) {
     throw std::runtime_error("plant window rejected: " + rej->message);
   }

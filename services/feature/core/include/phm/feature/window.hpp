@@ -30,6 +30,28 @@ struct WindowView {
   }
 };
 
+// The view of any window-like object with sample_rate_hz and the nine channels i_a .. ihat_c as
+// contiguous float ranges (plant_sim's AcquisitionWindow, a decoded bus sample, ...).
+template <class Window>
+WindowView make_view(const Window& w, std::string_view actuator_id, std::uint64_t test_id = 1,
+                     double flight_hours = 0.0) {
+  WindowView v;
+  v.actuator_id = actuator_id;
+  v.test_id = test_id;
+  v.flight_hours = flight_hours;
+  v.sample_rate_hz = w.sample_rate_hz;
+  v.i_a = w.i_a;
+  v.i_b = w.i_b;
+  v.i_c = w.i_c;
+  v.v_a = w.v_a;
+  v.v_b = w.v_b;
+  v.v_c = w.v_c;
+  v.ihat_a = w.ihat_a;
+  v.ihat_b = w.ihat_b;
+  v.ihat_c = w.ihat_c;
+  return v;
+}
+
 struct ValidationLimits {
   std::size_t min_samples = 16;                   // per phase; below this RMS and phasors are meaningless
   std::size_t max_samples = std::size_t{1} << 20;  // per phase; bounds CPU and memory per window
