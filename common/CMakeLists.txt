@@ -8,3 +8,8 @@ target_include_directories(phm_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(phm_common PUBLIC
   phm_idl CycloneDDS::ddsc spdlog::spdlog CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE SQLite::SQLite3 PkgConfig::SYSTEMD)
+
+# phm_util: header-only helpers without dependencies, for the pure core libraries too.
+add_library(phm_util INTERFACE)
+add_library(phm::util ALIAS phm_util)
+target_include_directories(phm_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/util/include)

@@ -9,4 +9,4 @@ add_library(phm_anomaly_core STATIC
 add_library(phm::anomaly_core ALIAS phm_anomaly_core)
 target_include_directories(phm_anomaly_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(phm_anomaly_core PUBLIC cxx_std_20)
-target_link_libraries(phm_anomaly_core PUBLIC nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
+target_link_libraries(phm_anomaly_core PUBLIC phm_util nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)

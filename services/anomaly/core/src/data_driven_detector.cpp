@@ -63,33 +63,26 @@ AnomalyResult DataDrivenDetector::observe(double feature, double flight_hours) {
 }
 
 std::string DataDrivenDetector::serialize() const {
-  const nlohmann::json j = {
-      {"version", 1},
-      {"kind", to_string(DetectorKind::kDataDriven)},
-      {"config", to_json(config_)},
-      {"baseline", baseline_},
-      {"threshold", threshold_ ? nlohmann::json(*threshold_) : nlohmann::json(nullptr)},
-      {"recent", std::vector<double>(recent_.begin(), recent_.end())},
-      {"last", detail::to_json(last_)},
-      {"samples_used", samples_used_}};
+  nlohmann::json j = detail::state_envelope(DetectorKind::kDataDriven, config_, last_, samples_used_);
+  j["baseline"] = baseline_;
+  j["threshold"] = threshold_ ? nlohmann::json(*threshold_) : nlohmann::json(nullptr);
+  j["recent"] = std::vector<double>(recent_.begin(), recent_.end());
   return j.dump();
 }
 
 Result<DataDrivenDetector> DataDrivenDetector::deserialize(const std::string& json) {
   using R = Result<DataDrivenDetector>;
-  const nlohmann::json j = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object()) return R::failure("detector state is not a JSON object");
+  auto opened = detail::open_state(json, DetectorKind::kDataDriven);
+  if (!opened) return R::failure(opened.error);
+  const nlohmann::json& j = opened.value->doc;
+  const DetectorConfig& config = opened.value->config;
   try {
-    if (j.at("version").get<int>() != 1) return R::failure("unsupported detector state version");
-    if (j.at("kind").get<std::string>() != "data") return R::failure("state is not of kind \"data\"");
-    const auto config = detector_config_from_json(j.at("config"));
-    if (!config) return R::failure("state configuration: " + config.error);
-    DataDrivenDetector d(*config.value);
+    DataDrivenDetector d(config);
+    d.last_ = opened.value->last;
+    d.samples_used_ = opened.value->samples_used;
     d.baseline_ = j.at("baseline").get<std::vector<double>>();
     const auto recent = j.at("recent").get<std::vector<double>>();
     d.recent_.assign(recent.begin(), recent.end());
-    d.last_ = detail::result_from_json(j.at("last"));
-    d.samples_used_ = j.at("samples_used").get<std::uint64_t>();
     const std::size_t n = d.config_.baseline_size;
     if (d.baseline_.size() > n || !detail::all_finite(d.baseline_) || !detail::all_finite(recent) ||
         d.recent_.size() > d.config_.window_size || (d.baseline_.size() < n && !d.recent_.empty())) {
@@ -97,7 +90,7 @@ Result<DataDrivenDetector> DataDrivenDetector::deserialize(const std::string& js
     }
     // The threshold is a function of the baseline: recompute it and require the stored one to match.
     if (d.baseline_.size() == n) {
-      DataDrivenDetector check(*config.value);
+      DataDrivenDetector check(config);
       for (double x : d.baseline_) check.observe(x, 0.0);
       if (j.at("threshold").is_null() || j.at("threshold").get<double>() != *check.threshold_) {
         return R::failure("stored threshold does not match the stored baseline");

@@ -155,31 +155,25 @@ std::string ParticleFilterDetector::serialize() const {
     ratios.push_back(p.fault_ratio);
     weights.push_back(p.weight);
   }
-  const nlohmann::json j = {
-      {"version", 1},
-      {"kind", to_string(DetectorKind::kParticleFilter)},
-      {"config", to_json(config_)},
-      {"rng", rng_text.str()},
-      {"baseline", baseline_},
-      {"filtering", filtering_},
-      {"map", {{"a", map_.a}, {"b", map_.b}, {"c", map_.c}, {"d", map_.d}}},
-      {"noise_scale", noise_scale_},
-      {"particles", {{"mode", modes}, {"fault_ratio", ratios}, {"weight", weights}}},
-      {"last", detail::to_json(last_)},
-      {"samples_used", samples_used_}};
+  nlohmann::json j = detail::state_envelope(DetectorKind::kParticleFilter, config_, last_, samples_used_);
+  j["rng"] = rng_text.str();
+  j["baseline"] = baseline_;
+  j["filtering"] = filtering_;
+  j["map"] = {{"a", map_.a}, {"b", map_.b}, {"c", map_.c}, {"d", map_.d}};
+  j["noise_scale"] = noise_scale_;
+  j["particles"] = {{"mode", modes}, {"fault_ratio", ratios}, {"weight", weights}};
   return j.dump();
 }
 
 Result<ParticleFilterDetector> ParticleFilterDetector::deserialize(const std::string& json) {
   using R = Result<ParticleFilterDetector>;
-  const nlohmann::json j = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object()) return R::failure("detector state is not a JSON object");
+  auto opened = detail::open_state(json, DetectorKind::kParticleFilter);
+  if (!opened) return R::failure(opened.error);
+  const nlohmann::json& j = opened.value->doc;
   try {
-    if (j.at("version").get<int>() != 1) return R::failure("unsupported detector state version");
-    if (j.at("kind").get<std::string>() != "pf") return R::failure("state is not of kind \"pf\"");
-    const auto config = detector_config_from_json(j.at("config"));
-    if (!config) return R::failure("state configuration: " + config.error);
-    ParticleFilterDetector d(*config.value);
+    ParticleFilterDetector d(opened.value->config);
+    d.last_ = opened.value->last;
+    d.samples_used_ = opened.value->samples_used;
     std::istringstream rng_text(j.at("rng").get<std::string>());
     rng_text >> d.rng_;
     if (rng_text.fail()) return R::failure("detector state: unreadable random-number generator state");
@@ -192,8 +186,6 @@ Result<ParticleFilterDetector> ParticleFilterDetector::deserialize(const std::st
     const auto modes = j.at("particles").at("mode").get<std::vector<int>>();
     const auto ratios = j.at("particles").at("fault_ratio").get<std::vector<double>>();
     const auto weights = j.at("particles").at("weight").get<std::vector<double>>();
-    d.last_ = detail::result_from_json(j.at("last"));
-    d.samples_used_ = j.at("samples_used").get<std::uint64_t>();
     const std::size_t n = d.config_.particle_count;
     const bool sizes_ok = d.filtering_ ? (modes.size() == n && ratios.size() == n && weights.size() == n)
                                        : (modes.empty() && ratios.empty() && weights.empty());

@@ -1,21 +1,9 @@
-// result.hpp: a minimal value-or-reason type for expected outcomes (C++20 has no std::expected).
+// result.hpp: phm::util::Result (common/util), the value-or-reason type of the core libraries.
 #pragma once
 
-#include <optional>
-#include <string>
-#include <utility>
+#include "phm/util/result.hpp"
 
 namespace phm::feature {
-
 template <class T>
-struct Result {
-  std::optional<T> value;  // set on success
-  std::string error;       // the reason when value is empty
-
-  static Result success(T v) { return Result{std::move(v), {}}; }
-  static Result failure(std::string why) { return Result{std::nullopt, std::move(why)}; }
-  bool ok() const { return value.has_value(); }
-  explicit operator bool() const { return ok(); }
-};
-
+using Result = util::Result<T>;
 }  // namespace phm::feature
