@@ -5,23 +5,59 @@
 #include "phm/plant_sim/test_plan.hpp"
 
 #include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
 
 namespace phm::ema_sim {
 
 namespace {
 constexpr const char* kNs = "ema_sim";
+using Clock = std::chrono::steady_clock;
+dds::Qos force_qos() {
+  dds::Qos q = dds::qos::lockstep();  // reliable, volatile, KEEP_ALL
+  q.ignore_local_participant();
+  return q;
 }
+template <std::size_t N>
+bool same(const char (&a)[N], const std::string& b) {
+  return strnlen(a, N) == b.size() && std::memcmp(a, b.data(), b.size()) == 0;
+}
+}  // namespace
+
+// The test in progress, shared by the loop thread and the force reader's listener.
+struct EmaSimNode::Lockstep {
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool active = false;
+  uint64_t test_id = 0;
+  std::string partner;
+  plant::CoSimActuator* sim = nullptr;
+  uint64_t steps = 0;
+  uint64_t next = 0;  // the next step to advance; the test is done at next == steps
+  double h = 0.0;
+  std::map<uint64_t, plant::Exchange> inbox;  // the partner's steps not used yet (at most one ahead)
+  // Samples of later tests of this surface that came before their command (the partner started
+  // first): test id → actuator → steps. Bounded to a few tests; older ones are dropped.
+  std::map<uint64_t, std::map<std::string, std::vector<plant::Exchange>>> early;
+  uint64_t newest_started = 0;
+  std::string error;
+  Clock::time_point progress_at;
+  Clock::duration t_plant{}, t_write{};
+  uint64_t takes = 0, wakeups = 0;
+  phm_ForceSample out{};
+};
 
 EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
     : rt_(runtime),
       config_(std::move(config)),
       health_(ActuatorHealth::initial(config_.scenario)),
+      lockstep_(std::make_unique<Lockstep>()),
       commands_(runtime.participant()),
-      force_in_(runtime.participant()),
-      force_out_(runtime.participant()),
+      force_in_(runtime.participant(), force_qos()),
+      force_out_(runtime.participant(), force_qos()),
       windows_(runtime.participant()),
-      truth_(runtime.participant()),
-      lockstep_ws_(runtime.participant()) {
+      truth_(runtime.participant()) {
   if (!config_.state_dir.empty()) {
     store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) /
                                                  ("ema_sim_" + config_.actuator_id + ".db"));
@@ -34,7 +70,12 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
                    health_.health.fault_ratio[2]);
     }
   }
-  lockstep_ws_.attach(force_in_.condition(), 1);
+  lockstep_->newest_started = last_test_id_;  // restored above, before the listener exists
+  idl::set_string(lockstep_->out.actuator_id, config_.actuator_id);
+  idl::set_string(lockstep_->out.surface_id, config_.surface_id);
+  force_listener_ = dds_create_listener(this);
+  dds_lset_data_available(force_listener_, &EmaSimNode::on_force_available);
+  dds::check(dds_set_listener(force_in_.reader().handle(), force_listener_), "dds_set_listener");
   rt_.on_trigger(commands_.condition(), [this] {
     // Copy the commands out of the loan first: a test takes a while and must not hold the loan.
     std::vector<phm_TestCommand> pending;
@@ -48,6 +89,80 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
       on_command(pending[i]);
     }
   });
+}
+
+EmaSimNode::~EmaSimNode() {
+  (void)dds_set_listener(force_in_.reader().handle(), nullptr);
+  dds_delete_listener(force_listener_);
+}
+
+void EmaSimNode::on_force_available(dds_entity_t, void* self) {
+  auto* node = static_cast<EmaSimNode*>(self);
+  std::lock_guard<std::mutex> lock(node->lockstep_->mutex);
+  ++node->lockstep_->wakeups;
+  node->pump_lockstep();
+}
+
+void EmaSimNode::pump_lockstep() {
+  Lockstep& ls = *lockstep_;
+  // Take what is there into the inbox (no allocation per sample: the loan goes back at once).
+  constexpr std::size_t kBatch = 16;
+  void* ptrs[kBatch];
+  dds_sample_info_t infos[kBatch];
+  for (;;) {
+    std::fill(std::begin(ptrs), std::end(ptrs), nullptr);
+    const dds_return_t n = dds_take(force_in_.reader().handle(), ptrs, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    ++ls.takes;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto& f = *static_cast<const phm_ForceSample*>(ptrs[i]);
+      if (!same(f.surface_id, config_.surface_id)) continue;
+      const plant::Exchange x{f.step, f.force_n, f.rod_position_m, f.rod_velocity_m_s};
+      if (ls.active && f.test_id == ls.test_id) {
+        if (same(f.actuator_id, ls.partner) && f.step >= ls.next) ls.inbox[f.step] = x;
+      } else if (f.test_id > ls.newest_started) {
+        // The partner already runs a test whose command has not reached this process yet.
+        ls.early[f.test_id][idl::get_string(f.actuator_id)].push_back(x);
+        while (ls.early.size() > 4) ls.early.erase(ls.early.begin());
+      }
+    }
+    (void)dds_return_loan(force_in_.reader().handle(), ptrs, n);
+    if (static_cast<std::size_t>(n) < kBatch) break;
+  }
+  if (!ls.active || !ls.error.empty()) return;
+  // Advance as far as the partner's steps allow; after step k, publish step k+1.
+  bool moved = false;
+  for (auto it = ls.inbox.find(ls.next); it != ls.inbox.end() && ls.next < ls.steps; it = ls.inbox.find(ls.next)) {
+    const auto t0 = Clock::now();
+    ls.sim->advance(ls.next, it->second);
+    ls.inbox.erase(it);
+    ++ls.next;
+    moved = true;
+    if (ls.next == ls.steps) {
+      ls.t_plant += Clock::now() - t0;
+      break;
+    }
+    const plant::Exchange mine = ls.sim->local_output(ls.next);
+    const auto t1 = Clock::now();
+    ls.out.test_id = ls.test_id;
+    ls.out.step = ls.next;
+    ls.out.time_s = static_cast<double>(ls.next) * ls.h;
+    ls.out.force_n = mine.force_sensor_n;
+    ls.out.rod_position_m = mine.rod_position_m;
+    ls.out.rod_velocity_m_s = mine.rod_velocity_mps;
+    const dds_return_t rc = dds_write(force_out_.writer().handle(), &ls.out);
+    ls.t_plant += t1 - t0;
+    ls.t_write += Clock::now() - t1;
+    if (rc != DDS_RETCODE_OK) {
+      ls.error = std::string("force write failed at step ") + std::to_string(ls.next) + ": " + dds_strretcode(rc);
+      break;
+    }
+  }
+  if (moved || !ls.error.empty()) {
+    ls.progress_at = Clock::now();
+    ls.changed.notify_all();
+  }
 }
 
 void EmaSimNode::persist() {
@@ -133,38 +248,65 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
                                                               monitored ? healthy : health_.health, opt);
   plant::CoSimActuator sim;
   sim.begin_test(role, plan.spec[monitored ? 0 : 1]);
-  const uint64_t steps = sim.steps_per_test();
-  const double h = plant::macro_step_s(config_.params);
-  std::map<uint64_t, plant::Exchange> inbox;
-  const auto timeout = std::chrono::duration<double>(config_.partner_timeout_s);
-  for (uint64_t k = 0; k < steps; ++k) {
-    const plant::Exchange mine = sim.local_output(k);
-    phm_ForceSample f{};
-    idl::set_string(f.actuator_id, config_.actuator_id);
-    idl::set_string(f.surface_id, config_.surface_id);
-    f.test_id = c.test_id;
-    f.step = k;
-    f.time_s = static_cast<double>(k) * h;
-    f.force_n = mine.force_sensor_n;
-    f.rod_position_m = mine.rod_position_m;
-    f.rod_velocity_m_s = mine.rod_velocity_mps;
-    force_out_.write(f);
-    auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!inbox.count(k)) {
-      if (rt_.stopping()) return "simulator shutting down";
-      if (std::chrono::steady_clock::now() > deadline) {
-        return "partner '" + partner + "' silent for " + std::to_string(config_.partner_timeout_s) + " s at step " +
-               std::to_string(k) + " of " + std::to_string(steps);
-      }
-      lockstep_ws_.wait(std::chrono::milliseconds(50));
-      force_in_.reader().take_each([&](const phm_ForceSample& s, const dds_sample_info_t&) {
-        if (s.test_id != c.test_id || idl::get_string(s.actuator_id) != partner) return;
-        inbox[s.step] = plant::Exchange{s.step, s.force_n, s.rod_position_m, s.rod_velocity_m_s};
-      });
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.partner_timeout_s));
+  Lockstep& ls = *lockstep_;
+  std::unique_lock<std::mutex> lock(ls.mutex);
+  const auto t_begin = Clock::now();
+  ls.active = true;
+  ls.test_id = c.test_id;
+  ls.newest_started = std::max(ls.newest_started, c.test_id);
+  ls.partner = partner;
+  ls.sim = &sim;
+  ls.steps = sim.steps_per_test();
+  ls.next = 0;
+  ls.h = plant::macro_step_s(config_.params);
+  ls.inbox.clear();
+  ls.error.clear();
+  ls.t_plant = ls.t_write = Clock::duration{};
+  ls.takes = ls.wakeups = 0;
+  // What the partner sent before this process had the command.
+  if (auto e = ls.early.find(c.test_id); e != ls.early.end()) {
+    if (auto p = e->second.find(partner); p != e->second.end()) {
+      for (const plant::Exchange& x : p->second) ls.inbox[x.step] = x;
     }
-    sim.advance(k, inbox.at(k));
-    inbox.erase(k);
   }
+  ls.early.erase(ls.early.begin(), ls.early.upper_bound(c.test_id));
+  // Step 0 from this thread; the listener takes it from there.
+  const plant::Exchange first = sim.local_output(0);
+  ls.out.test_id = c.test_id;
+  ls.out.step = 0;
+  ls.out.time_s = 0.0;
+  ls.out.force_n = first.force_sensor_n;
+  ls.out.rod_position_m = first.rod_position_m;
+  ls.out.rod_velocity_m_s = first.rod_velocity_mps;
+  const dds_return_t rc = dds_write(force_out_.writer().handle(), &ls.out);
+  if (rc != DDS_RETCODE_OK) ls.error = std::string("force write failed at step 0: ") + dds_strretcode(rc);
+  ls.progress_at = Clock::now();
+  pump_lockstep();
+  std::string reason;
+  while (reason.empty() && ls.next < ls.steps) {
+    if (!ls.error.empty()) {
+      reason = ls.error;
+    } else if (rt_.stopping()) {
+      reason = "simulator shutting down";
+    } else if (Clock::now() - ls.progress_at > timeout) {
+      reason = "partner '" + partner + "' silent for " + std::to_string(config_.partner_timeout_s) + " s at step " +
+               std::to_string(ls.next) + " of " + std::to_string(ls.steps);
+    } else {
+      ls.changed.wait_for(lock, std::chrono::milliseconds(50));
+    }
+  }
+  ls.active = false;
+  ls.sim = nullptr;
+  ls.inbox.clear();
+  const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  const double total = ms(Clock::now() - t_begin);
+  spdlog::debug("test {} lockstep: {:.1f} ms total, plant {:.1f} ms, write {:.1f} ms, wait for partner {:.1f} ms "
+                "({} listener calls, {} takes)",
+                c.test_id, total, ms(ls.t_plant), ms(ls.t_write), total - ms(ls.t_plant) - ms(ls.t_write), ls.wakeups,
+                ls.takes);
+  lock.unlock();
+  if (!reason.empty()) return reason;
   window = sim.finish();
   truth = sim.truth();
   return "";

@@ -8,6 +8,12 @@
 // has arrived, so each process sees the other's force as the real actuator does. Then it publishes
 // its acquisition window on phm_phase_currents and its ground truth on phm_sim_truth. A partner that
 // is missing or dies aborts the test after partner_timeout_s with a clear status, never a hang.
+//
+// The lockstep is driven from the force reader's data-available listener, i.e. on Cyclone's receive
+// thread: the partner's step k arrives, the listener advances the plant by one macro step and writes
+// step k+1, with no hand-over to another thread (one thread wake-up per exchange instead of two). The
+// loop thread starts the test, then only waits for its end, an error or the partner's silence. The
+// force endpoints ignore the process's own participant, so its own writes never reach its reader.
 #pragma once
 
 #include "phm/common/service.hpp"
@@ -38,6 +44,9 @@ struct EmaSimConfig {
 class EmaSimNode {
  public:
   EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config);
+  ~EmaSimNode();
+  EmaSimNode(const EmaSimNode&) = delete;
+  EmaSimNode& operator=(const EmaSimNode&) = delete;
 
  private:
   void on_command(const phm_TestCommand& c);
@@ -46,18 +55,22 @@ class EmaSimNode {
                        plant::AcquisitionWindow& window, plant::ActuatorTruth& truth);
   void publish_truth(const phm_TestCommand& c, const plant::AcquisitionWindow* window, const std::string& abort_reason);
   void persist();
+  struct Lockstep;
+  static void on_force_available(dds_entity_t reader, void* self);
+  void pump_lockstep();  // with lockstep_->mutex held
 
   service::ServiceRuntime& rt_;
   EmaSimConfig config_;
   std::unique_ptr<state::StateStore> store_;
   ActuatorHealth health_;
   uint64_t last_test_id_ = 0;
+  std::unique_ptr<Lockstep> lockstep_;  // before force_in_: the reader (and its listener) goes first
   dds::Subscription<phm_TestCommand> commands_;
   dds::Subscription<phm_ForceSample> force_in_;
   dds::Publisher<phm_ForceSample> force_out_;
   dds::Publisher<phm_PhaseCurrentWindow> windows_;
   dds::Publisher<phm_SimTruth> truth_;
-  dds::WaitSet lockstep_ws_;
+  dds_listener_t* force_listener_ = nullptr;
 };
 
 }  // namespace phm::ema_sim

@@ -136,6 +136,12 @@ class Qos {
     return *this;
   }
 
+  // Cyclone extension: no matching with the readers and writers of the same participant.
+  Qos& ignore_local_participant() {
+    dds_qset_ignorelocal(qos_, DDS_IGNORELOCAL_PARTICIPANT);
+    return *this;
+  }
+
   const dds_qos_t* get() const noexcept { return qos_; }
 
  private:
