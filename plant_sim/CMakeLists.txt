@@ -6,6 +6,7 @@ add_library(phm_plant_sim STATIC
   src/test_plan.cpp
   src/actuator_model.cpp
   src/sundials_solvers.cpp
+  src/exponential_partition.cpp
   src/plant_system.cpp
   src/pair_test.cpp
   src/cosim.cpp

@@ -12,7 +12,8 @@ namespace {
 
 using namespace phm::plant;
 
-void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, double wf, bool reduce = true) {
+void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, double wf, bool reduce = true,
+         AveragedIntegrator integrator = AveragedIntegrator::kAuto) {
   const PlantParams p = default_params();
   HealthState mon;
   mon.fault_ratio[0] = wf;
@@ -22,6 +23,7 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
     o.seed = seed++;
     o.inverter = level;
     o.execution = mode;
+    o.solver.averaged = integrator;
     if (!reduce) o.solver.quasi_steady_fault_loop_below_s = 0.0;
     PairTestResult r = run_pair_test(p, mon, HealthState{}, o);
     benchmark::DoNotOptimize(r.monitored.i_a.data());
@@ -31,12 +33,17 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
 }
 
 void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0); }
+// The reference integrator of the averaged level (ARKODE ERK on the full model), same runs.
+void BM_PairTestAveragedMonolithicErk(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kArkodeErk);
+}
 void BM_PairTestAveragedCoSim(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0); }
 void BM_PairTestAveragedInterTurn03(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3); }
 void BM_PairTestSwitchingMonolithic(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kMonolithic, 0.0); }
 void BM_PairTestSwitchingCoSim(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kCoSimulation, 0.0); }
 
 BENCHMARK(BM_PairTestAveragedMonolithic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PairTestAveragedMonolithicErk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedCoSim)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedInterTurn03)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestSwitchingMonolithic)->Unit(benchmark::kMillisecond)->Iterations(2);

@@ -215,13 +215,15 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   // the LU factors; the matrix is well conditioned, cond < 1e3 for W_f <= 0.9).
   network_inv_ = network.partialPivLu().inverse();
   network_ = network;
-  // Singular perturbation of a very fast shorted-turn loop (SolverOptions): only with kAuto.
+  // Singular perturbation of a very fast shorted-turn loop (SolverOptions): kAuto, kExponentialMri.
   // Averaged level only. At the switching level i_f jumps with every PWM edge (transformer
   // coupling) and relaxes over tau_f: with 6 edges per carrier period the quasi-steady i_f RMS
   // was measured 6 % off at W_f = 1e-4 (phase currents 1e-6 relative), so it keeps the full loop.
   const double qss_below =
       spec_.inverter == InverterLevel::kAveraged ? spec_.solver.quasi_steady_fault_loop_below_s : 0.0;
-  qss_fault_ = inter_turn_ && spec_.solver.averaged == AveragedIntegrator::kAuto &&
+  qss_fault_ = inter_turn_ &&
+               (spec_.solver.averaged == AveragedIntegrator::kAuto ||
+                spec_.solver.averaged == AveragedIntegrator::kExponentialMri) &&
                fault_loop_time_constant_s() < qss_below;
 
   // Controller design on the nominal parameters.
@@ -256,6 +258,12 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
 
   window_.sample_rate_hz = n.sensors.acquisition_rate_hz;
   window_.start_time_s = n.test.acquisition_start_s;
+  const auto n_window = static_cast<std::size_t>(
+      std::max(0.0, std::ceil((n.test.duration_s - n.test.acquisition_start_s) * n.sensors.acquisition_rate_hz)) + 1.0);
+  for (std::vector<float>* v : {&window_.i_a, &window_.i_b, &window_.i_c, &window_.ihat_a, &window_.ihat_b, &window_.ihat_c})
+    v->reserve(n_window);
+  if (spec_.voltage_sensors)
+    for (std::vector<float>* v : {&window_.v_a, &window_.v_b, &window_.v_c}) v->reserve(n_window);
 }
 
 ActuatorState ActuatorModel::initial_state() const {
@@ -387,6 +395,41 @@ void ActuatorModel::evaluate_electrical(const double* x, Electrical& e) const no
   for (int w = 0; w < 4; ++w) torque += flux_share_[w] * e.dlam[winding_phase_[w]] * e.iw[w];
   e.torque = pole_pairs_ * torque;  // Eq. 3
   e.copper_w = e.r.dot(e.iw.cwiseProduct(e.iw)) + (inter_turn_ ? fault_r_ * e.i_f * e.i_f : 0.0);
+}
+
+int ActuatorModel::fast_linear_regime(const double* x) const noexcept {
+  // The exponential fast partition (PlantSystem, kExponentialMri) holds J fixed over a regime:
+  // J is exact while the couplings it contains are linear, i.e. with the averaged current PI
+  // unsaturated (no voltage-vector or duty limit), the backlash in one piece of its dead zone
+  // (outside the C1 corners) and the screw's power flow in one direction (eta_rs acts on
+  // sgn(T_rs) sgn(w_s)). Near zero speed the stick-slip regularisation (slope T_S / eps) would
+  // leave a stiff term in the slow partition, so those states are outside the regime too.
+  if (spec_.inverter != InverterLevel::kAveraged) return -1;
+  if (!(std::abs(x[kOmegaM]) > 20.0 * eps_gb_) || !(std::abs(x[kOmegaS]) > 20.0 * eps_rs_)) return -1;
+  const double th = electrical_angle(x);
+  Vec3 sn, cs;
+  three_phase(std::sin(th), std::cos(th), sn, cs);
+  double vdu, vqu, vd, vq, ed, eq;
+  (void)pole_duty_averaged(x, sn, cs, vdu, vqu, vd, vq, ed, eq);
+  if (!(vdu * vdu + vqu * vqu < 0.999 * v_max_ * v_max_)) return -1;
+  for (int j = 0; j < 3; ++j)
+    if (!(std::abs(vd * cs[j] - vq * sn[j]) < 0.999 * 0.5 * vdc_)) return -1;
+  const double d = x[kDefl] - bl_center_;
+  int contact = 0;
+  if (d > bl_half_ + 2.0 * bl_eps_)
+    contact = 1;
+  else if (d < -bl_half_ - 2.0 * bl_eps_)
+    contact = -1;
+  else if (!(std::abs(d) < bl_half_ - 2.0 * bl_eps_))
+    return -1;
+  int forward = 0;
+  if (contact != 0) {
+    const double dd = x[kOmegaM] / gear_ratio_ - x[kOmegaS];
+    const double t_rs = bl_k_ * (contact > 0 ? d - bl_half_ : d + bl_half_) + bl_c_ * dd;
+    if (!(t_rs * contact > 0.0)) return -1;
+    forward = (t_rs > 0.0) == (x[kOmegaS] > 0.0) ? 1 : 0;
+  }
+  return (contact + 1) + 3 * forward;
 }
 
 void ActuatorModel::project_algebraic_states(double* x) const noexcept {

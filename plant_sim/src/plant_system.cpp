@@ -6,7 +6,12 @@
 //
 // How the discontinuities are handled:
 //  - controller samples (outer loops, 2 kHz): integrator stop at every t_k; the held current
-//    references change there; CVODE continues (optionally restarts, SolverOptions);
+//    references change there; ERK and MRIStep restart (one-step methods), CVODE continues
+//    (optionally restarts, SolverOptions);
+//  - averaged level, kAuto / kExponentialMri: f = (f - J y) + J y with J the stiff linear
+//    couplings of each actuator (a fixed Jacobian per regime, by central differences of the RHS),
+//    J y integrated exactly by ExponentialPartition inside ARKODE MRIStep; macro steps outside
+//    the linear regime are redone with the reference ERK;
 //  - the §4.1 step load: on the macro grid, CVODE is restarted at that instant;
 //  - PWM edges (switching level): each carrier period is split at its 2 x 3 x n_act edges
 //    (regular-sampled triangular carrier: edges at t0 + d T/2 and t0 + T - d T/2) and every smooth
@@ -16,6 +21,7 @@
 #include "plant_system.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <tuple>
@@ -67,6 +73,17 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
     cvode_ = std::make_unique<CvodeSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
   else
     erk_ = std::make_unique<ErkSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
+  const bool exponential = solver_opts_.averaged == AveragedIntegrator::kExponentialMri ||
+                           (solver_opts_.averaged == AveragedIntegrator::kAuto && !use_cvode);
+  if (level_ == InverterLevel::kAveraged && exponential && !cvode_) {
+    if (solver_opts_.mri_slow_steps_per_macro_step < 1)
+      throw std::invalid_argument("mri_slow_steps_per_macro_step must be at least 1");
+    mri_substeps_ = solver_opts_.mri_slow_steps_per_macro_step;
+    fast_ = std::make_unique<ExponentialPartition>(n_);
+    mri_ = std::make_unique<MriSolver>(n_, &PlantSystem::rhs_slow, this, fast_.get(), 0.0, y_.data());
+  }
+  outs_.assign(static_cast<std::size_t>((acq_per_step_ + 1) * n_), 0.0);
+  out_t_.assign(static_cast<std::size_t>(acq_per_step_ + 1), 0.0);
   if (energy_audit_) stored_initial_ = stored_energy(y_.data());
 }
 
@@ -99,6 +116,52 @@ int PlantSystem::rhs(double t, const double* y, double* yd, void* self) noexcept
   return std::isfinite(yd[s->n_ - 1]) ? 0 : 1;
 }
 
+int PlantSystem::rhs_slow(double t, const double* y, double* yd, void* self) noexcept {
+  auto* s = static_cast<PlantSystem*>(self);
+  const int rc = rhs(t, y, yd, self);
+  if (rc != 0) return rc;
+  s->fast_->subtract(y, yd);
+  return 0;
+}
+
+namespace {
+// The fast couplings of one actuator (state indices within the actuator): the electrical
+// network with the current-sensor filters, the current PI's proportional path and the
+// voltage-sensor filters; and the elasto-backlash between motor and screw.
+const std::vector<int> kElectricalBlock = {kIa, kIb, kIf, kSensIa, kSensIb, kSensIc, kSensVa, kSensVb, kSensVc};
+const std::vector<int> kMechanicalBlock = {kDefl, kOmegaM, kOmegaS};
+double fd_step(int state) {
+  switch (state) {
+    case kDefl: return 1e-7;
+    case kOmegaM: case kOmegaS: return 1e-3;
+    case kSensVa: case kSensVb: case kSensVc: return 1e-2;
+    default: return 1e-3;
+  }
+}
+}  // namespace
+
+Eigen::MatrixXd PlantSystem::fast_jacobian(int i, const double* y, const std::vector<int>& idx) const {
+  const double* x0 = y + kActuatorStates * i;
+  const double f = attachment(i, y);  // the rod force is held: surface coupling stays slow
+  const auto m = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd j(m, m);
+  ActuatorState xp, xm, dp, dm;
+  for (Eigen::Index c = 0; c < m; ++c) {
+    const int col = idx[static_cast<std::size_t>(c)];
+    const double d = fd_step(col);
+    for (int q = 0; q < kActuatorStates; ++q) xp[q] = xm[q] = x0[q];
+    xp[col] += d;
+    xm[col] -= d;
+    if (acts_[i]->derivatives(xp.data(), f, dp.data()) != 0 || acts_[i]->derivatives(xm.data(), f, dm.data()) != 0)
+      throw std::runtime_error("fast_jacobian: non-finite derivatives");
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const int row = idx[static_cast<std::size_t>(r)];
+      j(r, c) = (dp[row] - dm[row]) / (2.0 * d);
+    }
+  }
+  return j;
+}
+
 void PlantSystem::sample_sensors(std::uint64_t k) {
   const double t = static_cast<double>(k) * h_;
   for (int i = 0; i < n_act_; ++i) acts_[i]->sample_outer_sensors(k, t, actuator_state(i), rod_force(i));
@@ -129,37 +192,100 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
     cvode_->reinit(t0, y_.data());
     ++restarts_;
   }
-  if (erk_) {
-    // One-step method: restarting at every controller sample is exact and cheap.
-    erk_->reset(t0, y_.data(), t1);
-    ++restarts_;
-  }
   first_ = false;
-  std::vector<double> prev(y_);
-  double t_prev = t0;
-  for (int j = 0; j <= acq_per_step_; ++j) {
-    const std::uint64_t s = k * static_cast<std::uint64_t>(acq_per_step_) + static_cast<std::uint64_t>(j);
-    const double ts = static_cast<double>(s) / f_acq_;
-    if (j > 0) {
-      if (cvode_)
-        cvode_->advance(j == acq_per_step_ ? t1 : ts, t1, y_.data());
-      else
-        erk_->advance(j == acq_per_step_ ? t1 : ts, y_.data());
-      project(y_.data());
-      const double dt = (j == acq_per_step_ ? t1 : ts) - t_prev;
-      if (s - 1 >= acq_first_ && s <= acq_end_) {
-        for (int i = 0; i < n_act_; ++i)
-          acts_[i]->accumulate_truth(dt, prev.data() + kActuatorStates * i, y_.data() + kActuatorStates * i);
-      }
-      if (energy_audit_) energy_segment(dt, prev.data(), y_.data());
-      prev = y_;
-      t_prev = j == acq_per_step_ ? t1 : ts;
+  // Output points: the acquisition grid inside the window (acquisition, truth), every point with
+  // the energy audit, else t_k+1 only (the integrators' steps do not depend on the outputs).
+  const auto n_out = static_cast<std::uint64_t>(acq_per_step_);
+  const std::uint64_t s0 = k * n_out;
+  const bool all = energy_audit_ || (s0 + n_out >= acq_first_ && s0 <= acq_end_);
+  for (int j = 0; j <= acq_per_step_; ++j)
+    out_t_[static_cast<std::size_t>(j)] =
+        j == 0 ? t0 : (j == acq_per_step_ ? t1 : static_cast<double>(s0 + static_cast<std::uint64_t>(j)) / f_acq_);
+  std::copy(y_.begin(), y_.end(), outs_.begin());
+  auto out = [&](int j) { return outs_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(n_); };
+
+  bool done = false;
+  // kAuto uses the exponential partition only for macro steps without intermediate outputs (before
+  // the acquisition window): inside the window the sampled sensor channels need slow steps of
+  // <= 50 us (measured), where the reference ERK is cheaper. kExponentialMri uses it everywhere.
+  if (mri_ && (!all || solver_opts_.averaged == AveragedIntegrator::kExponentialMri)) {
+    done = advance_exponential(all);
+    if (!done) ++fallbacks_;
+  }
+  if (!done) {
+    if (erk_) {
+      // One-step method: restarting at every controller sample is exact and cheap.
+      erk_->reset(t0, y_.data(), t1);
+      ++restarts_;
     }
-    if (j < acq_per_step_ && s >= acq_first_ && s < acq_end_) {
-      for (int i = 0; i < n_act_; ++i) acts_[i]->acquire(ts, actuator_state(i), rod_force(i));
+    for (int j = 1; j <= acq_per_step_; ++j) {
+      if (!all && j < acq_per_step_) continue;
+      const double ts = out_t_[static_cast<std::size_t>(j)];
+      if (cvode_)
+        cvode_->advance(ts, t1, out(j));
+      else
+        erk_->advance(ts, out(j));
+      project(out(j));
+    }
+  }
+  std::copy(out(acq_per_step_), out(acq_per_step_) + n_, y_.begin());
+  if (all) {
+    for (int j = 0; j <= acq_per_step_; ++j) {
+      const std::uint64_t s = s0 + static_cast<std::uint64_t>(j);
+      if (j > 0) {
+        const double dt = out_t_[static_cast<std::size_t>(j)] - out_t_[static_cast<std::size_t>(j - 1)];
+        if (s - 1 >= acq_first_ && s <= acq_end_) {
+          for (int i = 0; i < n_act_; ++i)
+            acts_[i]->accumulate_truth(dt, out(j - 1) + kActuatorStates * i, out(j) + kActuatorStates * i);
+        }
+        if (energy_audit_) energy_segment(dt, out(j - 1), out(j));
+      }
+      if (j < acq_per_step_ && s >= acq_first_ && s < acq_end_) {
+        for (int i = 0; i < n_act_; ++i)
+          acts_[i]->acquire(out_t_[static_cast<std::size_t>(j)], out(j) + kActuatorStates * i, attachment(i, out(j)));
+      }
     }
   }
   if (energy_audit_) energy_.stored_change_j = stored_energy(y_.data()) - stored_initial_;
+}
+
+bool PlantSystem::advance_exponential(bool all) {
+  std::array<int, 2> key{};
+  for (int i = 0; i < n_act_; ++i) {
+    const double* x = y_.data() + kActuatorStates * i;
+    key[static_cast<std::size_t>(i)] = acts_[i]->fast_linear_regime(x);
+    if (key[static_cast<std::size_t>(i)] < 0) return false;
+    auto offset = [&](const std::vector<int>& b) {
+      std::vector<int> g(b);
+      for (int& q : g) q += kActuatorStates * i;
+      return g;
+    };
+    // The electrical block is linear with constant coefficients over a test (R at the winding
+    // temperature of its first regime; the drift stays in the slow partition): built once.
+    if (!fast_->has(2 * i, 0)) fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
+    fast_->activate(2 * i, 0);
+    const int mk = key[static_cast<std::size_t>(i)];
+    if (!fast_->has(2 * i + 1, mk))
+      fast_->define(2 * i + 1, mk, offset(kMechanicalBlock), fast_jacobian(i, y_.data(), kMechanicalBlock));
+    fast_->activate(2 * i + 1, mk);
+  }
+  // Fixed slow steps that land on every output point (MRIStep's dense output is not used: the
+  // outputs are step ends): h / (n_sub) per macro step, h / (n_acq n_sub) where the acquisition
+  // points are needed.
+  const double t0 = t_k_, t1 = t_k_ + h_;
+  const int per_out = mri_substeps_;
+  const int n_seg = all ? acq_per_step_ : 1;
+  mri_->reset(t0, y_.data(), h_ / static_cast<double>(n_seg * per_out), t1);
+  ++restarts_;
+  for (int seg = 1; seg <= n_seg; ++seg) {
+    const int j = all ? seg : acq_per_step_;
+    double* o = outs_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(n_);
+    for (int m = 0; m < per_out; ++m) mri_->step(o);
+    project(o);
+    for (int i = 0; i < n_act_; ++i)
+      if (acts_[i]->fast_linear_regime(o + kActuatorStates * i) != key[static_cast<std::size_t>(i)]) return false;
+  }
+  return true;
 }
 
 void PlantSystem::advance_switching(std::uint64_t k) {
@@ -267,6 +393,11 @@ SolverStats PlantSystem::stats() const {
     s.steps = erk_->steps();
     s.rhs_evals = erk_->rhs_evals();
     s.error_test_failures = erk_->error_test_failures();
+  }
+  if (mri_) {
+    s.steps += mri_->steps();
+    s.rhs_evals += mri_->rhs_evals();
+    s.erk_fallback_macro_steps = fallbacks_;
   }
   s.restarts = restarts_;
   return s;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "phm/plant_sim/actuator_model.hpp"
+#include "exponential_partition.hpp"
 #include "sundials_solvers.hpp"
 
 namespace phm::plant::detail {
@@ -32,6 +33,8 @@ class PlantSystem {
 
  private:
   static int rhs(double t, const double* y, double* yd, void* self) noexcept;
+  // Slow partition of kExponentialMri: f(t, y) - J y.
+  static int rhs_slow(double t, const double* y, double* yd, void* self) noexcept;
   double attachment(int i, const double* y) const;
   // Writes the algebraic (quasi-steady) states of every actuator into y.
   void project(double* y) const;
@@ -40,6 +43,12 @@ class PlantSystem {
   double stored_energy(const double* y) const;
   void energy_segment(double dt, const double* yl, const double* yr);
   void advance_averaged(std::uint64_t k);
+  // kExponentialMri: integrates macro step k into outs_ (false: outside the linear regime; the
+  // caller then uses the reference ERK). all: every acquisition point, else t_k+1 only.
+  bool advance_exponential(bool all);
+  // J of actuator i's fast couplings (rows and columns idx) at the state y, by central
+  // differences of ActuatorModel::derivatives (exact for the linear couplings up to rounding).
+  Eigen::MatrixXd fast_jacobian(int i, const double* y, const std::vector<int>& idx) const;
   void advance_switching(std::uint64_t k);
 
   std::vector<ActuatorModel*> acts_;
@@ -62,6 +71,12 @@ class PlantSystem {
   std::vector<double> y_;
   std::unique_ptr<CvodeSolver> cvode_;
   std::unique_ptr<ErkSolver> erk_;
+  std::unique_ptr<ExponentialPartition> fast_;
+  std::unique_ptr<MriSolver> mri_;
+  int mri_substeps_ = 1;
+  long fallbacks_ = 0;
+  std::vector<double> outs_;        // (acq_per_step_ + 1) x n_: states at the macro step's output points
+  std::vector<double> out_t_;       // their times
   long restarts_ = 0;
   EnergyAudit energy_;
   double stored_initial_ = 0.0;

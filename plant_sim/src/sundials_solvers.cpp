@@ -15,6 +15,11 @@ namespace phm::plant::detail {
 
 void CvodeDeleter::operator()(void* m) const { CVodeFree(&m); }
 void ErkDeleter::operator()(void* m) const { ERKStepFree(&m); }
+void MriDeleter::operator()(void* m) const { MRIStepFree(&m); }
+void InnerStepperDeleter::operator()(void* s) const {
+  auto st = static_cast<MRIStepInnerStepper>(s);
+  MRIStepInnerStepper_Free(&st);
+}
 
 void check(int rc, const char* call) {
   if (rc < 0) throw std::runtime_error(std::string("SUNDIALS ") + call + " failed with code " + std::to_string(rc));
@@ -160,4 +165,90 @@ long ErkSolver::error_test_failures() const {
   ERKStepGetNumErrTestFails(mem_.get(), &v);
   return v;
 }
+}  // namespace phm::plant::detail
+
+namespace phm::plant::detail {
+
+int MriSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
+  auto* s = static_cast<Shim*>(shim);
+  return s->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
+}
+
+int MriSolver::inner_evolve(MRIStepInnerStepper st, double t0, double tout, N_Vector y) {
+  void* content = nullptr;
+  if (MRIStepInnerStepper_GetContent(st, &content) != 0 || content == nullptr) return -1;
+  auto* self = static_cast<MriSolver*>(content);
+  double tshift = 0.0, tscale = 1.0;
+  N_Vector* forcing = nullptr;
+  int nforcing = 0;
+  if (MRIStepInnerStepper_GetForcingData(st, &tshift, &tscale, &forcing, &nforcing) != 0) return -1;
+  self->forcing_.resize(static_cast<std::size_t>(nforcing));
+  for (int k = 0; k < nforcing; ++k) self->forcing_[static_cast<std::size_t>(k)] = N_VGetArrayPointer(forcing[k]);
+  return self->fast_->evolve(t0, tout, tshift, tscale, self->forcing_.data(), nforcing, N_VGetArrayPointer(y));
+}
+
+int MriSolver::inner_full_rhs(MRIStepInnerStepper st, double t, N_Vector y, N_Vector f, int mode) {
+  (void)t;
+  (void)mode;
+  void* content = nullptr;
+  if (MRIStepInnerStepper_GetContent(st, &content) != 0 || content == nullptr) return -1;
+  static_cast<MriSolver*>(content)->fast_->apply(N_VGetArrayPointer(y), N_VGetArrayPointer(f));
+  return 0;
+}
+
+int MriSolver::inner_reset(MRIStepInnerStepper st, double t, N_Vector y) {
+  (void)st;
+  (void)t;
+  (void)y;
+  return 0;  // the exact inner solution keeps no history
+}
+
+MriSolver::MriSolver(int n, RhsFn slow, void* user, LinearFastPartition* fast, double t0, const double* y0)
+    : n_(n), shim_{slow, user}, fast_(fast), ctx_(make_context()) {
+  y_ = make_vector(n, y0, ctx_.get());
+  MRIStepInnerStepper st = nullptr;
+  check(MRIStepInnerStepper_Create(ctx_.get(), &st), "MRIStepInnerStepper_Create");
+  stepper_.reset(st);
+  check(MRIStepInnerStepper_SetContent(st, this), "MRIStepInnerStepper_SetContent");
+  check(MRIStepInnerStepper_SetEvolveFn(st, &MriSolver::inner_evolve), "MRIStepInnerStepper_SetEvolveFn");
+  check(MRIStepInnerStepper_SetFullRhsFn(st, &MriSolver::inner_full_rhs), "MRIStepInnerStepper_SetFullRhsFn");
+  check(MRIStepInnerStepper_SetResetFn(st, &MriSolver::inner_reset), "MRIStepInnerStepper_SetResetFn");
+  mem_.reset(MRIStepCreate(&MriSolver::rhs, nullptr, t0, y_.get(), st, ctx_.get()));
+  if (!mem_) throw std::runtime_error("MRIStepCreate failed");
+  check(MRIStepSetUserData(mem_.get(), &shim_), "MRIStepSetUserData");
+  MRIStepCoupling c = MRIStepCoupling_LoadTable(ARKODE_MRI_GARK_ERK33a);
+  if (!c) throw std::runtime_error("MRIStepCoupling_LoadTable failed");
+  const int rc = MRIStepSetCoupling(mem_.get(), c);
+  MRIStepCoupling_Free(c);
+  check(rc, "MRIStepSetCoupling");
+  check(MRIStepSetMaxNumSteps(mem_.get(), 100000), "MRIStepSetMaxNumSteps");
+}
+
+void MriSolver::reset(double t, const double* y, double h_slow, double tstop) {
+  std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
+  check(MRIStepReset(mem_.get(), t, y_.get()), "MRIStepReset");
+  check(MRIStepSetFixedStep(mem_.get(), h_slow), "MRIStepSetFixedStep");
+  check(MRIStepSetStopTime(mem_.get(), tstop), "MRIStepSetStopTime");
+  tstop_ = tstop;
+}
+
+double MriSolver::step(double* y) {
+  double tret = 0.0;
+  check(MRIStepEvolve(mem_.get(), tstop_, y_.get(), &tret, ARK_ONE_STEP), "MRIStepEvolve");
+  std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
+  return tret;
+}
+
+long MriSolver::steps() const {
+  long v = 0;
+  MRIStepGetNumSteps(mem_.get(), &v);
+  return v;
+}
+
+long MriSolver::rhs_evals() const {
+  long e = 0, i = 0;
+  MRIStepGetNumRhsEvals(mem_.get(), &e, &i);
+  return e + i;
+}
+
 }  // namespace phm::plant::detail

@@ -1,6 +1,7 @@
-// RAII wrappers over the two SUNDIALS integrators the plant uses: CVODE BDF with a dense direct
-// solver (averaged level: smooth, stiff) and ARKODE ERKStep (switching level: integrated from PWM
-// edge to PWM edge). Every SUNDIALS object is owned by a unique_ptr whose deleter is its C free
+// RAII wrappers over the SUNDIALS integrators the plant uses: CVODE BDF with a dense direct
+// solver (averaged level cross-check), ARKODE ERKStep (reference of the averaged level; switching
+// level, integrated from PWM edge to PWM edge) and ARKODE MRIStep with a custom inner stepper
+// that integrates a linear fast partition exactly (averaged level, kExponentialMri). Every SUNDIALS object is owned by a unique_ptr whose deleter is its C free
 // function; every call is checked and a failure throws std::runtime_error with the return code.
 #pragma once
 
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <arkode/arkode_mristep.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
@@ -24,6 +26,8 @@ struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } 
 struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
 struct CvodeDeleter { void operator()(void* m) const; };
 struct ErkDeleter { void operator()(void* m) const; };
+struct MriDeleter { void operator()(void* m) const; };
+struct InnerStepperDeleter { void operator()(void* s) const; };
 
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
 using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
@@ -31,6 +35,8 @@ using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDelete
 using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 using ErkPtr = std::unique_ptr<void, ErkDeleter>;
+using MriPtr = std::unique_ptr<void, MriDeleter>;
+using InnerStepperPtr = std::unique_ptr<void, InnerStepperDeleter>;
 
 void check(int rc, const char* call);
 
@@ -82,6 +88,47 @@ class ErkSolver {
   VectorPtr y_, atol_;
   ErkPtr mem_;
   double h_last_ = 0.0;
+};
+
+// The fast partition of a multirate split f(t, y) = f_slow(t, y) + J y: MRIStep's inner problem
+// y' = J y + sum_k forcing[k] ((t - tshift) / tscale)^k, which the implementation solves exactly.
+class LinearFastPartition {
+ public:
+  virtual ~LinearFastPartition() = default;
+  // y (in/out): from y(t0) to y(t1). Returns 0, or <0 on failure (noexcept boundary to C).
+  virtual int evolve(double t0, double t1, double tshift, double tscale, const double* const* forcing, int nforcing,
+                     double* y) noexcept = 0;
+  // jy = J y.
+  virtual void apply(const double* y, double* jy) const noexcept = 0;
+};
+
+class MriSolver {
+ public:
+  // slow: f_slow = f - J y. Explicit MRI-GARK-ERK33a (third order) with a fixed slow step.
+  MriSolver(int n, RhsFn slow, void* user, LinearFastPartition* fast, double t0, const double* y0);
+  // Restart at (t, y) with slow step h_slow; no step goes past tstop.
+  void reset(double t, const double* y, double h_slow, double tstop);
+  // One slow step; y receives the state at its end, which is returned. (MRIStep's dense output
+  // between slow steps is not used: outputs are taken at step ends.)
+  double step(double* y);
+  long steps() const;
+  long rhs_evals() const;
+
+ private:
+  struct Shim { RhsFn f; void* user; };
+  static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
+  static int inner_evolve(MRIStepInnerStepper s, double t0, double tout, N_Vector y);
+  static int inner_full_rhs(MRIStepInnerStepper s, double t, N_Vector y, N_Vector f, int mode);
+  static int inner_reset(MRIStepInnerStepper s, double t, N_Vector y);
+  int n_;
+  Shim shim_;
+  LinearFastPartition* fast_;
+  ContextPtr ctx_;
+  VectorPtr y_;
+  InnerStepperPtr stepper_;
+  MriPtr mem_;
+  std::vector<const double*> forcing_;
+  double tstop_ = 0.0;
 };
 
 }  // namespace phm::plant::detail

@@ -101,6 +101,10 @@ class ActuatorModel {
   // algebraic value; project_algebraic_states writes it into x[kIf] (for truth and outputs).
   bool fault_loop_quasi_steady() const { return qss_fault_; }
   void project_algebraic_states(double* x) const noexcept;
+  // Regime of the exponential fast partition (kExponentialMri): a small key (backlash contact
+  // side, screw power-flow direction) while the fast couplings are linear, -1 outside (current
+  // PI saturated, backlash in a contact corner, a speed near zero, switching level).
+  int fast_linear_regime(const double* x) const noexcept;
   // Per-state absolute tolerances for the integrators.
   ActuatorState absolute_tolerances() const;
 

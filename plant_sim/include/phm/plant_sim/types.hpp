@@ -29,22 +29,41 @@ struct HealthState {
 };
 
 // Integrator of the averaged level (the switching level always uses ARKODE ERK, edge to edge).
-// kAuto: ERK. An inter-turn fault loop whose time constant is below
-// SolverOptions::quasi_steady_fault_loop_below_s (10 us: W_f below about 1.7e-3 with R_f = 0.05 ohm;
-// at W_f = 1e-4 the loop's 0.6 us would force sub-microsecond ERK steps) is reduced to its
-// quasi-steady state (singular perturbation: its circuit equation with L_ff di_f/dt dropped,
-// solved together with the phase equations; averaged level only). With that reduction disabled (threshold 0), kAuto falls back
-// to CVODE BDF for such a loop. kArkodeErk and kCvodeBdf always integrate the full model.
-enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf };
+// kArkodeErk: ARKODE ERKStep (Bogacki-Shampine 3(2), adaptive) on the full model: the reference.
+// kCvodeBdf: CVODE BDF with a dense direct solver on the full model (cross-check).
+// kExponentialMri: ARKODE MRIStep (MRI-GARK-ERK33a, fixed slow step) whose fast partition is the
+//   model's stiff linear part J x (current-sensor filters, the current PI's proportional path, the
+//   resistive electrical network with the fault loop, the voltage-sensor filters, the elasto-
+//   backlash spring and damper), integrated exactly by matrix exponentials (phi functions of h J,
+//   exponential_partition.hpp); the slow partition is f(x) - J x. The split is exact for any J; J
+//   is the Jacobian of those couplings at the first state of a regime. A macro step in which the
+//   regime changes (backlash contact side, screw power-flow direction, voltage limit, a speed
+//   within 20 sign-regularisation widths of zero) is redone with the reference ERK. Slow step h
+//   (0.5 ms) between outputs, h / 5 (the 10 kHz acquisition grid) where outputs are needed,
+//   each divided by mri_slow_steps_per_macro_step.
+// kAuto (default): kExponentialMri for the macro steps that need no intermediate output (before
+//   the acquisition window, without the energy audit), the reference ERK inside the window (there
+//   the sampled sensor channels need slow steps <= 50 us, where ERK is cheaper). Validated against
+//   kArkodeErk on f1, f2, f3, fv (test DefaultAveragedIntegratorMatchesTheReferenceOnTheFeatures,
+//   docs/plant-model.md).
+// kAuto and kExponentialMri reduce an inter-turn fault loop whose time constant is below
+// SolverOptions::quasi_steady_fault_loop_below_s (10 us: W_f below about 1.7e-3 with
+// R_f = 0.05 ohm) to its quasi-steady state (singular perturbation: its circuit equation with
+// L_ff di_f/dt dropped, solved together with the phase equations). With that reduction disabled
+// (threshold 0), kAuto uses CVODE BDF for such a loop (and no exponential partition).
+enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri };
 
 struct SolverOptions {
   AveragedIntegrator averaged = AveragedIntegrator::kAuto;
   double rtol = 1.0e-4;  // halving it changes the currents' RMS by far less than 0.1 % (tested)
   double atol_scale = 1.0;             // multiplies the per-state absolute tolerances
   bool reinit_each_macro_step = false; // restart CVODE at every outer-loop sample
-  // kAuto only: fault-loop time constants below this are treated as quasi-steady (see above);
-  // the measured error bound is asserted by test QuasiSteadyFaultLoopMatchesTheFullModel.
+  // kAuto and kExponentialMri: fault-loop time constants below this are treated as quasi-steady
+  // (see above); the measured error bound is asserted by test QuasiSteadyFaultLoopMatchesTheFullModel.
   double quasi_steady_fault_loop_below_s = 1.0e-5;
+  // kAuto and kExponentialMri: divides the fixed slow step of the exponential partition (see
+  // above); test SlowStepHalvingChangesCurrentRmsByLessThanOneTenthPercent.
+  int mri_slow_steps_per_macro_step = 1;
 };
 
 struct TestOptions {
@@ -100,6 +119,7 @@ struct SolverStats {
   long rhs_evals = 0;
   long restarts = 0;
   long error_test_failures = 0;
+  long erk_fallback_macro_steps = 0;  // kExponentialMri / kAuto: macro steps redone by the reference ERK
 };
 
 struct PairTestResult {

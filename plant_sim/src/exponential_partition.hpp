@@ -1,0 +1,69 @@
+// Exact solution of the linear fast partition of the averaged level (kExponentialMri):
+//
+//   y' = J y + p(t),   p(t) = sum_{k<K} F_k ((t - t_shift) / t_scale)^k   (MRIStep's forcing),
+//
+// with J block diagonal (a few small blocks of state indices, zero rows elsewhere). Over
+// [t0, t0 + h], with p re-expanded in s = t - t0 as sum_m g_m s^m,
+//
+//   y(t0 + h) = e^{hJ} y(t0) + sum_m m! h^{m+1} phi_{m+1}(hJ) g_m,
+//
+// phi_0 = exp, phi_{k+1}(z) = (phi_k(z) - 1/k!) / z. Rows outside every block integrate the
+// polynomial: y += sum_m g_m h^{m+1} / (m+1). The matrices e^{hJ}, phi_1..phi_3 come from one
+// exponential of the augmented matrix [[hJ, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]]
+// (Eigen's scaling-and-squaring Pade, unsupported/MatrixFunctions), cached per (block, h): MRIStep
+// uses a fixed slow step, so each block needs one or two values of h per test.
+// Internal to plant_sim.
+#pragma once
+
+#include <array>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sundials_solvers.hpp"
+
+namespace phm::plant::detail {
+
+class ExponentialPartition final : public LinearFastPartition {
+ public:
+  static constexpr int kMaxForcing = 3;   // MRI-GARK-ERK33a needs 2 (g_ holds 3 rows)
+  static constexpr int kMaxBlock = 12;
+
+  explicit ExponentialPartition(int n);
+
+  // Slot s holds one block at a time; (slot, key) identifies a J stored with define().
+  bool has(int slot, int key) const { return defined_.count({slot, key}) != 0; }
+  void define(int slot, int key, std::vector<int> idx, const Eigen::MatrixXd& j);
+  void activate(int slot, int key);
+
+  int evolve(double t0, double t1, double tshift, double tscale, const double* const* forcing, int nforcing,
+             double* y) noexcept override;
+  void apply(const double* y, double* jy) const noexcept override;
+  // yd -= J y (the slow partition f - J y).
+  void subtract(const double* y, double* yd) const noexcept;
+
+ private:
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBlock, kMaxBlock>;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlock, 1>;
+  struct Propagators {
+    double h = 0.0;
+    Mat e;                                 // e^{hJ}
+    std::array<Mat, kMaxForcing> p;        // m! h^{m+1} phi_{m+1}(hJ)
+  };
+  struct Block {
+    std::vector<int> idx;
+    Mat j;
+    std::vector<Propagators> cache;
+  };
+  const Propagators& propagators(Block& b, double h);
+
+  int n_;
+  std::map<std::pair<int, int>, Block> defined_;
+  std::vector<Block*> active_;  // per slot
+  std::vector<double> g_;       // kMaxForcing x n
+  std::vector<char> in_block_;  // rows covered by an active block
+};
+
+}  // namespace phm::plant::detail
