@@ -14,9 +14,18 @@ namespace phm::ema_sim {
 namespace {
 constexpr const char* kNs = "ema_sim";
 using Clock = std::chrono::steady_clock;
-dds::Qos force_qos() {
+dds::Qos force_reader_qos() {
   dds::Qos q = dds::qos::lockstep();  // reliable, volatile, KEEP_ALL
   q.ignore_local_participant();
+  return q;
+}
+// The writer never blocks: the listener writes on Cyclone's receive thread, which is also the thread
+// that processes the acknowledgements a throttled writer waits for. When the writer's cache of
+// unacknowledged samples is full, dds_write() returns DDS_RETCODE_TIMEOUT at once and the loop
+// thread retries the write until the acknowledgements have come (Lockstep::write_pending).
+dds::Qos force_writer_qos() {
+  dds::Qos q = force_reader_qos();
+  q.reliable(std::chrono::milliseconds(0));
   return q;
 }
 template <std::size_t N>
@@ -42,6 +51,8 @@ struct EmaSimNode::Lockstep {
   std::map<uint64_t, std::map<std::string, std::vector<plant::Exchange>>> early;
   uint64_t newest_started = 0;
   std::string error;
+  bool write_pending = false;  // `out` is not written yet: the writer was throttled
+  uint64_t throttled = 0;
   Clock::time_point progress_at;
   Clock::duration t_plant{}, t_write{};
   uint64_t takes = 0, wakeups = 0;
@@ -54,8 +65,8 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
       health_(ActuatorHealth::initial(config_.scenario)),
       lockstep_(std::make_unique<Lockstep>()),
       commands_(runtime.participant()),
-      force_in_(runtime.participant(), force_qos()),
-      force_out_(runtime.participant(), force_qos()),
+      force_in_(runtime.participant(), force_reader_qos()),
+      force_out_(runtime.participant(), force_writer_qos()),
       windows_(runtime.participant()),
       truth_(runtime.participant()) {
   if (!config_.state_dir.empty()) {
@@ -130,7 +141,7 @@ void EmaSimNode::pump_lockstep() {
     (void)dds_return_loan(force_in_.reader().handle(), ptrs, n);
     if (static_cast<std::size_t>(n) < kBatch) break;
   }
-  if (!ls.active || !ls.error.empty()) return;
+  if (!ls.active || !ls.error.empty() || ls.write_pending) return;
   // Advance as far as the partner's steps allow; after step k, publish step k+1.
   bool moved = false;
   for (auto it = ls.inbox.find(ls.next); it != ls.inbox.end() && ls.next < ls.steps; it = ls.inbox.find(ls.next)) {
@@ -154,6 +165,11 @@ void EmaSimNode::pump_lockstep() {
     const dds_return_t rc = dds_write(force_out_.writer().handle(), &ls.out);
     ls.t_plant += t1 - t0;
     ls.t_write += Clock::now() - t1;
+    if (rc == DDS_RETCODE_TIMEOUT) {  // throttled: the loop thread writes it (see force_writer_qos)
+      ls.write_pending = true;
+      ++ls.throttled;
+      break;
+    }
     if (rc != DDS_RETCODE_OK) {
       ls.error = std::string("force write failed at step ") + std::to_string(ls.next) + ": " + dds_strretcode(rc);
       break;
@@ -279,12 +295,30 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   ls.out.force_n = first.force_sensor_n;
   ls.out.rod_position_m = first.rod_position_m;
   ls.out.rod_velocity_m_s = first.rod_velocity_mps;
-  const dds_return_t rc = dds_write(force_out_.writer().handle(), &ls.out);
-  if (rc != DDS_RETCODE_OK) ls.error = std::string("force write failed at step 0: ") + dds_strretcode(rc);
+  ls.write_pending = true;
+  ls.throttled = 0;
   ls.progress_at = Clock::now();
   pump_lockstep();
   std::string reason;
   while (reason.empty() && ls.next < ls.steps) {
+    if (ls.write_pending && ls.error.empty()) {
+      const dds_return_t rc = dds_write(force_out_.writer().handle(), &ls.out);
+      if (rc == DDS_RETCODE_OK) {
+        ls.write_pending = false;
+        ls.progress_at = Clock::now();
+        pump_lockstep();  // the partner's steps that came meanwhile
+        continue;
+      }
+      if (rc != DDS_RETCODE_TIMEOUT) {
+        ls.error = "force write failed at step " + std::to_string(ls.out.step) + ": " + dds_strretcode(rc);
+      } else if (Clock::now() - ls.progress_at > timeout) {
+        reason = "force write to partner '" + partner + "' throttled for " + std::to_string(config_.partner_timeout_s) +
+                 " s at step " + std::to_string(ls.out.step) + " (no acknowledgements)";
+      } else {
+        ls.changed.wait_for(lock, std::chrono::microseconds(200));  // let the acknowledgements in
+      }
+      continue;
+    }
     if (!ls.error.empty()) {
       reason = ls.error;
     } else if (rt_.stopping()) {
@@ -302,9 +336,9 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
   const double total = ms(Clock::now() - t_begin);
   spdlog::debug("test {} lockstep: {:.1f} ms total, plant {:.1f} ms, write {:.1f} ms, wait for partner {:.1f} ms "
-                "({} listener calls, {} takes)",
+                "({} listener calls, {} takes, {} throttled writes)",
                 c.test_id, total, ms(ls.t_plant), ms(ls.t_write), total - ms(ls.t_plant) - ms(ls.t_write), ls.wakeups,
-                ls.takes);
+                ls.takes, ls.throttled);
   lock.unlock();
   if (!reason.empty()) return reason;
   window = sim.finish();

@@ -9,6 +9,7 @@ namespace phm::sequencer {
 
 namespace {
 constexpr const char* kNs = "sequencer";
+constexpr auto kRejoinSettle = std::chrono::milliseconds(300);
 std::string state_key(const ScheduleConfig& c) { return "schedule/" + c.surface_id; }
 }  // namespace
 
@@ -34,9 +35,24 @@ SequencerNode::SequencerNode(service::ServiceRuntime& runtime, SequencerConfig c
 }
 
 void SequencerNode::on_status() {
-  status_.reader().take_each([this](const phm_ServiceStatus& s, const dds_sample_info_t&) {
-    if (idl::get_string(s.service) == "phm-ema-sim" && s.state == phm_ACTIVE) sims_active_.insert(idl::get_string(s.instance));
-  });
+  // The simulators on the bus now: ACTIVE heartbeats in, any other state or a lost writer (a killed
+  // process, after its lease) out. Invalid samples carry the key of the instance that changed.
+  for (;;) {
+    auto batch = status_.reader().take(32);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      const phm_ServiceStatus& s = batch.sample(i);
+      if (idl::get_string(s.service) != "phm-ema-sim") continue;
+      const std::string instance = idl::get_string(s.instance);
+      const bool alive = batch.valid(i) && s.state == phm_ACTIVE &&
+                         batch.info(i).instance_state == DDS_IST_ALIVE;
+      if (alive) {
+        if (sims_active_.insert(instance).second) rejoined_at_ = std::chrono::steady_clock::now();
+      } else if (sims_active_.erase(instance) > 0) {
+        spdlog::warn("simulator '{}' left the bus", instance);
+      }
+    }
+    if (batch.size() < 32) break;
+  }
 }
 
 void SequencerNode::on_truth() {
@@ -47,6 +63,15 @@ void SequencerNode::on_truth() {
     if (t.aborted) {
       aborted_[t.test_id] = true;
       spdlog::warn("test {} aborted by '{}': {}", t.test_id, actuator, idl::get_string(t.abort_reason));
+      // The partner that has not reported is taken as gone until it is heard again (its next
+      // heartbeat if it is alive, its first one if it is restarted): the next test waits for it.
+      if (schedule_.outstanding() == std::optional<uint64_t>(t.test_id)) {
+        for (const std::string& other : {testing_a_, testing_b_}) {
+          if (other != actuator && !reported_[t.test_id].count(other) && sims_active_.erase(other) > 0) {
+            spdlog::warn("simulator '{}' silent in test {}: waiting for it before the next test", other, t.test_id);
+          }
+        }
+      }
     } else {
       max_fault_ratio_ = std::max({max_fault_ratio_, t.fault_ratio_a, t.fault_ratio_b, t.fault_ratio_c});
     }
@@ -75,6 +100,8 @@ void SequencerNode::command(const PlannedTest& t) {
   c.segments._release = false;
   commands_.write(c);
   rt_.count_published();
+  testing_a_ = t.monitored;
+  testing_b_ = t.opposing;
   test_started_ = std::chrono::steady_clock::now();
   spdlog::debug("test {} commanded: {} monitored, {} opposing, {:.2f} h", t.test_id, t.monitored, t.opposing,
                 t.flight_hours);
@@ -97,9 +124,9 @@ void SequencerNode::pump() {
   if (finishing_) return;
   const auto now = std::chrono::steady_clock::now();
   const ScheduleConfig& sc = config_.schedule;
+  const bool both_on_bus = sims_active_.count(sc.actuator_a) && sims_active_.count(sc.actuator_b);
   // Wait until both simulators are on the bus before the first command.
-  if (schedule_.tests_commanded() == 0 && !schedule_.outstanding() &&
-      !(sims_active_.count(sc.actuator_a) && sims_active_.count(sc.actuator_b))) {
+  if (schedule_.tests_commanded() == 0 && !schedule_.outstanding() && !both_on_bus) {
     if (now - started_ > std::chrono::duration<double>(config_.sim_wait_s)) {
       spdlog::error("simulators '{}' and '{}' not on the bus after {} s", sc.actuator_a, sc.actuator_b, config_.sim_wait_s);
       rt_.request_stop(service::kExitFailure);
@@ -113,8 +140,9 @@ void SequencerNode::pump() {
     if (!(both || aborted || timed_out)) return;
     if (timed_out && !both && !aborted) spdlog::warn("test {} timed out after {} s", *id, config_.test_timeout_s);
     schedule_.complete(*id, aborted || !both);
-    reported_.erase(*id);
-    aborted_.erase(*id);
+    // Reports of this and of older tests (a late one after a time-out) are of no use any more.
+    reported_.erase(reported_.begin(), reported_.upper_bound(*id));
+    aborted_.erase(aborted_.begin(), aborted_.upper_bound(*id));
     persist();
     if (max_fault_ratio_ >= config_.eol_fault_ratio) {
       finish("end of life reached (fault ratio " + std::to_string(max_fault_ratio_) + ")");
@@ -135,6 +163,22 @@ void SequencerNode::pump() {
                              std::chrono::duration<double>(h / config_.rate_h_per_s));
       return;
     }
+  }
+  // A simulator that left the bus (killed, restarting) is waited for up to --sim-wait before the
+  // next test; after that the test is commanded anyway and ends aborted or timed out, so a missing
+  // simulator costs checks, never a hang.
+  if (!both_on_bus) {
+    if (!sim_missing_since_) {
+      sim_missing_since_ = now;
+      spdlog::warn("waiting up to {} s for both simulators before test {}", config_.sim_wait_s,
+                   schedule_.tests_commanded() + sc.first_test_id);
+    }
+    if (now - *sim_missing_since_ < std::chrono::duration<double>(config_.sim_wait_s)) return;
+  } else {
+    sim_missing_since_.reset();
+    // A simulator that has just (re)joined has announced its heartbeat; give the discovery of its
+    // command reader a moment, or it may miss the (volatile) command.
+    if (schedule_.tests_commanded() > 0 && now - rejoined_at_ < kRejoinSettle) return;
   }
   if (auto t = schedule_.next_test()) command(*t);
 }

@@ -13,6 +13,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 
 namespace phm::sequencer {
@@ -52,6 +53,9 @@ class SequencerNode {
   std::chrono::steady_clock::time_point test_started_{};
   std::chrono::steady_clock::time_point resume_at_{};
   std::chrono::steady_clock::time_point started_;
+  std::optional<std::chrono::steady_clock::time_point> sim_missing_since_;
+  std::chrono::steady_clock::time_point rejoined_at_{};
+  std::string testing_a_, testing_b_;  // the actuators of the test in progress
   double max_fault_ratio_ = 0.0;
   bool finishing_ = false;
 };

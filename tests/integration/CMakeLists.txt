@@ -29,3 +29,4 @@ phm_add_integration_test(it_ema_sim_bus SOURCES ema_sim_bus_test.cpp TIMEOUT 300
 target_link_libraries(it_ema_sim_bus PRIVATE phm_plant_sim)
 phm_add_integration_test(it_prognostics_bus SOURCES prognostics_bus_test.cpp TIMEOUT 240)
 phm_add_integration_test(it_chain_faults SOURCES chain_faults_test.cpp TIMEOUT 240)
+phm_add_integration_test(it_sequencer_retry SOURCES sequencer_retry_test.cpp TIMEOUT 240)
