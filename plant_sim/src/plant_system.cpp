@@ -8,7 +8,7 @@
 //  - controller samples (outer loops, 2 kHz): integrator stop at every t_k; the held current
 //    references change there; ERK and MRIStep restart (one-step methods), CVODE continues
 //    (optionally restarts, SolverOptions);
-//  - averaged level, kAuto / kExponentialMri: f = (f - J y) + J y with J the stiff linear
+//  - averaged level, kExponentialMri (experimental, see types.hpp): f = (f - J y) + J y with J the stiff linear
 //    couplings of each actuator (a fixed Jacobian per regime, by central differences of the RHS),
 //    J y integrated exactly by ExponentialPartition inside ARKODE MRIStep; macro steps outside
 //    the linear regime are redone with the reference ERK;
@@ -73,8 +73,7 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
     cvode_ = std::make_unique<CvodeSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
   else
     erk_ = std::make_unique<ErkSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
-  const bool exponential = solver_opts_.averaged == AveragedIntegrator::kExponentialMri ||
-                           (solver_opts_.averaged == AveragedIntegrator::kAuto && !use_cvode);
+  const bool exponential = solver_opts_.averaged == AveragedIntegrator::kExponentialMri;
   if (level_ == InverterLevel::kAveraged && exponential && !cvode_) {
     if (solver_opts_.mri_slow_steps_per_macro_step < 1)
       throw std::invalid_argument("mri_slow_steps_per_macro_step must be at least 1");
@@ -205,10 +204,7 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
   auto out = [&](int j) { return outs_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(n_); };
 
   bool done = false;
-  // kAuto uses the exponential partition only for macro steps without intermediate outputs (before
-  // the acquisition window): inside the window the sampled sensor channels need slow steps of
-  // <= 50 us (measured), where the reference ERK is cheaper. kExponentialMri uses it everywhere.
-  if (mri_ && (!all || solver_opts_.averaged == AveragedIntegrator::kExponentialMri)) {
+  if (mri_) {
     done = advance_exponential(all);
     if (!done) ++fallbacks_;
   }

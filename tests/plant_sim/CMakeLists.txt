@@ -4,8 +4,11 @@ add_executable(phm_plant_sim_tests
   actuator_model_test.cpp
   thermal_test.cpp
   test_plan_test.cpp
-  pair_test_test.cpp)
+  pair_test_test.cpp
+  exponential_partition_test.cpp)
 target_link_libraries(phm_plant_sim_tests PRIVATE phm_plant_sim GTest::gtest_main)
+# exponential_partition_test.cpp tests an internal class of the library.
+target_include_directories(phm_plant_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/plant_sim/src)
 target_compile_definitions(phm_plant_sim_tests PRIVATE
   PHM_PLANT_PARAMS_FILE="${PROJECT_SOURCE_DIR}/plant_sim/params/aileron_ema.json")
 include(GoogleTest)

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -379,6 +380,73 @@ TEST(PairTest, QuasiSteadyFaultLoopIsBitDeterministic) {
   ASSERT_EQ(a.monitored.i_a.size(), b.monitored.i_a.size());
   EXPECT_EQ(0, std::memcmp(a.monitored.i_a.data(), b.monitored.i_a.data(), a.monitored.i_a.size() * sizeof(float)));
   EXPECT_EQ(a.monitored_truth.fault_current_rms_a, b.monitored_truth.fault_current_rms_a);
+}
+
+}  // namespace
+}  // namespace phm::plant
+
+namespace phm::plant {
+namespace {
+
+// The experimental exponential partition (kExponentialMri) against the reference (kArkodeErk on
+// the full model), same seed and draws: the noise-free phase RMS of both actuators, at its
+// default slow step, including the hardest case found (seed 22: a step load that nearly unloads
+// the monitored actuator; there n = 2 was 3.6 % off). Feature-level agreement is not claimed
+// (docs/plant-model.md). 1-s tests, fault on phase b.
+TEST(PairTest, ExponentialMriMatchesTheReferenceOnThePhaseRms) {
+  struct Case {
+    std::uint64_t seed;
+    double wf;
+    FaultModel model;
+  };
+  for (const Case& c : {Case{22, 0.0, FaultModel::kInterTurn}, Case{22, 0.3, FaultModel::kInterTurn},
+                        Case{45, 0.6, FaultModel::kInterTurn}, Case{46, 0.6, FaultModel::kPaperEq5}}) {
+    TestOptions o;
+    o.seed = c.seed;
+    o.fault_model = c.model;
+    o.solver.averaged = AveragedIntegrator::kArkodeErk;
+    const PairTestResult ref = run_pair_test(default_params(), faulted(c.wf, 1), HealthState{}, o);
+    o.solver.averaged = AveragedIntegrator::kExponentialMri;
+    const PairTestResult r = run_pair_test(default_params(), faulted(c.wf, 1), HealthState{}, o);
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_NEAR(r.monitored_truth.phase_current_rms_a[j] / ref.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3)
+          << "seed " << c.seed << " W_f " << c.wf;
+      EXPECT_NEAR(r.opposing_truth.phase_current_rms_a[j] / ref.opposing_truth.phase_current_rms_a[j], 1.0, 1e-3)
+          << "seed " << c.seed << " W_f " << c.wf;
+    }
+    EXPECT_GT(r.stats.erk_fallback_macro_steps, 0);  // the start from rest is outside the linear regime
+    EXPECT_LT(r.stats.erk_fallback_macro_steps, 400);
+  }
+}
+
+// Its fixed slow step converges: halving it changes the phase RMS by less than 0.1 % (seed 22,
+// healthy and W_f = 0.3).
+TEST(PairTest, ExponentialMriConvergesUnderSlowStepHalving) {
+  for (double wf : {0.0, 0.3}) {
+    TestOptions o;
+    o.seed = 22;
+    o.solver.averaged = AveragedIntegrator::kExponentialMri;
+    const PairTestResult a = run_pair_test(default_params(), faulted(wf), HealthState{}, o);
+    o.solver.mri_slow_steps_per_macro_step *= 2;
+    const PairTestResult b = run_pair_test(default_params(), faulted(wf), HealthState{}, o);
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_NEAR(a.monitored_truth.phase_current_rms_a[j] / b.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3) << wf;
+      EXPECT_NEAR(a.opposing_truth.phase_current_rms_a[j] / b.opposing_truth.phase_current_rms_a[j], 1.0, 1e-3) << wf;
+    }
+  }
+}
+
+// The exponential partition conserves energy like the reference: the audit (every power flow
+// on the 10 kHz grid, all macro steps through MRIStep where the regime allows) closes within 1 %.
+TEST(PairTest, ExponentialPartitionEnergyBalanceClosesWithinOnePercent) {
+  TestOptions o;
+  o.seed = 6;
+  o.energy_audit = true;
+  o.solver.averaged = AveragedIntegrator::kExponentialMri;
+  const PairTestResult r = run_pair_test(default_params(), faulted(0.3), HealthState{}, o);
+  ASSERT_TRUE(r.energy.has_value());
+  EXPECT_LT(r.energy->residual_relative(), 0.01);
+  EXPECT_LT(r.stats.erk_fallback_macro_steps, 200);  // most macro steps ran on the exponential partition
 }
 
 }  // namespace

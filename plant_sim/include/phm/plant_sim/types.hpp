@@ -29,28 +29,26 @@ struct HealthState {
 };
 
 // Integrator of the averaged level (the switching level always uses ARKODE ERK, edge to edge).
-// kArkodeErk: ARKODE ERKStep (Bogacki-Shampine 3(2), adaptive) on the full model: the reference.
+// kAuto (default): ARKODE ERKStep (Bogacki-Shampine 3(2), adaptive). An inter-turn fault loop
+//   whose time constant is below SolverOptions::quasi_steady_fault_loop_below_s (10 us: W_f below
+//   about 1.7e-3 with R_f = 0.05 ohm) is reduced to its quasi-steady state (singular
+//   perturbation: its circuit equation with L_ff di_f/dt dropped, solved together with the phase
+//   equations). With that reduction disabled (threshold 0), kAuto uses CVODE BDF for such a loop.
+// kArkodeErk: ARKODE ERKStep on the full model (no reduction): the reference.
 // kCvodeBdf: CVODE BDF with a dense direct solver on the full model (cross-check).
-// kExponentialMri: ARKODE MRIStep (MRI-GARK-ERK33a, fixed slow step) whose fast partition is the
-//   model's stiff linear part J x (current-sensor filters, the current PI's proportional path, the
-//   resistive electrical network with the fault loop, the voltage-sensor filters, the elasto-
-//   backlash spring and damper), integrated exactly by matrix exponentials (phi functions of h J,
-//   exponential_partition.hpp); the slow partition is f(x) - J x. The split is exact for any J; J
-//   is the Jacobian of those couplings at the first state of a regime. A macro step in which the
-//   regime changes (backlash contact side, screw power-flow direction, voltage limit, a speed
-//   within 20 sign-regularisation widths of zero) is redone with the reference ERK. Slow step h
-//   (0.5 ms) between outputs, h / 5 (the 10 kHz acquisition grid) where outputs are needed,
-//   each divided by mri_slow_steps_per_macro_step.
-// kAuto (default): kExponentialMri for the macro steps that need no intermediate output (before
-//   the acquisition window, without the energy audit), the reference ERK inside the window (there
-//   the sampled sensor channels need slow steps <= 50 us, where ERK is cheaper). Validated against
-//   kArkodeErk on f1, f2, f3, fv (test DefaultAveragedIntegratorMatchesTheReferenceOnTheFeatures,
-//   docs/plant-model.md).
-// kAuto and kExponentialMri reduce an inter-turn fault loop whose time constant is below
-// SolverOptions::quasi_steady_fault_loop_below_s (10 us: W_f below about 1.7e-3 with
-// R_f = 0.05 ohm) to its quasi-steady state (singular perturbation: its circuit equation with
-// L_ff di_f/dt dropped, solved together with the phase equations). With that reduction disabled
-// (threshold 0), kAuto uses CVODE BDF for such a loop (and no exponential partition).
+// kExponentialMri (experimental, not validated for the features; docs/plant-model.md): ARKODE
+//   MRIStep (MRI-GARK-ERK33a, fixed slow step) whose fast partition is the model's stiff linear
+//   part J x (current-sensor filters, the current PI's proportional path, the resistive network
+//   with the fault loop, the voltage-sensor filters, the elasto-backlash spring and damper),
+//   integrated exactly by matrix exponentials (phi functions of h J, exponential_partition.hpp);
+//   the slow partition is f(x) - J x (the split is exact for any J; J is the Jacobian of those
+//   couplings at the first state of a regime). A macro step in which the regime changes
+//   (backlash contact side, screw power-flow direction, voltage limit, a speed within 20
+//   sign-regularisation widths of zero) is redone with ERK. Slow step h / n between outputs and
+//   h / (5 n) on the 10 kHz acquisition grid, n = mri_slow_steps_per_macro_step. Measured: the
+//   noise-free RMS agrees with kArkodeErk to <= 1e-4 in most tests, but in a low-load test (seed
+//   22: a step load that nearly unloads the monitored actuator) it was 3.6 % off at n = 2 and
+//   converged only at n = 4, where it is no faster than kAuto. Same quasi-steady reduction as kAuto.
 enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri };
 
 struct SolverOptions {
@@ -61,9 +59,10 @@ struct SolverOptions {
   // kAuto and kExponentialMri: fault-loop time constants below this are treated as quasi-steady
   // (see above); the measured error bound is asserted by test QuasiSteadyFaultLoopMatchesTheFullModel.
   double quasi_steady_fault_loop_below_s = 1.0e-5;
-  // kAuto and kExponentialMri: divides the fixed slow step of the exponential partition (see
-  // above); test SlowStepHalvingChangesCurrentRmsByLessThanOneTenthPercent.
-  int mri_slow_steps_per_macro_step = 1;
+  // kExponentialMri: n, divides its fixed slow step (see above); 4 is the smallest value at which
+  // halving the slow step changed the phase RMS by < 0.1 % in every case tried (test
+  // ExponentialMriConvergesUnderSlowStepHalving).
+  int mri_slow_steps_per_macro_step = 4;
 };
 
 struct TestOptions {
