@@ -1,5 +1,5 @@
-// Real-time factor of one 1-second §4 pair test (both actuators + surface), per inverter level
-// and execution mode. The counter "realtime_x" is simulated seconds per CPU second.
+// Real-time factor of one 1-second §4 pair test (both actuators + surface), per inverter level,
+// execution mode and averaged-level integrator. The counter "realtime_x" is simulated seconds per CPU second.
 // The inter-turn rows compare, in one process, the default (quasi-steady fault loop for
 // tau_f < 10 us) with the full model (reduction off: the former kAuto, CVODE for tau_f < 2.5 us).
 #include <benchmark/benchmark.h>
@@ -33,9 +33,9 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
 }
 
 void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0); }
-// The reference integrator of the averaged level (ARKODE ERK on the full model), same runs.
-void BM_PairTestAveragedMonolithicErk(benchmark::State& s) {
-  run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kArkodeErk);
+// The experimental exponential fast partition under MRIStep (kExponentialMri), same runs.
+void BM_PairTestAveragedMonolithicExpMri(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kExponentialMri);
 }
 void BM_PairTestAveragedCoSim(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0); }
 void BM_PairTestAveragedInterTurn03(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3); }
@@ -43,7 +43,7 @@ void BM_PairTestSwitchingMonolithic(benchmark::State& s) { run(s, InverterLevel:
 void BM_PairTestSwitchingCoSim(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kCoSimulation, 0.0); }
 
 BENCHMARK(BM_PairTestAveragedMonolithic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_PairTestAveragedMonolithicErk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PairTestAveragedMonolithicExpMri)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedCoSim)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedInterTurn03)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestSwitchingMonolithic)->Unit(benchmark::kMillisecond)->Iterations(2);

@@ -196,7 +196,8 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
   // the energy audit, else t_k+1 only (the integrators' steps do not depend on the outputs).
   const auto n_out = static_cast<std::uint64_t>(acq_per_step_);
   const std::uint64_t s0 = k * n_out;
-  const bool all = energy_audit_ || (s0 + n_out >= acq_first_ && s0 <= acq_end_);
+  // (k = 0 keeps its outputs: ERK's first-step estimate looks at the first output time.)
+  const bool all = energy_audit_ || k == 0 || (s0 + n_out >= acq_first_ && s0 <= acq_end_);
   for (int j = 0; j <= acq_per_step_; ++j)
     out_t_[static_cast<std::size_t>(j)] =
         j == 0 ? t0 : (j == acq_per_step_ ? t1 : static_cast<double>(s0 + static_cast<std::uint64_t>(j)) / f_acq_);
