@@ -75,7 +75,8 @@ PairTestResult run_pair_test_cosim(const PairTestPlan& plan) {
   r.load = plan.load;
   const SolverStats a = mon.stats(), b = opp.stats();
   r.stats = SolverStats{a.steps + b.steps, a.rhs_evals + b.rhs_evals, a.restarts + b.restarts,
-                        a.error_test_failures + b.error_test_failures};
+                        a.error_test_failures + b.error_test_failures,
+                        a.erk_fallback_macro_steps + b.erk_fallback_macro_steps};
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
