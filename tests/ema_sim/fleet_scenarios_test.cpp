@@ -92,7 +92,7 @@ TEST(FleetScenarios, TwentyDataSetsLiveBetween300And600FlightHours) {
     EXPECT_DOUBLE_EQ(d->initial_fault_ratio, 1e-4);  // W_f,0 of Eq. 7
     const LifeResult life = life_of(*d, s.seed, law, params);
     ASSERT_TRUE(life.life_h.has_value()) << "no end of life within 5000 h";
-    EXPECT_NEAR(*life.life_h, std::stod(r.life_h), 0.01) << "index.tsv is stale: run deploy/scenarios/generate_fleet.py";
+    EXPECT_NEAR(*life.life_h, std::stod(r.life_h), 0.01) << "index.tsv is stale: run tools/generate_fleet.py";
     EXPECT_EQ(r.hours_limit, 0.0);
     EXPECT_GE(*life.life_h, 300.0);
     EXPECT_LE(*life.life_h, 600.0);
