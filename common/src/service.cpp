@@ -206,6 +206,10 @@ void ServiceRuntime::publish_status() {
   status_writer_.write(s);
 }
 
+void ServiceRuntime::notify_watchdog() {
+  if (watchdog_usec_ > 0) sd_notify(0, "WATCHDOG=1");
+}
+
 int ServiceRuntime::run() {
   using clock = std::chrono::steady_clock;
   const auto heartbeat = std::chrono::duration_cast<clock::duration>(

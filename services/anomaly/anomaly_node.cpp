@@ -4,6 +4,7 @@
 #include "phm/anomaly/detector_factory.hpp"
 #include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
+#include "phm/common/input_checks.hpp"
 
 #include <cmath>
 
@@ -18,6 +19,7 @@ AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
   AnomalyNodeConfig out;
   out.feature = service::config_value<std::string>(c, "feature", out.feature);
   out.state_dir = service::config_value<std::string>(c, "state_dir", "");
+  out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
   if (c.contains("detector")) {
     Result<DetectorConfig> d = detector_config_from_json(c.at("detector"));
     if (!d) throw service::ConfigError("detector: " + d.error);
@@ -30,7 +32,11 @@ AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
 }
 
 AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig config)
-    : rt_(runtime), config_(std::move(config)), features_(runtime.participant()), status_(runtime.participant()) {
+    : rt_(runtime),
+      config_(std::move(config)),
+      started_(dds_time()),
+      features_(runtime.participant()),
+      status_(runtime.participant()) {
   if (!config_.state_dir.empty()) {
     store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) / "anomaly.db");
     for (const auto& [actuator, blob] : store_->list(kNs)) {
@@ -46,7 +52,7 @@ AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig con
     if (!tracks_.empty()) spdlog::info("restored the detectors of {} actuators", tracks_.size());
   }
   rt_.on_trigger(features_.condition(), [this] {
-    features_.reader().take_each([this](const phm_FeatureSample& s, const dds_sample_info_t&) { on_feature(s); });
+    features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
   });
 }
 
@@ -61,11 +67,15 @@ void AnomalyNode::reject(const std::string& actuator, const std::string& key, co
   log_.warn(key, "rejected feature of '" + actuator + "': " + key + ": " + why);
 }
 
-void AnomalyNode::on_feature(const phm_FeatureSample& s) {
+void AnomalyNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info) {
   rt_.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
-  if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
-  if (store_ && store_->processed(kNs, actuator, s.test_id)) return;  // replay or duplicate: done already
+  if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
+  if (store_ && store_->processed(kNs, actuator, s.test_id)) {
+    // Written before this process started: the transient-local replay after a restart, not bad input.
+    if (info.source_timestamp < started_) return;
+    return reject(actuator, "repeated_test_id", "test id " + std::to_string(s.test_id) + " already processed");
+  }
   const double value = *idl::feature_field(s, config_.feature);
   if (!std::isfinite(value)) return reject(actuator, "non_finite_feature", config_.feature + " is not finite");
   if (!std::isfinite(s.flight_hours) || s.flight_hours < 0.0) {
@@ -79,7 +89,7 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s) {
     it = tracks_.emplace(actuator, Track{std::move(*d.value), 0, 0.0}).first;
   } else {
     if (s.test_id <= it->second.last_test_id) {
-      return reject(actuator, "out_of_order_test_id",
+      return reject(actuator, s.test_id == it->second.last_test_id ? "repeated_test_id" : "out_of_order_test_id",
                     "test id " + std::to_string(s.test_id) + " after " + std::to_string(it->second.last_test_id));
     }
     if (s.flight_hours < it->second.last_flight_hours) {
@@ -100,7 +110,7 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s) {
   out.detection_flight_hours = r.detection_flight_hours;
   idl::set_string(out.detector, std::string(to_string(config_.detector.kind)));
   idl::set_string(out.feature, config_.feature);
-  status_.write(out);
+  service::publish_output(rt_, status_, out);
   rt_.count_published();
   if (store_) {
     store_->transaction([&] {

@@ -19,13 +19,14 @@ struct AnomalyNodeConfig {
   DetectorConfig detector;
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::string state_dir;
+  std::vector<std::string> allowed_actuators;  // empty: any printable id
   static AnomalyNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
 };
 
 class AnomalyNode {
  public:
   AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig config);
-  void on_feature(const phm_FeatureSample& s);
+  void on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info);
 
  private:
   struct Track {
@@ -40,6 +41,7 @@ class AnomalyNode {
   AnomalyNodeConfig config_;
   std::unique_ptr<state::StateStore> store_;
   std::map<std::string, Track> tracks_;
+  dds_time_t started_;
   service::RateLimitedLog log_;
   dds::Subscription<phm_FeatureSample> features_;
   dds::Publisher<phm_AnomalyStatus> status_;

@@ -44,7 +44,7 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
     }
   }
   rt_.on_trigger(windows_.condition(), [this] {
-    windows_.reader().take_each([this](const phm_PhaseCurrentWindow& s, const dds_sample_info_t& info) { on_window(s, info); });
+    windows_.reader().take_batch([this](const phm_PhaseCurrentWindow& s, const dds_sample_info_t& info) { on_window(s, info); });
   });
 }
 
@@ -101,7 +101,7 @@ void FeatureNode::on_window(const phm_PhaseCurrentWindow& s, const dds_sample_in
   out.z_neg_ohm = f.z_neg_ohm;
   // Publish, then record: a crash in between re-publishes the feature after the restart (the
   // anomaly service drops the duplicate by test id); recording first could lose it.
-  features_.write(out);
+  service::publish_output(rt_, features_, out);
   rt_.count_published();
   persist();
 }

@@ -3,6 +3,7 @@
 
 #include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
+#include "phm/common/input_checks.hpp"
 
 #include <cmath>
 
@@ -34,6 +35,7 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   out.feature = service::config_value<std::string>(c, "feature", out.feature);
   out.history_size = service::config_value<std::size_t>(c, "history_size", out.history_size);
   out.state_dir = service::config_value<std::string>(c, "state_dir", "");
+  out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
   if (c.contains("prognoser")) {
     ConfigParseResult p = parse_prognoser_config(c.at("prognoser"));
     if (!p.config) throw service::ConfigError("prognoser: " + p.error);
@@ -59,6 +61,7 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
 PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNodeConfig config)
     : rt_(runtime),
       config_(std::move(config)),
+      started_(dds_time()),
       features_(runtime.participant()),
       anomaly_(runtime.participant()),
       rul_(runtime.participant()) {
@@ -73,10 +76,10 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     if (!tracks_.empty()) spdlog::info("restored {} actuators", tracks_.size());
   }
   rt_.on_trigger(features_.condition(), [this] {
-    features_.reader().take_each([this](const phm_FeatureSample& s, const dds_sample_info_t&) { on_feature(s); });
+    features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
   });
   rt_.on_trigger(anomaly_.condition(), [this] {
-    anomaly_.reader().take_each([this](const phm_AnomalyStatus& s, const dds_sample_info_t&) { on_anomaly(s); });
+    anomaly_.reader().take_batch([this](const phm_AnomalyStatus& s, const dds_sample_info_t&) { on_anomaly(s); });
   });
 }
 
@@ -112,7 +115,7 @@ void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o)
   out.model_origin_h = e.origin_h;
   out.threshold = e.threshold;
   idl::set_string(out.feature, config_.feature);
-  rul_.write(out);
+  service::publish_output(rt_, rul_, out);
   rt_.count_published();
 }
 
@@ -130,7 +133,16 @@ void PrognosticsNode::handle(const std::string& actuator, const ActuatorTrack& t
 void PrognosticsNode::on_anomaly(const phm_AnomalyStatus& s) {
   rt_.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
-  if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
+  if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
+  if (!std::isfinite(s.confidence) || s.confidence < 0.0 || s.confidence > 1.0) {
+    return reject(actuator, "bad_confidence", "confidence not a finite value in [0, 1]");
+  }
+  if (!std::isfinite(s.flight_hours) || s.flight_hours < 0.0) {
+    return reject(actuator, "bad_flight_hours", "flight hours not finite or negative");
+  }
+  if (s.detected && !std::isfinite(s.detection_flight_hours)) {
+    return reject(actuator, "bad_detection_flight_hours", "a detection without finite detection flight hours");
+  }
   // A status can overtake its own feature (independent topics, or a replay after a restart): it is
   // kept in the track (its test id releases the waiting features; a detection waits for its feature).
   auto it = tracks_.find(actuator);
@@ -145,11 +157,14 @@ void PrognosticsNode::on_anomaly(const phm_AnomalyStatus& s) {
   save(actuator, t, std::nullopt);
 }
 
-void PrognosticsNode::on_feature(const phm_FeatureSample& s) {
+void PrognosticsNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info) {
   rt_.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
-  if (actuator.empty()) return reject(actuator, "empty_actuator_id", "no actuator id");
-  if (store_ && store_->processed(kNsFeature, actuator, s.test_id)) return;  // replay: done already
+  if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
+  if (store_ && store_->processed(kNsFeature, actuator, s.test_id)) {
+    if (info.source_timestamp < started_) return;  // the transient-local replay after a restart: done already
+    return reject(actuator, "repeated_test_id", "test id " + std::to_string(s.test_id) + " already processed");
+  }
   auto it = tracks_.find(actuator);
   if (it == tracks_.end()) {
     if (tracks_.size() >= kMaxActuators) return reject(actuator, "too_many_actuators", "actuator table full");

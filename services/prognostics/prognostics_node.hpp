@@ -24,6 +24,7 @@ struct PrognosticsNodeConfig {
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::size_t history_size = 200;  // features kept per actuator before detection
   std::string state_dir;
+  std::vector<std::string> allowed_actuators;  // empty: any printable id
   static PrognosticsNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
 };
 
@@ -32,7 +33,7 @@ class PrognosticsNode {
   PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNodeConfig config);
 
  private:
-  void on_feature(const phm_FeatureSample& s);
+  void on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info);
   void on_anomaly(const phm_AnomalyStatus& s);
   void handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r);
   void publish(const std::string& actuator, const TrackOutput& o);
@@ -43,6 +44,7 @@ class PrognosticsNode {
   PrognosticsNodeConfig config_;
   std::unique_ptr<state::StateStore> store_;
   std::map<std::string, ActuatorTrack> tracks_;
+  dds_time_t started_;
   service::RateLimitedLog log_;
   dds::Subscription<phm_FeatureSample> features_;
   dds::Subscription<phm_AnomalyStatus> anomaly_;

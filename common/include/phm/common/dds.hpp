@@ -277,6 +277,16 @@ class Reader {
       if (s.size() < batch) return total;
     }
   }
+  // Takes one batch of up to `batch` samples and calls fn for each valid one; returns how many were
+  // taken. A service's loop handler takes one batch per wake-up, so that under a sustained stream the
+  // loop still gets to its heartbeat and watchdog between batches (the read condition stays triggered).
+  std::size_t take_batch(const std::function<void(const T&, const dds_sample_info_t&)>& fn, std::size_t batch = 64) {
+    LoanedSamples<T> s = take(batch);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (s.valid(i)) fn(s.sample(i), s.info(i));
+    }
+    return s.size();
+  }
   uint32_t matched_writers() const {
     dds_subscription_matched_status_t st{};
     check(dds_get_subscription_matched_status(entity_.handle(), &st), "dds_get_subscription_matched_status");

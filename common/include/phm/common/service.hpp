@@ -161,6 +161,8 @@ class ServiceRuntime {
   bool stopping() const noexcept { return stop_requested_.load(); }
 
   void publish_status();
+  // WATCHDOG=1 to systemd now (for a handler that legitimately waits longer than the loop would).
+  void notify_watchdog();
 
  private:
   std::string service_;
@@ -186,6 +188,28 @@ class ServiceRuntime {
   std::atomic<int> exit_code_{kExitOk};
   uint64_t watchdog_usec_ = 0;
 };
+
+// Writes one output sample of a processing service. A reliable KEEP_ALL write blocks while the
+// writer's history of unacknowledged samples is full (a reader that cannot keep up or cannot be
+// reached, e.g. a link down) and gives up after the writer's max_blocking_time with a time-out. The output must not be lost and the service must not die
+// of a slow consumer, so a time-out is retried until the reader makes room (or goes away), with the
+// heartbeat and the systemd watchdog kept up meanwhile; only a stopping service gives up (rethrows).
+template <typename T>
+void publish_output(ServiceRuntime& rt, dds::Publisher<T>& pub, const T& sample) {
+  for (unsigned attempt = 1;; ++attempt) {
+    try {
+      pub.write(sample);
+      return;
+    } catch (const dds::DdsError& e) {
+      if (e.code() != DDS_RETCODE_TIMEOUT || rt.stopping()) throw;
+      if (attempt == 1 || attempt % 16 == 0) {
+        spdlog::warn("{}: a reader holds the writer back (attempt {}), retrying", dds::TopicTraits<T>::kName, attempt);
+      }
+      rt.publish_status();
+      rt.notify_watchdog();
+    }
+  }
+}
 
 // Runs a service's main body with the project's error policy: ConfigError → 78, DdsError and any
 // other exception → 1, each logged once. `body` returns the exit code.

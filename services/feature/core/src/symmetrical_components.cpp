@@ -36,10 +36,22 @@ NormalEquations normal_equations(std::span<const float> a, std::span<const float
   const std::size_t n = a.size();
   const double centre = 0.5 * static_cast<double>(n - 1);
   double gcc = 0, gcs = 0, gc1 = 0, gss = 0, gs1 = 0;
+  // cos/sin of omega t by rotation, z_{k+1} = z_k e^{j omega}, re-seeded exactly every kReseed samples
+  // so that the rounding drift stays near 1e-14: a libm sincos per sample was half of the service's
+  // time per window (bench/pipeline, docs/performance.md).
+  constexpr std::size_t kReseed = 64;
+  const double step_c = std::cos(omega), step_s = std::sin(omega);
+  double co = 0.0, si = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) - centre;
-    const double co = std::cos(omega * t);
-    const double si = std::sin(omega * t);
+    if (k % kReseed == 0) {
+      const double t = static_cast<double>(k) - centre;
+      co = std::cos(omega * t);
+      si = std::sin(omega * t);
+    } else {
+      const double c0 = co;
+      co = c0 * step_c - si * step_s;
+      si = si * step_c + c0 * step_s;
+    }
     gcc += co * co;
     gcs += co * si;
     gc1 += co;
