@@ -4,4 +4,7 @@ target_link_libraries(phm-probe PRIVATE phm_common)
 install(TARGETS phm-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_subdirectory(feature_analysis)
 add_subdirectory(inject)
-add_subdirectory(eval)
+# tools/eval/ is being added by another change; until it is committed a clone must still configure.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
+  add_subdirectory(eval)
+endif()
