@@ -1,0 +1,341 @@
+// pipeline_bench.cpp: bench/pipeline (issue 9, "Load and speed"). Not a ctest: run by hand or by
+// bench/pipeline/run.sh, figures in docs/performance.md ("Pipeline").
+//
+// Replays recorded acquisition windows for N actuators through the real phm-feature, phm-anomaly and
+// phm-prognostics processes on loopback DDS and measures, in one run:
+//  - the sustained rate (windows/s) at which features, anomaly statuses and RUL estimates come out;
+//  - the latency from a window's publication to its feature, anomaly status and RUL estimate (p50, p99),
+//    on this host's one clock (the bench publishes and receives);
+//  - each service's CPU time per window (/proc/PID/stat utime+stime) and peak memory (VmHWM).
+// The windows are one degrading life of the plant model (W_f of phase a from 0 to 0.6 over the life,
+// seeded §4.1 variations), recorded once with plant::run_pair_test into --record (a file in the build
+// dir, not in the repo) and replayed for every actuator with its own id, so every actuator is detected
+// part-way and its prognosis runs to end of life.
+//
+//   phm-pipeline-bench --bin DIR --dds-config URI [--domain 79] [--actuators 20] [--life 60]
+//                      [--stage feature|chain] [--rate 0 (max) | windows/s] [--json out.json]
+#include "phm/common/idl_util.hpp"
+#include "phm/common/service.hpp"
+#include "phm/plant_sim/pair_test.hpp"
+#include "phm/plant_sim/params.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+namespace {
+
+using namespace phm;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+struct Recorded {
+  double flight_hours = 0.0;
+  std::vector<float> ch[9];
+};
+
+// One life of `n` windows, flight hours 0 .. 430: healthy for the first 55 % (the anomaly detector's
+// baseline of 100 values must be healthy, docs/services/anomaly.md), then W_f of phase a rising
+// linearly to 0.6, the end of life (docs/plant-model.md).
+std::vector<Recorded> record_life(std::size_t n, uint64_t seed) {
+  std::vector<Recorded> out;
+  const plant::PlantParams params = plant::default_params();
+  for (std::size_t k = 0; k < n; ++k) {
+    plant::HealthState mon;
+    const double onset = 0.55 * static_cast<double>(n - 1);
+    const double x = static_cast<double>(k);
+    mon.fault_ratio[0] = x <= onset ? 0.0 : 0.6 * (x - onset) / (static_cast<double>(n - 1) - onset);
+    plant::TestOptions opt;
+    opt.seed = seed * 1000 + k;
+    const plant::PairTestResult r = plant::run_pair_test(params, mon, plant::HealthState{}, opt);
+    Recorded w;
+    w.flight_hours = 430.0 * static_cast<double>(k) / static_cast<double>(n - 1);
+    const std::vector<float>* src[9] = {&r.monitored.i_a, &r.monitored.i_b, &r.monitored.i_c,
+                                        &r.monitored.v_a, &r.monitored.v_b, &r.monitored.v_c,
+                                        &r.monitored.ihat_a, &r.monitored.ihat_b, &r.monitored.ihat_c};
+    for (int c = 0; c < 9; ++c) w.ch[c] = *src[c];
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+void save(const std::string& path, const std::vector<Recorded>& life) {
+  std::ofstream f(path, std::ios::binary);
+  const uint64_t n = life.size();
+  f.write(reinterpret_cast<const char*>(&n), sizeof n);
+  for (const Recorded& w : life) {
+    f.write(reinterpret_cast<const char*>(&w.flight_hours), sizeof w.flight_hours);
+    for (const auto& c : w.ch) {
+      const uint64_t m = c.size();
+      f.write(reinterpret_cast<const char*>(&m), sizeof m);
+      f.write(reinterpret_cast<const char*>(c.data()), static_cast<std::streamsize>(m * sizeof(float)));
+    }
+  }
+}
+
+std::optional<std::vector<Recorded>> load(const std::string& path, std::size_t n) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return std::nullopt;
+  uint64_t count = 0;
+  f.read(reinterpret_cast<char*>(&count), sizeof count);
+  if (count != n) return std::nullopt;
+  std::vector<Recorded> life(count);
+  for (Recorded& w : life) {
+    f.read(reinterpret_cast<char*>(&w.flight_hours), sizeof w.flight_hours);
+    for (auto& c : w.ch) {
+      uint64_t m = 0;
+      f.read(reinterpret_cast<char*>(&m), sizeof m);
+      c.resize(m);
+      f.read(reinterpret_cast<char*>(c.data()), static_cast<std::streamsize>(m * sizeof(float)));
+    }
+  }
+  if (!f) return std::nullopt;
+  return life;
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    FILE* f = std::fopen(log.c_str(), "w");
+    if (f) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> a;
+    for (const std::string& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    execv(a[0], a.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+struct ProcStat {
+  double cpu_s = 0.0;
+  uint64_t hwm_kb = 0;
+};
+ProcStat proc_stat(pid_t pid) {
+  ProcStat s;
+  std::ifstream st("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  std::getline(st, line);
+  const auto close = line.rfind(')');
+  if (close != std::string::npos) {
+    std::istringstream rest(line.substr(close + 2));
+    std::string f;
+    std::vector<std::string> fields;
+    while (rest >> f) fields.push_back(f);
+    // fields[0] is field 3 (state); utime is field 14, stime 15.
+    if (fields.size() > 13) {
+      s.cpu_s = (std::stod(fields[11]) + std::stod(fields[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
+    }
+  }
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") status >> s.hwm_kb;
+  }
+  return s;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+struct Options {
+  service::CommonOptions common;
+  std::string bin;
+  std::string record;
+  std::string stage = "chain";
+  std::size_t actuators = 20;
+  std::size_t life = 200;
+  double rate = 0.0;
+  std::string json_file;
+  double timeout_s = 300.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  service::ShutdownSignals signals;
+  Options o;
+  o.common.domain = 79;
+  CLI::App app{"phm-pipeline-bench: recorded windows through phm-feature, phm-anomaly and phm-prognostics"};
+  service::add_common_options(app, o.common);
+  app.add_option("--bin", o.bin, "directory of the phm executables")->required();
+  app.add_option("--record", o.record, "file of the recorded life (made when missing or of another length)")->required();
+  app.add_option("--stage", o.stage, "'feature' (phm-feature alone) or 'chain' (all three)");
+  app.add_option("--actuators", o.actuators, "actuators replayed")->check(CLI::Range(1, 1000));
+  app.add_option("--life", o.life, "windows in the recorded life")->check(CLI::Range(10, 2000));
+  app.add_option("--rate", o.rate, "windows/s offered (0: as fast as the writer goes)");
+  app.add_option("--json", o.json_file, "write the figures as JSON");
+  app.add_option("--timeout", o.timeout_s, "seconds to wait for the outputs");
+  PHM_CLI_PARSE(app, argc, argv);
+  return service::guarded_main("phm-pipeline-bench", [&] {
+    service::setup_logging("phm-pipeline-bench", o.common.log_level);
+    std::vector<Recorded> life;
+    if (auto l = load(o.record, o.life)) {
+      life = std::move(*l);
+    } else {
+      const auto t0 = Clock::now();
+      life = record_life(o.life, 1);
+      save(o.record, life);
+      spdlog::info("recorded {} windows in {:.1f} s into {}", life.size(),
+                   std::chrono::duration<double>(Clock::now() - t0).count(), o.record);
+    }
+    const std::size_t samples = life.front().ch[0].size();
+    const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
+                                          ("phm-pipeline-bench-" + std::to_string(getpid()));
+    std::filesystem::create_directories(scratch);
+    std::vector<std::string> services{"phm-feature"};
+    if (o.stage == "chain") services = {"phm-feature", "phm-anomaly", "phm-prognostics"};
+    std::map<std::string, pid_t> pids;
+    for (const std::string& s : services) {
+      std::filesystem::create_directories(scratch / s);
+      pids[s] = spawn({o.bin + "/" + s, "--domain", std::to_string(o.common.domain), "--dds-config", o.common.dds_config,
+                       "--instance", "bench", "--state-dir", (scratch / s).string(), "--log-level", "warn"},
+                      (scratch / (s + ".log")).string());
+    }
+    dds::Participant p(o.common.domain, o.common.dds_config);
+    dds::Publisher<phm_PhaseCurrentWindow> windows(p);
+    dds::Subscription<phm_FeatureSample> features(p);
+    dds::Subscription<phm_AnomalyStatus> anomaly(p);
+    dds::Subscription<phm_RulEstimate> rul(p);
+    const auto match_deadline = Clock::now() + 30s;
+    while (windows.writer().matched_readers() < 1 || features.reader().matched_writers() < 1 ||
+           (o.stage == "chain" && (anomaly.reader().matched_writers() < 1 || rul.reader().matched_writers() < 1))) {
+      if (Clock::now() > match_deadline) throw std::runtime_error("the services did not match within 30 s");
+      std::this_thread::sleep_for(20ms);
+    }
+    std::this_thread::sleep_for(500ms);
+    std::map<std::string, ProcStat> cpu0;
+    for (const auto& [s, pid] : pids) cpu0[s] = proc_stat(pid);
+
+    const std::size_t total = o.actuators * life.size();
+    // Publication time per (actuator index, window index): test id = window index + 1.
+    std::vector<Clock::time_point> published(total);
+    std::vector<std::string> ids;
+    for (std::size_t a = 0; a < o.actuators; ++a) ids.push_back("bench_" + std::to_string(a));
+    std::map<std::string, std::size_t> index;
+    for (std::size_t a = 0; a < ids.size(); ++a) index[ids[a]] = a;
+    std::atomic<bool> done_publishing{false};
+    Clock::time_point t_start = Clock::now();
+    std::thread publisher([&] {
+      t_start = Clock::now();
+      std::size_t n = 0;
+      for (std::size_t k = 0; k < life.size(); ++k) {
+        for (std::size_t a = 0; a < o.actuators; ++a, ++n) {
+          if (o.rate > 0.0) {
+            std::this_thread::sleep_until(t_start + std::chrono::duration_cast<Clock::duration>(
+                                                        std::chrono::duration<double>(static_cast<double>(n) / o.rate)));
+          }
+          phm_PhaseCurrentWindow s{};
+          idl::set_string(s.actuator_id, ids[a]);
+          idl::set_string(s.surface_id, "bench_surface");
+          s.test_id = k + 1;
+          s.flight_hours = life[k].flight_hours;
+          s.sample_rate_hz = 10000.0;
+          s.role = phm_ROLE_MONITORED;
+          dds_sequence_float* seqs[9] = {&s.i_a, &s.i_b, &s.i_c, &s.v_a, &s.v_b, &s.v_c, &s.ihat_a, &s.ihat_b, &s.ihat_c};
+          for (int c = 0; c < 9; ++c) idl::borrow_sequence(*seqs[c], life[k].ch[c]);
+          published[a * life.size() + k] = Clock::now();
+          for (;;) {
+            try {
+              windows.write(s);
+              break;
+            } catch (const dds::DdsError& e) {
+              if (e.code() != DDS_RETCODE_TIMEOUT) throw;
+            }
+          }
+        }
+      }
+      done_publishing = true;
+    });
+
+    struct Stage {
+      std::vector<double> latency_ms;
+      Clock::time_point last{};
+      std::size_t count = 0;
+    };
+    Stage fs, as, rs;
+    uint64_t rul_first_test = 0;
+    auto arrive = [&](Stage& st, const char* actuator, uint64_t test_id) {
+      const auto now = Clock::now();
+      const auto it = index.find(actuator);
+      if (it == index.end() || test_id == 0 || test_id > life.size()) return;
+      if (&st == &rs && rul_first_test == 0) rul_first_test = test_id;
+      st.latency_ms.push_back(std::chrono::duration<double, std::milli>(now - published[it->second * life.size() + test_id - 1]).count());
+      st.last = now;
+      ++st.count;
+    };
+    dds::WaitSet ws(p);
+    ws.attach(features.condition(), 1);
+    ws.attach(anomaly.condition(), 2);
+    ws.attach(rul.condition(), 3);
+    const auto deadline = Clock::now() + std::chrono::duration<double>(o.timeout_s);
+    auto quiet_since = Clock::now();
+    while (Clock::now() < deadline && !signals.received()) {
+      ws.wait(100ms);
+      const std::size_t before = fs.count + as.count + rs.count;
+      features.reader().take_each([&](const phm_FeatureSample& s, const dds_sample_info_t&) { arrive(fs, s.actuator_id, s.test_id); });
+      anomaly.reader().take_each([&](const phm_AnomalyStatus& s, const dds_sample_info_t&) { arrive(as, s.actuator_id, s.test_id); });
+      rul.reader().take_each([&](const phm_RulEstimate& s, const dds_sample_info_t&) { arrive(rs, s.actuator_id, s.test_id); });
+      if (fs.count + as.count + rs.count != before) quiet_since = Clock::now();
+      const bool outputs_done = fs.count >= total && (o.stage == "feature" || as.count >= total);
+      if (done_publishing && outputs_done && Clock::now() - quiet_since > 2s) break;
+    }
+    publisher.join();
+    std::map<std::string, ProcStat> cpu1;
+    for (const auto& [s, pid] : pids) cpu1[s] = proc_stat(pid);
+    for (const auto& [s, pid] : pids) {
+      kill(pid, SIGTERM);
+      int st = 0;
+      waitpid(pid, &st, 0);
+    }
+    std::filesystem::remove_all(scratch);
+
+    auto rate_of = [&](const Stage& st) {
+      const double s = std::chrono::duration<double>(st.last - t_start).count();
+      return s > 0 ? static_cast<double>(st.count) / s : 0.0;
+    };
+    nlohmann::json j;
+    j["stage"] = o.stage;
+    j["actuators"] = o.actuators;
+    j["life_windows"] = life.size();
+    j["windows"] = total;
+    j["samples_per_channel"] = samples;
+    j["window_bytes"] = 9 * samples * sizeof(float);
+    j["offered_rate"] = o.rate;
+    j["rul_first_test_id"] = rul_first_test;
+    for (auto [name, st] : {std::pair<const char*, Stage*>{"feature", &fs}, {"anomaly", &as}, {"rul", &rs}}) {
+      if (o.stage == "feature" && std::string(name) != "feature") continue;
+      j[name] = {{"count", st->count}, {"per_s", rate_of(*st)}, {"latency_p50_ms", percentile(st->latency_ms, 0.50)},
+                 {"latency_p99_ms", percentile(st->latency_ms, 0.99)}};
+    }
+    for (const auto& [s, pid] : pids) {
+      j["services"][s] = {{"cpu_s", cpu1[s].cpu_s - cpu0[s].cpu_s},
+                          {"cpu_ms_per_window", 1e3 * (cpu1[s].cpu_s - cpu0[s].cpu_s) / static_cast<double>(total)},
+                          {"vm_hwm_kb", cpu1[s].hwm_kb}};
+    }
+    std::cout << j.dump(2) << std::endl;
+    if (!o.json_file.empty()) std::ofstream(o.json_file) << j.dump(2) << '\n';
+    const bool complete = fs.count == total && (o.stage == "feature" || as.count == total);
+    if (!complete) spdlog::error("outputs missing: features {} / {}, anomaly {} / {}", fs.count, total, as.count, total);
+    return complete ? 0 : 1;
+  });
+}

@@ -1,0 +1,38 @@
+#!/bin/sh
+# bench/pipeline/run.sh: the pipeline benchmark and the transport's ceiling in one run (docs/performance.md,
+# "Pipeline"). Configured into the build dir: sh <build>/bench/pipeline/run.sh [actuators] [life]
+# Writes its JSON figures and the ddsperf output next to itself (the build dir), never into the repo.
+set -eu
+BIN="@PROJECT_BINARY_DIR@/bin"
+OUT="@CMAKE_CURRENT_BINARY_DIR@"
+CONF="file://@PROJECT_SOURCE_DIR@/deploy/dds/cyclone-loopback.xml"
+N="${1:-20}"
+LIFE="${2:-200}"
+DOMAIN=79
+REC="$OUT/life-$LIFE.bin"
+B="$BIN/phm-pipeline-bench --bin $BIN --dds-config $CONF --domain $DOMAIN --record $REC --life $LIFE --log-level warn"
+echo "load before: $(cat /proc/loadavg)"
+# The transport alone: ddsperf on the same loopback config, samples of one window's size.
+BYTES=$(( 9 * 5000 * 4 ))
+export CYCLONEDDS_URI="$CONF"
+timeout 20 ddsperf -D 8 -i $DOMAIN sub > "$OUT/ddsperf-sub.txt" 2>&1 &
+SUB=$!
+sleep 1
+timeout 20 ddsperf -D 7 -i $DOMAIN pub size $BYTES > "$OUT/ddsperf-pub.txt" 2>&1 || true
+wait $SUB || true
+timeout 20 ddsperf -D 6 -i $DOMAIN pong > "$OUT/ddsperf-pong.txt" 2>&1 &
+PONG=$!
+sleep 1
+timeout 20 ddsperf -D 5 -i $DOMAIN ping size $BYTES > "$OUT/ddsperf-ping.txt" 2>&1 || true
+wait $PONG || true
+unset CYCLONEDDS_URI
+echo "ddsperf throughput (kS/s per second of the run):"
+grep -o 'rate [0-9.]* kS/s' "$OUT/ddsperf-sub.txt" | tail -5 | tr '\n' ' '; echo
+echo "ddsperf round trip (ping-pong, $BYTES B):"
+grep ' mean ' "$OUT/ddsperf-ping.txt" | tail -2
+# The pipeline.
+$B --stage feature --actuators "$N" --json "$OUT/feature-max.json" > /dev/null
+$B --stage chain --actuators "$N" --json "$OUT/chain-max.json" > /dev/null
+$B --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100.json" > /dev/null
+for f in feature-max chain-max chain-100; do echo "== $f"; cat "$OUT/$f.json"; done
+echo "load after: $(cat /proc/loadavg)"
