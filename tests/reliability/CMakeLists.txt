@@ -12,3 +12,5 @@ endfunction()
 
 phm_add_reliability_test(it_bad_input 70 180 bad_input_test.cpp)
 add_dependencies(it_bad_input phm-feature phm-anomaly phm-prognostics phm-inject)
+phm_add_reliability_test(it_two_hosts 71 180 two_hosts_test.cpp)
+add_dependencies(it_two_hosts phm-feature phm-anomaly phm-prognostics phm-ema-sim phm-sequencer phm-probe)
