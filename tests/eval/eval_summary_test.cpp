@@ -1,0 +1,159 @@
+// Unit tests of the summary computations of phm-eval (tools/eval/eval_summary.hpp) on hand-computed cases.
+#include "eval_report.hpp"
+#include "eval_summary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace phm::eval {
+namespace {
+
+// A life with the faulty actuator at index 0 and the healthy one at 1.
+LifeResult make_life(const std::string& name, double t_eol_h) {
+  LifeResult l;
+  l.dataset = name;
+  l.actuators = {"ema_l1", "ema_l2"};
+  l.winding_fault = {true, false};
+  l.t_eol_h = t_eol_h;
+  l.outputs.resize(1);
+  return l;
+}
+
+void detect(ActuatorOutputs& o, std::uint64_t test, double hours, double wf) {
+  o.detection_test = test;
+  o.detection_h = hours;
+  o.wf_at_detection = wf;
+}
+
+Configuration config_with_baseline(std::size_t baseline) {
+  Configuration c;
+  c.feature = "fv";
+  c.detector = "data";
+  c.anomaly.detector.baseline_size = baseline;
+  c.anomaly.detector.confidence_level = 0.95;
+  return c;
+}
+
+// t_EOL = 100 h; predictions at 20 h (true RUL 80, p50 80), 50 h (true 50, p50 58), 80 h (true 20, p50 10).
+// t_D = 20 h, so λ = 0, 0.375, 0.75 and RA = 1, 0.84, 0.5 (Eq. 26).
+void add_predictions(ActuatorOutputs& o) {
+  o.rul.push_back(RulRecord{3, 20.0, true, 70.0, 80.0, 90.0});
+  o.rul.push_back(RulRecord{5, 50.0, true, 55.0, 58.0, 65.0});
+  o.rul.push_back(RulRecord{7, 80.0, true, 5.0, 10.0, 30.0});
+}
+
+TEST(EvalSummary, DetectionClassesFollowTheOnsetAndMissedLevels) {
+  const SummaryOptions o;  // onset 0.01, missed 0.2
+  EXPECT_EQ(classify_detection(true, false, kNaN, o), DetectionClass::kNone);
+  EXPECT_EQ(classify_detection(true, true, 0.005, o), DetectionClass::kFalseEarly);
+  EXPECT_EQ(classify_detection(true, true, 0.01, o), DetectionClass::kTimely);
+  EXPECT_EQ(classify_detection(true, true, 0.2, o), DetectionClass::kTimely);
+  EXPECT_EQ(classify_detection(true, true, 0.21, o), DetectionClass::kLate);
+  EXPECT_EQ(classify_detection(false, true, 0.0, o), DetectionClass::kHealthyFalse);
+  EXPECT_EQ(classify_detection(false, false, kNaN, o), DetectionClass::kNone);
+}
+
+TEST(EvalSummary, ErrorRatesAndMeanFaultRatioOnThreeLives) {
+  std::vector<LifeResult> lives{make_life("a", kNaN), make_life("b", kNaN), make_life("c", kNaN)};
+  detect(lives[0].outputs[0][0], 9, 30.0, 0.10);   // timely
+  detect(lives[1].outputs[0][0], 4, 10.0, 0.005);  // false (early)
+  detect(lives[1].outputs[0][1], 6, 12.0, 0.0);    // false (healthy actuator)
+  detect(lives[2].outputs[0][0], 11, 50.0, 0.30);  // late: a type II event, counted in the mean W_f
+  // Healthy actuator of life a: 4 decisions, baseline 1 -> decisions 1..3 count, one at >= 0.95.
+  for (double c : {0.0, 0.5, 0.96, 0.1}) lives[0].outputs[0][1].anomaly.push_back(AnomalyRecord{1, 0.0, c, false});
+  const ConfigSummary s = summarize(lives, 0, config_with_baseline(1), SummaryOptions{});
+  EXPECT_EQ(s.faulty_series, 3u);
+  EXPECT_EQ(s.healthy_series, 3u);
+  EXPECT_EQ(s.timely, 1u);
+  EXPECT_EQ(s.false_early, 1u);
+  EXPECT_EQ(s.late, 1u);
+  EXPECT_EQ(s.healthy_false, 1u);
+  EXPECT_DOUBLE_EQ(s.type1_rate, 2.0 / 6.0);
+  EXPECT_DOUBLE_EQ(s.type2_rate, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.mean_wf_at_detection, (0.10 + 0.30) / 2.0);
+  EXPECT_DOUBLE_EQ(s.mean_hours_at_detection, (30.0 + 50.0) / 2.0);
+  EXPECT_EQ(s.healthy_decisions, 3u);
+  EXPECT_EQ(s.healthy_decisions_alarm, 1u);
+  EXPECT_DOUBLE_EQ(s.healthy_per_decision_type1, 1.0 / 3.0);
+  EXPECT_EQ(s.scored_lives, 0u);  // no end of life known: no prognosis figure
+  EXPECT_TRUE(std::isnan(s.mean_ra));
+}
+
+TEST(EvalSummary, MissedFaultWithoutAnyDetectionIsTypeTwo) {
+  std::vector<LifeResult> lives{make_life("a", 100.0)};
+  const ConfigSummary s = summarize(lives, 0, config_with_baseline(100), SummaryOptions{});
+  EXPECT_EQ(s.missed_none, 1u);
+  EXPECT_DOUBLE_EQ(s.type2_rate, 1.0);
+  EXPECT_DOUBLE_EQ(s.type1_rate, 0.0);
+  EXPECT_TRUE(std::isnan(s.mean_wf_at_detection));
+}
+
+TEST(EvalSummary, PrognosisFiguresOnHandComputedPredictions) {
+  std::vector<LifeResult> lives{make_life("a", 100.0)};
+  detect(lives[0].outputs[0][0], 3, 20.0, 0.1);
+  add_predictions(lives[0].outputs[0][0]);
+  const LifeMetrics m = life_metrics(lives[0], 0, SummaryOptions{});
+  ASSERT_TRUE(m.scored);
+  EXPECT_DOUBLE_EQ(m.t_detect_h, 20.0);
+  EXPECT_NEAR(m.mean_ra, (1.0 + 0.84 + 0.5) / 3.0, 1e-12);
+  // Eq. 27, w = λ: (0·1 + 0.375·0.84 + 0.75·0.5) / 1.125.
+  EXPECT_NEAR(m.cra, (0.375 * 0.84 + 0.75 * 0.5) / 1.125, 1e-12);
+  EXPECT_EQ(m.in_scope, 3u);
+  EXPECT_EQ(m.inside_cone, 2u);  // |58 − 50| = 8 <= 10 inside; |10 − 20| = 10 > 4 outside
+  EXPECT_TRUE(m.alpha_lambda_05);  // t_λ = 60 h: the latest prediction is the one at 50 h, inside
+  EXPECT_FALSE(m.ph_cone_reached);  // the last prediction is outside the cone
+  EXPECT_TRUE(m.ph_reached);        // Saxena band ±α·t_EOL = ±20 h holds from 20 h on
+  EXPECT_DOUBLE_EQ(m.ph_h, 80.0);
+  EXPECT_EQ(m.covered, 2u);  // 80 in [70, 90], 50 not in [55, 65], 20 in [5, 30]
+  EXPECT_EQ(m.covered_total, 3u);
+
+  const ConfigSummary s = summarize(lives, 0, config_with_baseline(100), SummaryOptions{});
+  EXPECT_EQ(s.scored_lives, 1u);
+  EXPECT_DOUBLE_EQ(s.mean_ra, m.mean_ra);
+  EXPECT_DOUBLE_EQ(s.mean_cra, m.cra);
+  EXPECT_DOUBLE_EQ(s.alpha_lambda_fraction, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.coverage, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.mean_ph_h, 80.0);
+}
+
+TEST(EvalSummary, InvalidPredictionsAreCountedApartAndDoNotScore) {
+  std::vector<LifeResult> lives{make_life("a", 100.0)};
+  add_predictions(lives[0].outputs[0][0]);
+  lives[0].outputs[0][0].rul.insert(lives[0].outputs[0][0].rul.begin() + 1, RulRecord{4, 30.0, false});
+  const LifeMetrics m = life_metrics(lives[0], 0, SummaryOptions{});
+  EXPECT_EQ(m.invalid, 1u);
+  EXPECT_EQ(m.in_scope, 3u);
+  EXPECT_NEAR(m.mean_ra, (1.0 + 0.84 + 0.5) / 3.0, 1e-12);
+}
+
+TEST(EvalSummary, CraAgainstLambdaUsesThePredictionsUpToEachLambda) {
+  std::vector<LifeResult> lives{make_life("a", 100.0)};
+  add_predictions(lives[0].outputs[0][0]);
+  const LifeMetrics m = life_metrics(lives[0], 0, SummaryOptions{});
+  const std::vector<double> cra = cra_versus_lambda(m, {0.2, 0.5, 1.0});
+  EXPECT_TRUE(std::isnan(cra[0]));  // only λ = 0: Σw = 0
+  EXPECT_NEAR(cra[1], 0.84, 1e-12);
+  EXPECT_NEAR(cra[2], m.cra, 1e-12);
+}
+
+TEST(EvalSummary, PredictionsCsvHasTheDocumentedHeaderAndTruth) {
+  std::vector<LifeResult> lives{make_life("a", 100.0)};
+  add_predictions(lives[0].outputs[0][0]);
+  const auto path = std::filesystem::temp_directory_path() / "phm_eval_predictions_test.csv";
+  write_predictions_csv(path, lives, 0);
+  std::ifstream in(path);
+  std::string header, first, second;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::getline(in, second);
+  EXPECT_EQ(header, "dataset,t_pred_h,lambda,rul_true_h,rul_p05_h,rul_p50_h,rul_p95_h");
+  EXPECT_EQ(first, "a,20,0,80,70,80,90");
+  EXPECT_EQ(second, "a,50,0.375,50,55,58,65");
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace phm::eval

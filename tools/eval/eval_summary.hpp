@@ -1,0 +1,80 @@
+// eval_summary.hpp: the figures of one configuration over the lives (definitions in docs/eval.md).
+//
+// Series: every actuator of every life. A *faulty* series grows a turn-to-turn short (the scenario's
+// fault_phase); a *healthy* series has sound windings (its magnets may be degraded, §7).
+//  * false detection (type I event): a detection on a healthy series, or on a faulty one while its true
+//    W_f < wf_onset (0.01: a shift far inside the §4.1 spread, docs/services/anomaly.md "early");
+//  * type I rate = false detections / all series (faulty + healthy);
+//  * missed (type II event): a faulty series with no detection at all, or one first declared at a true
+//    W_f > wf_missed (0.2); type II rate = missed / faulty series. An early (false) detection is type I only;
+//  * mean fault ratio at detection: mean true W_f at the first detection over the faulty series detected
+//    at W_f >= wf_onset (late ones included);
+//  * per-decision type I: decisions of healthy series from index baseline_size on with confidence >= level.
+// Prognosis, per faulty life whose true end of life (W_f = 0.6) was reached and whose prognosis started:
+// t_D = first prediction time, t_EOL the true crossing; the prognostics metrics library
+// (services/prognostics/core metrics.hpp) gives RA (Eq. 26), CRA (Eq. 27, w = λ), α-λ, horizon, coverage.
+#pragma once
+
+#include "eval_pipeline.hpp"
+#include "phm/prognostics/metrics.hpp"
+
+#include <string>
+#include <vector>
+
+namespace phm::eval {
+
+struct SummaryOptions {
+  double wf_onset = 0.01;
+  double wf_missed = 0.2;
+  double alpha = 0.2;
+};
+
+enum class DetectionClass { kNone, kFalseEarly, kTimely, kLate, kHealthyFalse };
+// Classification of one series' first detection (wf: true W_f at it; NaN when none).
+DetectionClass classify_detection(bool faulty, bool detected, double wf, const SummaryOptions& o);
+
+struct LifeMetrics {
+  std::string dataset;
+  double t_eol_h = kNaN;
+  double t_detect_h = kNaN;  // first prediction time (t_D)
+  double wf_at_detection = kNaN;
+  DetectionClass detection = DetectionClass::kNone;
+  bool scored = false;  // prognosis metrics computed
+  std::size_t predictions = 0, invalid = 0;
+  double mean_ra = kNaN, cra = kNaN;
+  std::size_t inside_cone = 0, in_scope = 0;  // α-λ cone at every valid prediction's own λ
+  bool alpha_lambda_05 = false;
+  double ph_h = 0.0, ph_cone_h = 0.0;
+  bool ph_reached = false, ph_cone_reached = false;
+  std::size_t covered = 0, covered_total = 0;
+  std::vector<prognostics::RulPrediction> rul;  // the faulty actuator's predictions
+};
+
+struct ConfigSummary {
+  std::string name, feature, detector;
+  std::size_t lives = 0, faulty_series = 0, healthy_series = 0;
+  std::size_t timely = 0, late = 0, missed_none = 0, false_early = 0, healthy_false = 0;
+  double mean_wf_at_detection = kNaN;
+  double mean_hours_at_detection = kNaN;
+  double type1_rate = kNaN, type2_rate = kNaN;
+  std::size_t healthy_decisions = 0, healthy_decisions_alarm = 0;
+  double healthy_per_decision_type1 = kNaN;
+  std::size_t scored_lives = 0, predictions = 0, invalid_predictions = 0;
+  double mean_ra = kNaN, mean_cra = kNaN;
+  double alpha_lambda_fraction = kNaN;       // pooled over valid predictions in scope
+  double alpha_lambda_05_fraction = kNaN;    // lives inside the cone at λ = 0.5
+  double mean_ph_h = kNaN, mean_ph_cone_h = kNaN;  // over scored lives, 0 where not reached
+  double mean_ph_relative = kNaN;                  // PH / (t_EOL − t_D)
+  double coverage = kNaN;                          // pooled 5–95 % coverage
+  std::vector<LifeMetrics> per_life;
+};
+
+// Metrics of one life's faulty actuator for configuration c.
+LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o);
+ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, const Configuration& config,
+                        const SummaryOptions& o);
+
+// Mean of the finite values (NaN when none).
+double finite_mean(const std::vector<double>& v);
+
+}  // namespace phm::eval
