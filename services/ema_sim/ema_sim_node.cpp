@@ -14,6 +14,7 @@ namespace phm::ema_sim {
 namespace {
 constexpr const char* kNs = "ema_sim";
 using Clock = std::chrono::steady_clock;
+constexpr auto kResendAfter = std::chrono::milliseconds(100);
 dds::Qos force_reader_qos() {
   dds::Qos q = dds::qos::lockstep();  // reliable, volatile, KEEP_ALL
   q.ignore_local_participant();
@@ -55,8 +56,10 @@ struct EmaSimNode::Lockstep {
   uint64_t throttled = 0;
   Clock::time_point progress_at;
   Clock::duration t_plant{}, t_write{};
-  uint64_t takes = 0, wakeups = 0;
-  phm_ForceSample out{};
+  uint64_t takes = 0, wakeups = 0, resent = 0;
+  phm_ForceSample out{};       // the last step written (or to write, when write_pending)
+  phm_ForceSample prev_out{};  // the one before it
+  bool has_prev = false;
 };
 
 EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
@@ -156,6 +159,8 @@ void EmaSimNode::pump_lockstep() {
     }
     const plant::Exchange mine = ls.sim->local_output(ls.next);
     const auto t1 = Clock::now();
+    ls.prev_out = ls.out;
+    ls.has_prev = true;
     ls.out.test_id = ls.test_id;
     ls.out.step = ls.next;
     ls.out.time_s = static_cast<double>(ls.next) * ls.h;
@@ -296,7 +301,8 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   ls.out.rod_position_m = first.rod_position_m;
   ls.out.rod_velocity_m_s = first.rod_velocity_mps;
   ls.write_pending = true;
-  ls.throttled = 0;
+  ls.has_prev = false;
+  ls.throttled = ls.resent = 0;
   ls.progress_at = Clock::now();
   pump_lockstep();
   std::string reason;
@@ -327,7 +333,17 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
       reason = "partner '" + partner + "' silent for " + std::to_string(config_.partner_timeout_s) + " s at step " +
                std::to_string(ls.next) + " of " + std::to_string(ls.steps);
     } else {
-      ls.changed.wait_for(lock, std::chrono::milliseconds(50));
+      const auto last = ls.progress_at;
+      ls.changed.wait_for(lock, kResendAfter);
+      if (ls.progress_at == last && !ls.write_pending && ls.error.empty() && ls.next < ls.steps) {
+        // No progress: the partner may have missed our last steps. The force topic is volatile, so
+        // what was written before its reader matched ours (at the start of the first test after a
+        // (re)start) is lost. It lacks at most our last two steps (at step 0, our step 0; later, our
+        // steps k-1 and k), and a step it already has is ignored, so write both again.
+        if (ls.has_prev) (void)dds_write(force_out_.writer().handle(), &ls.prev_out);
+        (void)dds_write(force_out_.writer().handle(), &ls.out);
+        ++ls.resent;
+      }
     }
   }
   ls.active = false;
@@ -336,9 +352,9 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
   const double total = ms(Clock::now() - t_begin);
   spdlog::debug("test {} lockstep: {:.1f} ms total, plant {:.1f} ms, write {:.1f} ms, wait for partner {:.1f} ms "
-                "({} listener calls, {} takes, {} throttled writes)",
+                "({} listener calls, {} takes, {} throttled writes, {} re-sends)",
                 c.test_id, total, ms(ls.t_plant), ms(ls.t_write), total - ms(ls.t_plant) - ms(ls.t_write), ls.wakeups,
-                ls.takes, ls.throttled);
+                ls.takes, ls.throttled, ls.resent);
   lock.unlock();
   if (!reason.empty()) return reason;
   window = sim.finish();
