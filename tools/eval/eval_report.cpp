@@ -270,7 +270,7 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
   const std::filesystem::path pd = dir / "plots";
   std::filesystem::create_directories(pd);
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,520 font 'DejaVu Sans,10'\nset grid\nset key outside right top\n"
+  gp << "set terminal pngcairo noenhanced size 900,520 font 'DejaVu Sans,10'\nset grid\nset key outside right top\n"
         "set datafile missing 'nan'\n";
   std::vector<Figure> figs;
   const std::size_t c0 = 0;  // the primary configuration
@@ -351,8 +351,10 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
   }
 
   // Fig. 10: prognosis fan (RUL 5/50/95 % against prediction time) and the true RUL.
+  // Returns the largest true RUL written (the y range: the 95 % points of early estimates can be far off).
   auto write_fan = [&](int i, const std::string& stem) {
     const LifeMetrics& m = s0->per_life[i];
+    double ymax = 0.0;
     std::ofstream d = open_out(pd / (stem + ".dat"));
     d << "# t lambda rul_true p05 p50 p95\n";
     const prognostics::GroundTruth truth{m.t_detect_h, m.t_eol_h};
@@ -360,13 +362,15 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
       if (!p.valid) continue;
       d << p.t_h << ' ' << truth.lambda_at(p.t_h) << ' ' << truth.rul_at(p.t_h) << ' ' << p.rul_p05_h << ' ' << p.rul_p50_h
         << ' ' << p.rul_p95_h << '\n';
+      ymax = std::max(ymax, truth.rul_at(p.t_h));
     }
+    return ymax;
   };
   if (first >= 0) {
-    write_fan(first, "fig10_fan");
+    const double ymax = write_fan(first, "fig10_fan");
     const LifeMetrics& m = s0->per_life[first];
     gp << "set output 'fig10_fan.png'\nset title 'Fig. 10: prognosis, " << m.dataset << " (" << configs[c0].name()
-       << ")'\nset xlabel 'flight hours'\nset ylabel 'RUL (h)'\nset yrange [0:*]\n"
+       << ")'\nset xlabel 'flight hours'\nset ylabel 'RUL (h)'\nset yrange [0:" << 3.0 * ymax << "]\n"
           "plot 'fig10_fan.dat' using 1:4:6 with filledcurves fs transparent solid 0.25 lc rgb '#4070c0' title '5–95 %',"
           " '' using 1:5 with lines lw 2 lc rgb '#203a80' title '50 %', '' using 1:3 with lines lw 2 dt 2 lc rgb 'black' title 'true RUL'\n"
           "set autoscale y\n";
@@ -376,12 +380,12 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
   }
   // Fig. 11, 12: α-λ, slow and fast life.
   auto alpha_lambda_fig = [&](int i, const std::string& stem, const std::string& title) {
-    write_fan(i, stem);
+    const double ymax = write_fan(i, stem);
     gp << "set output '" << stem << ".png'\nset title '" << title << ", " << s0->per_life[i].dataset
-       << " (t_EOL " << num(s0->per_life[i].t_eol_h, 4) << " h)'\nset xlabel 'λ'\nset ylabel 'RUL (h)'\nset xrange [0:1]\n"
+       << " (t_EOL " << num(s0->per_life[i].t_eol_h, 4) << " h, y axis cut at 2.5 x the largest true RUL)'\nset xlabel 'λ'\nset ylabel 'RUL (h)'\nset xrange [0:1]\nset yrange [0:" << 2.5 * ymax << "]\n"
           "plot '" << stem << ".dat' using 2:(0.8*$3):(1.2*$3) with filledcurves fs transparent solid 0.15 lc rgb '#30a030' title 'α = 0.2 cone',"
           " '' using 2:3 with lines lw 2 dt 2 lc rgb 'black' title 'true RUL',"
-          " '' using 2:5:4:6 with yerrorbars pt 7 ps 0.5 lc rgb '#203a80' title 'RUL 50 % (5–95 %)'\nset autoscale x\n";
+          " '' using 2:5:4:6 with yerrorbars pt 7 ps 0.5 lc rgb '#203a80' title 'RUL 50 % (5–95 %)'\nset autoscale x\nset autoscale y\n";
     figs.push_back({stem + ".png", title, "α-λ accuracy of " + s0->per_life[i].dataset + ": " +
                                               std::to_string(s0->per_life[i].inside_cone) + " of " +
                                               std::to_string(s0->per_life[i].in_scope) + " predictions inside the cone."});
