@@ -374,27 +374,41 @@ class Injector {
 
   // ----- writing, counted
 
+  // A write the transport holds back past the writer's max_blocking_time (2 s) times out. Outside the
+  // flood the injector insists, as a persistent writer would, for up to 60 s (a 24 MB window on a
+  // loaded machine takes more than 2 s to be acknowledged); in the flood a time-out is counted and the
+  // sample dropped: that is the transport pushing back.
+  template <typename F>
+  bool write_retrying(F&& write) {
+    const auto give_up = Clock::now() + (flooding_ ? 0s : 60s);
+    for (;;) {
+      try {
+        write();
+        return true;
+      } catch (const dds::DdsError& e) {
+        if (e.code() != DDS_RETCODE_TIMEOUT || Clock::now() >= give_up || rt_.stopping()) return false;
+      }
+    }
+  }
+
   void put_window(const Window& w, Sent& sent, bool bad) {
-    try {
-      windows_.write(w.sample());
+    if (write_retrying([&] { windows_.write(w.sample()); })) {
       ++(bad ? sent.bad : sent.good);
-    } catch (const dds::DdsError&) {
+    } else {
       ++sent.write_timeouts;
     }
   }
   void put_feature(const phm_FeatureSample& f, Sent& sent, bool bad) {
-    try {
-      features_.write(f);
+    if (write_retrying([&] { features_.write(f); })) {
       ++(bad ? sent.bad : sent.good);
-    } catch (const dds::DdsError&) {
+    } else {
       ++sent.write_timeouts;
     }
   }
   void put_anomaly(const phm_AnomalyStatus& a, Sent& sent, bool bad) {
-    try {
-      anomaly_.write(a);
+    if (write_retrying([&] { anomaly_.write(a); })) {
       ++(bad ? sent.bad : sent.good);
-    } catch (const dds::DdsError&) {
+    } else {
       ++sent.write_timeouts;
     }
   }
@@ -632,11 +646,10 @@ class Injector {
       return s;
     };
     auto put = [&](WideWriter& w, const void* s, Sent& sent) {
-      try {
-        w.write(s);
+      if (write_retrying([&] { w.write(s); })) {
         ++sent.bad;
         ++sent.transport_dropped;
-      } catch (const dds::DdsError&) {
+      } else {
         ++sent.write_timeouts;
       }
     };
@@ -677,6 +690,7 @@ class Injector {
   // Valid samples on the three topics at once, each from its own thread, as fast as the writers go
   // (reliable, KEEP_ALL: a writer blocks when its readers' acknowledgements lag).
   void flood(Sent& W, Sent& F, Sent& A) {
+    flooding_ = true;
     std::vector<Window> templates;
     for (const std::string& a : w_actuators_) templates.push_back(valid_window(a, 0, 0.0, o_.window_samples, rng_));
     std::vector<double> fvs(1024);
@@ -713,6 +727,7 @@ class Injector {
     tw.join();
     tf.join();
     ta.join();
+    flooding_ = false;
   }
 
   void print(const ClassReport& r) {
@@ -781,6 +796,7 @@ class Injector {
   std::map<std::string, Cursor> wcur_, fcur_;
   std::map<std::pair<std::string, std::string>, Counts> latest_;
   std::vector<ClassReport> reports_;
+  std::atomic<bool> flooding_{false};
 };
 
 std::vector<std::string> parse_classes(const std::string& text) {
