@@ -30,7 +30,7 @@ set_tests_properties(ops_units_security PROPERTIES LABELS ops TIMEOUT 60 FIXTURE
 add_test(NAME ops_deb_package
          COMMAND bash ${_ops_scripts}/deb_package_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/deb
                  ${PROJECT_VERSION})
-set_tests_properties(ops_deb_package PROPERTIES LABELS ops TIMEOUT 120 RESOURCE_LOCK ops_install)
+set_tests_properties(ops_deb_package PROPERTIES LABELS ops TIMEOUT 240 RESOURCE_LOCK ops_install)  # 82 s alone; over 120 s when the suite loads both cores
 
 add_test(NAME ops_security_tool
          COMMAND bash ${_ops_scripts}/security_tool_test.sh ${PROJECT_SOURCE_DIR}/deploy/security/phm-security
