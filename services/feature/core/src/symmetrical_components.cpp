@@ -102,6 +102,59 @@ Cplx space_vector_lag(std::span<const float> a, std::span<const float> b, std::s
   return r;
 }
 
+// Brent's method for the maximum of f on [lo, hi] to an absolute tolerance xtol in x.
+template <class F>
+double maximise_brent(F&& f, double lo, double hi, double xtol) {
+  const double cgold = 0.5 * (3.0 - std::sqrt(5.0));
+  double x = lo + cgold * (hi - lo), v = x, w = x;
+  double fx = -f(x), fv = fx, fw = fx;  // minimise -f
+  double d = 0.0, e = 0.0;
+  for (int it = 0; it < 100; ++it) {
+    const double xm = 0.5 * (lo + hi);
+    const double tol1 = xtol, tol2 = 2.0 * tol1;
+    if (std::abs(x - xm) <= tol2 - 0.5 * (hi - lo)) break;
+    bool golden = true;
+    if (std::abs(e) > tol1) {
+      // Parabola through x, v, w.
+      const double r = (x - w) * (fx - fv);
+      double q = (x - v) * (fx - fw);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      const double etemp = e;
+      e = d;
+      if (std::abs(p) < std::abs(0.5 * q * etemp) && p > q * (lo - x) && p < q * (hi - x)) {
+        d = p / q;
+        const double u = x + d;
+        if (u - lo < tol2 || hi - u < tol2) d = xm >= x ? tol1 : -tol1;
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = (x >= xm ? lo : hi) - x;
+      d = cgold * e;
+    }
+    const double u = std::abs(d) >= tol1 ? x + d : x + (d >= 0.0 ? tol1 : -tol1);
+    const double fu = -f(u);
+    if (fu <= fx) {
+      (u >= x ? lo : hi) = x;
+      v = w; fv = fw;
+      w = x; fw = fx;
+      x = u; fx = fu;
+    } else {
+      (u < x ? lo : hi) = u;
+      if (fu <= fw || w == x) {
+        v = w; fv = fw;
+        w = u; fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u; fv = fu;
+      }
+    }
+  }
+  return x;
+}
+
 }  // namespace
 
 FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b,
@@ -134,31 +187,16 @@ FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const fl
     fit.cycles = w * dn / two_pi;
     return fit;
   }
-  // Golden-section maximisation of the explained energy within one DFT bin.
+  // Maximisation of the explained energy within one DFT bin either side, by Brent's method (golden
+  // section safeguarded by successive parabolic interpolation; R. P. Brent, Algorithms for
+  // Minimization without Derivatives, 1973, ch. 5). The energy is smooth and, near its peak, nearly
+  // quadratic in omega, so the parabolic steps converge superlinearly: about 10 evaluations instead of
+  // the 42 of a fixed 40-step golden section. Tolerance 1e-6 of a bin: the phase then drifts by at
+  // most 2 pi 1e-6 over the window, and the amplitudes change by O(1e-12) relative.
   const double bin = two_pi / dn;
   double lo = std::max(w - bin, 0.5 * bin);
   double hi = std::min(w + bin, std::numbers::pi);
-  if (lo < hi) {
-    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double e1 = explained_energy(a, b, c, x1), e2 = explained_energy(a, b, c, x2);
-    for (int it = 0; it < 40; ++it) {
-      if (e1 < e2) {
-        lo = x1;
-        x1 = x2;
-        e1 = e2;
-        x2 = lo + g * (hi - lo);
-        e2 = explained_energy(a, b, c, x2);
-      } else {
-        hi = x2;
-        x2 = x1;
-        e2 = e1;
-        x1 = hi - g * (hi - lo);
-        e1 = explained_energy(a, b, c, x1);
-      }
-    }
-    w = 0.5 * (lo + hi);
-  }
+  if (lo < hi) w = maximise_brent([&](double x) { return explained_energy(a, b, c, x); }, lo, hi, 1e-6 * bin);
   fit.omega_rad_per_sample = w;
   fit.cycles = w * dn / two_pi;
   fit.status = fit.cycles >= min_cycles ? SequenceStatus::kOk : SequenceStatus::kTooFewCycles;
