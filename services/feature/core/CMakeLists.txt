@@ -12,4 +12,5 @@ target_link_libraries(phm_feature_core PUBLIC phm_util nlohmann_json::nlohmann_j
 
 # The libFuzzer test in tests/feature/ recompiles these sources with clang and the fuzzer runtime.
 set_property(GLOBAL PROPERTY PHM_FEATURE_CORE_SOURCES ${_phm_feature_core_sources})
-set_property(GLOBAL PROPERTY PHM_FEATURE_CORE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The include dirs of the core and of what it uses (header-only phm::util), for the out-of-CMake fuzz build.
+set_property(GLOBAL PROPERTY PHM_FEATURE_CORE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/common/util/include)
