@@ -36,18 +36,7 @@ struct Features {
 #ifdef PHM_HAVE_FEATURE_CORE
 constexpr const char* kFeatureSource = "phm_feature_core (compute_features, default FeatureOptions)";
 Features features(const AcquisitionWindow& w) {
-  phm::feature::WindowView v;
-  v.actuator_id = "monitored";
-  v.sample_rate_hz = w.sample_rate_hz;
-  v.i_a = w.i_a;
-  v.i_b = w.i_b;
-  v.i_c = w.i_c;
-  v.v_a = w.v_a;
-  v.v_b = w.v_b;
-  v.v_c = w.v_c;
-  v.ihat_a = w.ihat_a;
-  v.ihat_b = w.ihat_b;
-  v.ihat_c = w.ihat_c;
+  const phm::feature::WindowView v = phm::feature::make_view(w, "monitored");
   const phm::feature::Features r = phm::feature::compute_features(v, phm::feature::FeatureOptions{});
   return Features{r.f1, r.f2, r.f3, std::isnan(r.fv) ? 0.0 : r.fv};
 }

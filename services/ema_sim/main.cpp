@@ -60,18 +60,7 @@ int run_test(const RunTestOptions& o) {
   opt.execution = o.cosim ? plant::ExecutionMode::kCoSimulation : plant::ExecutionMode::kMonolithic;
   const plant::PairTestResult r = plant::run_pair_test(load_plant_params(o.params), mon, plant::HealthState{}, opt);
   if (!o.csv.empty()) plant::write_waveforms_csv(r, o.csv);
-  feature::WindowView w;
-  w.actuator_id = "offline";
-  w.sample_rate_hz = r.monitored.sample_rate_hz;
-  w.i_a = r.monitored.i_a;
-  w.i_b = r.monitored.i_b;
-  w.i_c = r.monitored.i_c;
-  w.v_a = r.monitored.v_a;
-  w.v_b = r.monitored.v_b;
-  w.v_c = r.monitored.v_c;
-  w.ihat_a = r.monitored.ihat_a;
-  w.ihat_b = r.monitored.ihat_b;
-  w.ihat_c = r.monitored.ihat_c;
+  const feature::WindowView w = feature::make_view(r.monitored, "offline");
   const feature::Features f = feature::compute_features(w, feature::FeatureOptions{});
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j{{"fault_ratio", o.fault_ratio}, {"phase", o.phase}, {"seed", o.seed}, {"inverter", o.inverter},

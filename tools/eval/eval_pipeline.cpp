@@ -226,25 +226,6 @@ struct TruthClock {
   }
 };
 
-feature::WindowView view_of(const plant::AcquisitionWindow& w, const std::string& actuator, std::uint64_t test_id,
-                            double flight_hours) {
-  feature::WindowView v;
-  v.actuator_id = actuator;
-  v.test_id = test_id;
-  v.flight_hours = flight_hours;
-  v.sample_rate_hz = w.sample_rate_hz;
-  v.i_a = w.i_a;
-  v.i_b = w.i_b;
-  v.i_c = w.i_c;
-  v.v_a = w.v_a;
-  v.v_b = w.v_b;
-  v.v_c = w.v_c;
-  v.ihat_a = w.ihat_a;
-  v.ihat_b = w.ihat_b;
-  v.ihat_c = w.ihat_c;
-  return v;
-}
-
 }  // namespace
 
 LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* progress, std::size_t life_index) {
@@ -342,7 +323,7 @@ LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
       schedule.complete(t->test_id, !rec.plant_ok);
       if (rec.plant_ok) {
         // phm-feature: the monitored window only.
-        const feature::WindowView v = view_of(r.monitored, life.actuators[mon], t->test_id, t->flight_hours);
+        const feature::WindowView v = feature::make_view(r.monitored, life.actuators[mon], t->test_id, t->flight_hours);
         if (!feature::validate_and_track(v, o.feature.limits, tracker)) {
           rec.feature_ok = true;
           const feature::Features f = feature::compute_features(v, o.feature.options);
