@@ -1,6 +1,7 @@
 # common: the DDS RAII layer, named QoS profiles, topic bindings, the service skeleton and the
 # embedded state store, shared by every executable.
 add_library(phm_common STATIC
+  src/child_process.cpp
   src/service.cpp
   src/state_store.cpp
   src/json_io.cpp)

@@ -9,6 +9,7 @@
 // log lines.
 #pragma once
 
+#include "phm/common/child_process.hpp"
 #include "phm/common/dds.hpp"
 #include "phm/common/json_io.hpp"
 #include "phm/common/topics.hpp"
@@ -33,30 +34,8 @@ std::filesystem::path bin_dir();
 std::string dds_config_uri();
 uint32_t test_domain();
 
-class ChildProcess {
- public:
-  ChildProcess(std::string name, std::vector<std::string> argv, const std::filesystem::path& log_dir);
-  ~ChildProcess();
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  ChildProcess(ChildProcess&& other) noexcept;
-
-  pid_t pid() const { return pid_; }
-  bool running();
-  // Sends `sig`, waits up to `timeout` for the exit; returns the exit code (128+signal when
-  // killed by a signal), or nullopt if it did not exit in time (then it is SIGKILLed).
-  std::optional<int> stop(int sig = SIGTERM, std::chrono::milliseconds timeout = std::chrono::milliseconds(3000));
-  // Waits for the process to exit on its own.
-  std::optional<int> wait(std::chrono::milliseconds timeout);
-  std::string log() const;
-  const std::string& name() const { return name_; }
-
- private:
-  std::string name_;
-  std::filesystem::path log_path_;
-  pid_t pid_ = -1;
-  std::optional<int> exit_code_;
-};
+// A real executable in its own process (phm/common/child_process.hpp), killed with the test.
+using ChildProcess = process::ChildProcess;
 
 class TestBus {
  public:

@@ -1,14 +1,13 @@
 // eval_bus.cpp: see eval_bus.hpp.
 #include "eval_bus.hpp"
 
+#include "phm/common/child_process.hpp"
+
 #include "eval_summary.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/topics.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -22,64 +21,7 @@ namespace phm::eval {
 
 namespace {
 
-// One child process: dies with us (PR_SET_PDEATHSIG), stopped by its pid.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const std::filesystem::path& log) {
-    std::vector<std::string> a = argv;
-    std::vector<char*> args;
-    for (std::string& s : a) args.push_back(s.data());
-    args.push_back(nullptr);
-    const pid_t parent = getpid();
-    pid_ = fork();
-    if (pid_ < 0) throw std::runtime_error("fork failed");
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (getppid() != parent) _exit(127);
-      sigset_t none;
-      sigemptyset(&none);
-      sigprocmask(SIG_SETMASK, &none, nullptr);
-      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, STDOUT_FILENO);
-        dup2(fd, STDERR_FILENO);
-        close(fd);
-      }
-      execv(args[0], args.data());
-      _exit(127);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() { stop(); }
-  bool running() {
-    if (exited_) return false;
-    int st = 0;
-    if (waitpid(pid_, &st, WNOHANG) == pid_) {
-      exited_ = true;
-      code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    }
-    return !exited_;
-  }
-  int code() const { return code_; }
-  void stop() {
-    if (exited_ || pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    for (int i = 0; i < 50 && running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (running()) {
-      kill(pid_, SIGKILL);
-      int st = 0;
-      waitpid(pid_, &st, 0);
-      exited_ = true;
-      code_ = 137;
-    }
-  }
-
- private:
-  pid_t pid_ = -1;
-  bool exited_ = false;
-  int code_ = -1;
-};
+using process::ChildProcess;
 
 bool close_rel(double a, double b, double tol) {
   if (std::isnan(a) && std::isnan(b)) return true;
@@ -121,14 +63,13 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     dds::Subscription<phm_RulEstimate> rul_sub(participant);
     const ema_sim::Scenario& sc = d.scenario;
     const std::string a0 = sc.actuators[0].id, a1 = sc.actuators[1].id;
-    std::vector<std::unique_ptr<Child>> services;
-    services.push_back(std::make_unique<Child>(cmd("phm-feature", {"--config", (dir / "feature.json").string()}), dir / "feature.log"));
-    services.push_back(std::make_unique<Child>(cmd("phm-anomaly", {"--config", (dir / "anomaly.json").string()}), dir / "anomaly.log"));
+    std::vector<std::unique_ptr<ChildProcess>> services;
+    services.push_back(std::make_unique<ChildProcess>("phm-feature", cmd("phm-feature", {"--config", (dir / "feature.json").string()}), dir / "feature.log"));
+    services.push_back(std::make_unique<ChildProcess>("phm-anomaly", cmd("phm-anomaly", {"--config", (dir / "anomaly.json").string()}), dir / "anomaly.log"));
     services.push_back(
-        std::make_unique<Child>(cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir / "prognostics.log"));
+        std::make_unique<ChildProcess>("phm-prognostics", cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir / "prognostics.log"));
     for (const std::string& a : {a0, a1}) {
-      services.push_back(std::make_unique<Child>(
-          cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string()}),
+      services.push_back(std::make_unique<ChildProcess>("phm-ema-sim", cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string()}),
           dir / (a + ".log")));
     }
     std::ostringstream hours;
@@ -136,7 +77,7 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     hours << hours_limit(d, bus.max_hours);
     // Let the services' readers match before the first command (transient-local covers the rest).
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    Child sequencer(cmd("phm-sequencer", {"--surface", sc.surface, "--actuators", a0, a1, "--seed",
+    ChildProcess sequencer("phm-sequencer", cmd("phm-sequencer", {"--surface", sc.surface, "--actuators", a0, a1, "--seed",
                                           std::to_string(d.sequencer_seed), "--rate", "max", "--hours", hours.str()}),
                     dir / "sequencer.log");
 
@@ -189,8 +130,8 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     drain();
-    const int seq_code = sequencer.running() ? -1 : sequencer.code();
-    for (auto& s : services) s->stop();
+    const int seq_code = sequencer.wait(std::chrono::milliseconds(0)).value_or(-1);
+    for (auto& s : services) s->stop(SIGTERM, std::chrono::milliseconds(5000));
     for (auto& [id, r] : tests) life.tests.push_back(r);
     // The detection of each actuator as the in-process run records it.
     for (int a = 0; a < 2; ++a) {
