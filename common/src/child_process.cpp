@@ -15,8 +15,10 @@
 
 namespace phm::process {
 
-ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv, std::filesystem::path log_path)
-    : name_(std::move(name)), log_path_(std::move(log_path)) {
+ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv, const std::filesystem::path& log_dir)
+    : name_(std::move(name)) {
+  static int counter = 0;
+  log_path_ = log_dir / (name_ + "." + std::to_string(++counter) + ".log");
   std::vector<char*> args;
   for (std::string& a : argv) args.push_back(a.data());
   args.push_back(nullptr);

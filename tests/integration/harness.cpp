@@ -45,8 +45,7 @@ ChildProcess& TestBus::start(const std::string& executable, std::vector<std::str
   std::vector<std::string> argv{(bin_dir() / executable).string(), "--domain", std::to_string(domain_),
                                 "--dds-config", dds_config_uri()};
   argv.insert(argv.end(), args.begin(), args.end());
-  static int counter = 0;
-  children_.emplace_back(executable, std::move(argv), dir_ / (executable + "." + std::to_string(++counter) + ".log"));
+  children_.emplace_back(executable, std::move(argv), dir_);
   return children_.back();
 }
 

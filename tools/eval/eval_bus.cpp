@@ -64,22 +64,22 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     const ema_sim::Scenario& sc = d.scenario;
     const std::string a0 = sc.actuators[0].id, a1 = sc.actuators[1].id;
     std::vector<std::unique_ptr<ChildProcess>> services;
-    services.push_back(std::make_unique<ChildProcess>("phm-feature", cmd("phm-feature", {"--config", (dir / "feature.json").string()}), dir / "feature.log"));
-    services.push_back(std::make_unique<ChildProcess>("phm-anomaly", cmd("phm-anomaly", {"--config", (dir / "anomaly.json").string()}), dir / "anomaly.log"));
+    services.push_back(std::make_unique<ChildProcess>("feature", cmd("phm-feature", {"--config", (dir / "feature.json").string()}), dir));
+    services.push_back(std::make_unique<ChildProcess>("anomaly", cmd("phm-anomaly", {"--config", (dir / "anomaly.json").string()}), dir));
     services.push_back(
-        std::make_unique<ChildProcess>("phm-prognostics", cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir / "prognostics.log"));
+        std::make_unique<ChildProcess>("prognostics", cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir));
     for (const std::string& a : {a0, a1}) {
-      services.push_back(std::make_unique<ChildProcess>("phm-ema-sim", cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string()}),
-          dir / (a + ".log")));
+      services.push_back(std::make_unique<ChildProcess>(a, cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string()}),
+          dir));
     }
     std::ostringstream hours;
     hours.precision(17);
     hours << hours_limit(d, bus.max_hours);
     // Let the services' readers match before the first command (transient-local covers the rest).
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    ChildProcess sequencer("phm-sequencer", cmd("phm-sequencer", {"--surface", sc.surface, "--actuators", a0, a1, "--seed",
+    ChildProcess sequencer("sequencer", cmd("phm-sequencer", {"--surface", sc.surface, "--actuators", a0, a1, "--seed",
                                           std::to_string(d.sequencer_seed), "--rate", "max", "--hours", hours.str()}),
-                    dir / "sequencer.log");
+                    dir);
 
     LifeResult life;
     life.dataset = d.name;

@@ -18,8 +18,9 @@ namespace phm::process {
 
 class ChildProcess {
  public:
-  // Starts argv[0] (a path) with stdout and stderr to log_path. Throws std::runtime_error if fork fails.
-  ChildProcess(std::string name, std::vector<std::string> argv, std::filesystem::path log_path);
+  // Starts argv[0] (a path) with stdout and stderr to log_dir/<name>.<n>.log (n counts the children
+  // of this process). Throws std::runtime_error if fork fails.
+  ChildProcess(std::string name, std::vector<std::string> argv, const std::filesystem::path& log_dir);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
@@ -33,6 +34,7 @@ class ChildProcess {
   // Waits for the process to exit on its own.
   std::optional<int> wait(std::chrono::milliseconds timeout);
   std::string log() const;
+  const std::filesystem::path& log_path() const { return log_path_; }
   const std::string& name() const { return name_; }
 
  private:
