@@ -1,6 +1,8 @@
 // features.cpp: Eq. 14-16 and Eq. 28 of the paper, and the symmetrical-component indicators.
 #include "phm/feature/features.hpp"
 
+#include "lanes.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -14,18 +16,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Eq. 15, accumulated in double so that float extremes cannot overflow.
 double rms(std::span<const float> x) {
-  double s = 0.0;
-  for (float v : x) s += static_cast<double>(v) * static_cast<double>(v);
-  return std::sqrt(s / static_cast<double>(x.size()));
+  return std::sqrt(lanes::sum_of_squares(x) / static_cast<double>(x.size()));
 }
 
 double rms_difference(std::span<const float> x, std::span<const float> y) {
-  double s = 0.0;
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    const double d = static_cast<double>(x[k]) - static_cast<double>(y[k]);
-    s += d * d;
-  }
-  return std::sqrt(s / static_cast<double>(x.size()));
+  return std::sqrt(lanes::sum_of_squared_differences(x, y) / static_cast<double>(x.size()));
 }
 
 double std_of_three(const std::array<double, 3>& r, StdKind kind) {
@@ -65,7 +60,9 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
   }
 
   // Symmetrical components of the fundamental.
-  const FundamentalFit fund = estimate_fundamental(w.i_a, w.i_b, w.i_c, options.min_cycles);
+  const bool reference = options.refinement == Refinement::kBrent;
+  const FundamentalFit fund = reference ? estimate_fundamental_brent(w.i_a, w.i_b, w.i_c, options.min_cycles)
+                                        : estimate_fundamental(w.i_a, w.i_b, w.i_c, options.min_cycles);
   f.sequence_status = fund.status;
   f.electrical_cycles = fund.cycles;
   if (fund.status == SequenceStatus::kNoAlternatingSignal) return f;
@@ -73,14 +70,14 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
                      w.sample_rate_hz / (2.0 * std::numbers::pi);
   if (fund.status != SequenceStatus::kOk) return f;
 
-  const SequenceComponents is = sequence_components(
-      fit_phasors(w.i_a, w.i_b, w.i_c, fund.omega_rad_per_sample), fund.forward_rotation);
+  const SequenceComponents is = sequence_components(fund.phasors, fund.forward_rotation);
   f.i_pos_a = std::abs(is.positive);
   f.i_neg_a = std::abs(is.negative);
   f.neg_seq_ratio = f.i_pos_a > 0.0 ? f.i_neg_a / f.i_pos_a : kNaN;
   if (voltages && f.i_neg_a > options.min_neg_seq_current_a) {
-    const SequenceComponents vs = sequence_components(
-        fit_phasors(w.v_a, w.v_b, w.v_c, fund.omega_rad_per_sample), fund.forward_rotation);
+    const auto fit = reference ? fit_phasors_reference : fit_phasors;
+    const SequenceComponents vs =
+        sequence_components(fit(w.v_a, w.v_b, w.v_c, fund.omega_rad_per_sample), fund.forward_rotation);
     f.z_neg_ohm = std::abs(vs.negative) / f.i_neg_a;
   }
   // Guard the published values: a degenerate fit must read as "not computable", not as a number.

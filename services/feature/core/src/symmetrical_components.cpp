@@ -2,11 +2,15 @@
 // See symmetrical_components.hpp for the method and docs/services/feature.md for why.
 #include "phm/feature/symmetrical_components.hpp"
 
+#include "lanes.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <utility>
 
 namespace phm::feature {
 
@@ -17,11 +21,7 @@ using Vec3 = Eigen::Matrix<double, 3, 1>;
 using Mat3 = Eigen::Matrix<double, 3, 3>;
 enum : Eigen::Index { kCos = 0, kSin = 1, kOffset = 2 };
 
-double mean(std::span<const float> x) {
-  double s = 0.0;
-  for (float v : x) s += v;
-  return s / static_cast<double>(x.size());
-}
+double mean(std::span<const float> x) { return lanes::sum(x) / static_cast<double>(x.size()); }
 
 // Normal equations of the model x[k] = A cos(w t) + B sin(w t) + C with the centred index
 // t = k - (n - 1) / 2 (centring keeps the offset column nearly orthogonal to the sine column).
@@ -81,25 +81,206 @@ double explained_energy(std::span<const float> a, std::span<const float> b, std:
   return std::isfinite(e) ? e : 0.0;
 }
 
-// Lag-L autocorrelation of the Clarke space vector of the mean-removed phases.
+// Lag-L autocorrelation of the Clarke space vector of the mean-removed phases:
+// sum_k s[k + L] conj(s[k]), and the energy sum_k |s[k]|^2 of its first n - L samples (four lanes).
 Cplx space_vector_lag(std::span<const float> a, std::span<const float> b, std::span<const float> c,
                       const double means[3], std::size_t lag, double* energy) {
+  using lanes::load4;
+  using lanes::v4d;
   const std::size_t n = a.size();
   const double k_alpha = 2.0 / 3.0;
   const double k_beta = 1.0 / std::numbers::sqrt3;
-  auto sv = [&](std::size_t k) {
-    const double xa = a[k] - means[0], xb = b[k] - means[1], xc = c[k] - means[2];
-    return Cplx(k_alpha * (xa - 0.5 * (xb + xc)), k_beta * (xb - xc));
+  const double m_alpha = k_alpha * (means[0] - 0.5 * (means[1] + means[2]));
+  const double m_beta = k_beta * (means[1] - means[2]);
+  auto alpha = [&](std::size_t k) {
+    return k_alpha * (load4(&a[k]) - 0.5 * (load4(&b[k]) + load4(&c[k]))) - m_alpha;
   };
-  Cplx r(0.0, 0.0);
-  double e = 0.0;
-  for (std::size_t k = 0; k + lag < n; ++k) {
-    const Cplx s0 = sv(k);
-    r += sv(k + lag) * std::conj(s0);
-    e += std::norm(s0);
+  auto beta = [&](std::size_t k) { return k_beta * (load4(&b[k]) - load4(&c[k])) - m_beta; };
+  v4d re = {}, im = {}, e = {};
+  const std::size_t m = n - lag;
+  std::size_t k = 0;
+  for (; k + 4 <= m; k += 4) {
+    const v4d a0 = alpha(k), b0 = beta(k), a1 = alpha(k + lag), b1 = beta(k + lag);
+    re += a1 * a0 + b1 * b0;
+    im += b1 * a0 - a1 * b0;
+    e += a0 * a0 + b0 * b0;
   }
-  if (energy != nullptr) *energy = e;
-  return r;
+  auto alpha1 = [&](std::size_t j) {
+    return k_alpha * (static_cast<double>(a[j]) - 0.5 * (static_cast<double>(b[j]) + static_cast<double>(c[j]))) - m_alpha;
+  };
+  auto beta1 = [&](std::size_t j) { return k_beta * (static_cast<double>(b[j]) - static_cast<double>(c[j])) - m_beta; };
+  for (; k < m; ++k) {
+    const double a0 = alpha1(k), b0 = beta1(k), a1 = alpha1(k + lag), b1 = beta1(k + lag);
+    re[0] += a1 * a0 + b1 * b0;
+    im[0] += b1 * a0 - a1 * b0;
+    e[0] += a0 * a0 + b0 * b0;
+  }
+  if (energy != nullptr) *energy = lanes::total(e);
+  return Cplx(lanes::total(re), lanes::total(im));
+}
+
+// Projections of channels x_p on t^m e^{j w t}, m = 0 .. order, t = k - (n - 1) / 2:
+//   y[p][m] = sum_k x_p[k] t^m e^{j w t}.
+// e^{j w t} is a table of e^{j w i} (i = 0 .. kBlock - 1, exact sin/cos) times the value at the
+// block's start (exact sin/cos every kReseed blocks, a rotation by e^{j w kBlock} in between), so
+// every sample's cos/sin is within a few ulp, and the loops carry no dependency from sample to sample
+// (four lanes, lanes.hpp). t is a half-integer or integer below 2^52, exact in double.
+constexpr std::size_t kBlock = 64;
+constexpr std::size_t kReseed = 8;
+constexpr int kMaxOrder = 2;
+using Moments = std::array<std::array<Cplx, kMaxOrder + 1>, 3>;
+using lanes::v4d;
+
+template <int kOrder>
+inline __attribute__((always_inline)) void project_impl(const std::span<const float>* x, int channels, double omega,
+                                                        Moments& y) {
+  const std::size_t n = x[0].size();
+  const double centre = 0.5 * static_cast<double>(n - 1);
+  alignas(64) double tc[kBlock], ts[kBlock], bc[kBlock], bs[kBlock];
+  for (std::size_t i = 0; i < kBlock; ++i) {
+    tc[i] = std::cos(omega * static_cast<double>(i));
+    ts[i] = std::sin(omega * static_cast<double>(i));
+  }
+  const double rc = std::cos(omega * static_cast<double>(kBlock)), rs = std::sin(omega * static_cast<double>(kBlock));
+  constexpr int kSums = 2 * (kOrder + 1);  // re, im of every order
+  v4d acc[3][kSums] = {};
+  double c0 = 0.0, s0 = 0.0;
+  for (std::size_t k0 = 0, blk = 0; k0 < n; k0 += kBlock, ++blk) {
+    const std::size_t len = std::min(kBlock, n - k0);
+    const double t0 = static_cast<double>(k0) - centre;
+    if (blk % kReseed == 0) {
+      c0 = std::cos(omega * t0);
+      s0 = std::sin(omega * t0);
+    } else {
+      const double c = c0;
+      c0 = c * rc - s0 * rs;
+      s0 = s0 * rc + c * rs;
+    }
+    for (std::size_t i = 0; i < kBlock; ++i) {
+      bc[i] = c0 * tc[i] - s0 * ts[i];
+      bs[i] = s0 * tc[i] + c0 * ts[i];
+    }
+    const std::size_t len4 = len & ~std::size_t{3};
+    for (int p = 0; p < channels; ++p) {
+      const float* xp = x[p].data() + k0;
+      v4d a[kSums] = {};
+      v4d t = {t0, t0 + 1.0, t0 + 2.0, t0 + 3.0};
+      for (std::size_t i = 0; i < len4; i += 4) {
+        const v4d v = lanes::load4(xp + i);
+        const v4d xc = v * lanes::load4(bc + i), xs = v * lanes::load4(bs + i);
+        a[0] += xc;
+        a[1] += xs;
+        if constexpr (kOrder >= 1) {
+          const v4d xct = xc * t, xst = xs * t;
+          a[2] += xct;
+          a[3] += xst;
+          if constexpr (kOrder >= 2) {
+            a[4] += xct * t;
+            a[5] += xst * t;
+          }
+        }
+        t += 4.0;
+      }
+      for (std::size_t i = len4; i < len; ++i) {
+        const double v = static_cast<double>(xp[i]), ti = t0 + static_cast<double>(i);
+        const double xc = v * bc[i], xs = v * bs[i];
+        a[0][0] += xc;
+        a[1][0] += xs;
+        if constexpr (kOrder >= 1) {
+          a[2][0] += xc * ti;
+          a[3][0] += xs * ti;
+          if constexpr (kOrder >= 2) {
+            a[4][0] += xc * ti * ti;
+            a[5][0] += xs * ti * ti;
+          }
+        }
+      }
+      for (int m = 0; m < kSums; ++m) acc[p][m] += a[m];
+    }
+  }
+  for (int p = 0; p < channels; ++p) {
+    for (int m = 0; m <= kOrder; ++m) y[p][m] = Cplx(lanes::total(acc[p][2 * m]), lanes::total(acc[p][2 * m + 1]));
+  }
+}
+
+// Compiled for AVX2 and for the x86-64 baseline, chosen at load time; the same arithmetic per lane.
+__attribute__((target_clones("avx2", "default"))) void project0(const std::span<const float>* x, int channels,
+                                                                 double omega, Moments& y) {
+  project_impl<0>(x, channels, omega, y);
+}
+__attribute__((target_clones("avx2", "default"))) void project2(const std::span<const float>* x, int channels,
+                                                                 double omega, Moments& y) {
+  project_impl<2>(x, channels, omega, y);
+}
+
+// D(x) = sum_t cos(x t) over the centred index = sin(n x / 2) / sin(x / 2) (Dirichlet kernel), and
+// its first two derivatives in x. Valid for 0 < x < 2 pi.
+struct Dirichlet {
+  double d, d1, d2;
+};
+Dirichlet dirichlet(double n, double x) {
+  const double a = 0.5 * n, b = 0.5;
+  const double g = std::sin(a * x), h = std::sin(b * x), hc = std::cos(b * x);
+  const double f = g / h;
+  const double f1 = (a * std::cos(a * x) - f * b * hc) / h;
+  const double f2 = (-a * a * g + f * b * b * h - 2.0 * f1 * b * hc) / h;
+  return {f, f1, f2};
+}
+
+// The explained energy E(w) = sum_p b_p' G^-1 b_p of the model x = A cos(w t) + B sin(w t) + C and
+// its first two derivatives in w. With the centred index the Gram matrix is, in closed form,
+//   G = [[n/2 + D(2w)/2, 0, D(w)], [0, n/2 - D(2w)/2, 0], [D(w), 0, n]],
+// so only the projections b_p = (sum x cos, sum x sin, sum x) depend on the data; their derivatives
+// are the t- and t^2-weighted projections of `project`.
+struct EnergyDerivatives {
+  double e = 0.0, e1 = 0.0, e2 = 0.0;
+};
+EnergyDerivatives energy_derivatives(const Moments& y, const double sums[3], double n, double omega) {
+  const Dirichlet d1 = dirichlet(n, omega);
+  const Dirichlet d2 = dirichlet(n, 2.0 * omega);
+  // Gram entries and their derivatives in omega.
+  const double cc = 0.5 * n + 0.5 * d2.d, cc1 = d2.d1, cc2 = 2.0 * d2.d2;
+  const double ss = 0.5 * n - 0.5 * d2.d, ss1 = -d2.d1, ss2 = -2.0 * d2.d2;
+  const double s = d1.d, s1 = d1.d1, s2 = d1.d2;
+  const double det = cc * n - s * s, det1 = cc1 * n - 2.0 * s * s1, det2 = cc2 * n - 2.0 * (s1 * s1 + s * s2);
+  EnergyDerivatives out;
+  for (int p = 0; p < 3; ++p) {
+    const double u = y[p][0].real(), v = y[p][0].imag();
+    const double u1 = -y[p][1].imag(), v1 = y[p][1].real();
+    const double u2 = -y[p][2].real(), v2 = -y[p][2].imag();
+    const double w = sums[p];
+    // Sine column, decoupled: v^2 / ss.
+    out.e += v * v / ss;
+    out.e1 += 2.0 * v * v1 / ss - v * v * ss1 / (ss * ss);
+    out.e2 += 2.0 * (v1 * v1 + v * v2) / ss - 4.0 * v * v1 * ss1 / (ss * ss) -
+              v * v * (ss2 / (ss * ss) - 2.0 * ss1 * ss1 / (ss * ss * ss));
+    // Cosine and offset columns: (n u^2 - 2 s u w + cc w^2) / det.
+    const double num = n * u * u - 2.0 * s * u * w + cc * w * w;
+    const double num1 = 2.0 * n * u * u1 - 2.0 * s1 * u * w - 2.0 * s * u1 * w + cc1 * w * w;
+    const double num2 = 2.0 * n * (u1 * u1 + u * u2) - 2.0 * s2 * u * w - 4.0 * s1 * u1 * w - 2.0 * s * u2 * w +
+                        cc2 * w * w;
+    out.e += num / det;
+    out.e1 += num1 / det - num * det1 / (det * det);
+    out.e2 += num2 / det - 2.0 * num1 * det1 / (det * det) - num * det2 / (det * det) +
+              2.0 * num * det1 * det1 / (det * det * det);
+  }
+  return out;
+}
+
+// Least-squares phasors X = A - jB (peak amplitude) from the projections at omega, with the same
+// closed-form Gram matrix.
+std::array<Cplx, 3> phasors_from(const Moments& y, const double sums[3], double n, double omega) {
+  const double dw = dirichlet(n, omega).d, d2w = dirichlet(n, 2.0 * omega).d;
+  const double cc = 0.5 * n + 0.5 * d2w, ss = 0.5 * n - 0.5 * d2w, s = dw;
+  const double det = cc * n - s * s;
+  std::array<Cplx, 3> out;
+  for (int p = 0; p < 3; ++p) {
+    const double u = y[p][0].real(), v = y[p][0].imag(), w = sums[p];
+    const double coef_cos = (n * u - s * w) / det;
+    const double coef_sin = v / ss;
+    out[p] = Cplx(coef_cos, -coef_sin);
+  }
+  return out;
 }
 
 // Brent's method for the maximum of f on [lo, hi] to an absolute tolerance xtol in x.
@@ -157,18 +338,27 @@ double maximise_brent(F&& f, double lo, double hi, double xtol) {
 
 }  // namespace
 
-FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b,
-                                    std::span<const float> c, double min_cycles) {
+namespace {
+
+// Steps 1 and the interval of step 2, shared by both refinements. Returns false when `fit` is final.
+struct Coarse {
+  double means[3];
+  double w;
+  double lo, hi, bin;
+};
+bool coarse_frequency(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                      double min_cycles, FundamentalFit& fit, Coarse& out) {
   const std::size_t n = a.size();
   assert(b.size() == n && c.size() == n && n >= 4);
-  FundamentalFit fit;
-  const double means[3] = {mean(a), mean(b), mean(c)};
+  out.means[0] = mean(a);
+  out.means[1] = mean(b);
+  out.means[2] = mean(c);
   double energy = 0.0;
-  const Cplx r1 = space_vector_lag(a, b, c, means, 1, &energy);
+  const Cplx r1 = space_vector_lag(a, b, c, out.means, 1, &energy);
   // A rotating field gives |r1| close to the energy; noise or a DC-only window gives |r1| << energy.
-  if (!(energy > 0.0) || !std::isfinite(energy) || !(std::abs(r1) > 1e-3 * energy)) return fit;
+  if (!(energy > 0.0) || !std::isfinite(energy) || !(std::abs(r1) > 1e-3 * energy)) return false;
   double omega = std::arg(r1);
-  if (omega == 0.0) return fit;
+  if (omega == 0.0) return false;
   const double two_pi = 2.0 * std::numbers::pi;
   const double dn = static_cast<double>(n);
   // Second pass at about a quarter period: the phase advance is ~pi/2 (no wrap) and L times larger
@@ -176,36 +366,123 @@ FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const fl
   const double quarter = std::floor(0.5 * std::numbers::pi / std::abs(omega));
   const std::size_t lag = static_cast<std::size_t>(std::clamp(quarter, 1.0, std::floor(dn / 4.0)));
   if (lag > 1) {
-    const Cplx rl = space_vector_lag(a, b, c, means, lag, nullptr);
+    const Cplx rl = space_vector_lag(a, b, c, out.means, lag, nullptr);
     if (std::abs(rl) > 0.0) omega = std::arg(rl) / static_cast<double>(lag);
   }
   fit.forward_rotation = omega > 0.0;
-  double w = std::abs(omega);
-  if (w * dn / two_pi < 0.5 * min_cycles) {  // far below the bound: do not refine noise
+  out.w = std::abs(omega);
+  if (out.w * dn / two_pi < 0.5 * min_cycles) {  // far below the bound: do not refine noise
     fit.status = SequenceStatus::kTooFewCycles;
-    fit.omega_rad_per_sample = w;
-    fit.cycles = w * dn / two_pi;
+    fit.omega_rad_per_sample = out.w;
+    fit.cycles = out.w * dn / two_pi;
+    return false;
+  }
+  // Step 2 searches within one DFT bin either side of the coarse estimate.
+  out.bin = two_pi / dn;
+  out.lo = std::max(out.w - out.bin, 0.5 * out.bin);
+  out.hi = std::min(out.w + out.bin, std::numbers::pi);
+  return true;
+}
+
+void finish(FundamentalFit& fit, double w, std::size_t n, double min_cycles) {
+  fit.omega_rad_per_sample = w;
+  fit.cycles = w * static_cast<double>(n) / (2.0 * std::numbers::pi);
+  fit.status = fit.cycles >= min_cycles ? SequenceStatus::kOk : SequenceStatus::kTooFewCycles;
+}
+
+// The previous refinement (kept as the reference of the Newton refinement and as its fallback):
+// maximisation of the explained energy by Brent's method (golden section safeguarded by successive
+// parabolic interpolation; R. P. Brent, Algorithms for Minimization without Derivatives, 1973,
+// ch. 5), about 10 evaluations of the energy, tolerance 1e-6 of a bin.
+double refine_brent(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                    const Coarse& k) {
+  if (!(k.lo < k.hi)) return k.w;
+  return maximise_brent([&](double x) { return explained_energy(a, b, c, x); }, k.lo, k.hi, 1e-6 * k.bin);
+}
+
+// Newton's method on dE/dw = 0 with the analytic first and second derivatives of the explained
+// energy (energy_derivatives), one pass over the data per iteration. Converged when the Newton step
+// is below kNewtonTol of a bin; the phasors of the last pass are then the least-squares phasors at
+// the returned frequency. Returns nullopt (the caller falls back to Brent) when an iterate leaves
+// the search interval, E is not concave at an iterate, or it has not converged in kMaxIterations
+// (a maximum on the interval's edge, where dE/dw is not 0, ends there).
+constexpr double kNewtonTol = 1e-9;
+constexpr int kMaxIterations = 10;
+constexpr double kMaxStep = 0.25;
+std::optional<std::pair<double, std::array<Cplx, 3>>> refine_newton(std::span<const float> a, std::span<const float> b,
+                                                                   std::span<const float> c, const Coarse& k,
+                                                                   int* passes) {
+  const std::size_t n = a.size();
+  const double dn = static_cast<double>(n);
+  // D(2w) is singular at w = pi: leave the last two bins below Nyquist to Brent.
+  if (!(k.lo < k.hi) || k.hi > std::numbers::pi - 2.0 * k.bin) return std::nullopt;
+  const double sums[3] = {k.means[0] * dn, k.means[1] * dn, k.means[2] * dn};
+  const std::span<const float> x[3] = {a, b, c};
+  double w = std::clamp(k.w, k.lo, k.hi);
+  Moments y{};
+  for (int it = 0; it < kMaxIterations; ++it) {
+    project2(x, 3, w, y);
+    ++*passes;
+    const EnergyDerivatives d = energy_derivatives(y, sums, dn, w);
+    // Where E is not concave (e.g. a coarse estimate biased by a strong negative sequence, between
+    // the main lobe and a side lobe) E may have more than one maximum in the interval: Brent decides,
+    // as before, so that the result stays the one of the reference.
+    if (!std::isfinite(d.e1) || !std::isfinite(d.e2) || !(d.e2 < 0.0)) return std::nullopt;
+    const double step = -d.e1 / d.e2;
+    if (std::abs(step) <= kNewtonTol * k.bin) return std::pair{w, phasors_from(y, sums, dn, w)};
+    // The energy's main lobe is about a bin wide either side and not quadratic far from its peak:
+    // a coarse estimate half a bin off overshoots, so a step is limited to kMaxStep of a bin.
+    w += std::clamp(step, -kMaxStep * k.bin, kMaxStep * k.bin);
+    if (!(w >= k.lo && w <= k.hi)) return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b,
+                                    std::span<const float> c, double min_cycles) {
+  FundamentalFit fit;
+  Coarse k{};
+  if (!coarse_frequency(a, b, c, min_cycles, fit, k)) return fit;
+  if (auto r = refine_newton(a, b, c, k, &fit.passes)) {
+    finish(fit, r->first, a.size(), min_cycles);
+    fit.phasors = r->second;
+    fit.refinement = Refinement::kNewton;
     return fit;
   }
-  // Maximisation of the explained energy within one DFT bin either side, by Brent's method (golden
-  // section safeguarded by successive parabolic interpolation; R. P. Brent, Algorithms for
-  // Minimization without Derivatives, 1973, ch. 5). The energy is smooth and, near its peak, nearly
-  // quadratic in omega, so the parabolic steps converge superlinearly: about 10 evaluations instead of
-  // the 42 of a fixed 40-step golden section. Tolerance 1e-6 of a bin: the phase then drifts by at
-  // most 2 pi 1e-6 over the window, and the amplitudes change by O(1e-12) relative.
-  const double bin = two_pi / dn;
-  double lo = std::max(w - bin, 0.5 * bin);
-  double hi = std::min(w + bin, std::numbers::pi);
-  if (lo < hi) w = maximise_brent([&](double x) { return explained_energy(a, b, c, x); }, lo, hi, 1e-6 * bin);
-  fit.omega_rad_per_sample = w;
-  fit.cycles = w * dn / two_pi;
-  fit.status = fit.cycles >= min_cycles ? SequenceStatus::kOk : SequenceStatus::kTooFewCycles;
+  finish(fit, refine_brent(a, b, c, k), a.size(), min_cycles);
+  fit.phasors = fit_phasors(a, b, c, fit.omega_rad_per_sample);
+  fit.refinement = Refinement::kBrent;
+  return fit;
+}
+
+FundamentalFit estimate_fundamental_brent(std::span<const float> a, std::span<const float> b,
+                                          std::span<const float> c, double min_cycles) {
+  FundamentalFit fit;
+  Coarse k{};
+  if (!coarse_frequency(a, b, c, min_cycles, fit, k)) return fit;
+  finish(fit, refine_brent(a, b, c, k), a.size(), min_cycles);
+  fit.phasors = fit_phasors_reference(a, b, c, fit.omega_rad_per_sample);
+  fit.refinement = Refinement::kBrent;
   return fit;
 }
 
 std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::span<const float> b,
                                                 std::span<const float> c,
                                                 double omega_rad_per_sample) {
+  assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
+  const std::span<const float> x[3] = {a, b, c};
+  const double dn = static_cast<double>(a.size());
+  const double sums[3] = {lanes::sum(a), lanes::sum(b), lanes::sum(c)};
+  Moments y{};
+  project0(x, 3, omega_rad_per_sample, y);
+  return phasors_from(y, sums, dn, omega_rad_per_sample);
+}
+
+std::array<std::complex<double>, 3> fit_phasors_reference(std::span<const float> a, std::span<const float> b,
+                                                          std::span<const float> c,
+                                                          double omega_rad_per_sample) {
   assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
   const NormalEquations ne = normal_equations(a, b, c, omega_rad_per_sample);
   const Eigen::LDLT<Mat3> ldlt(ne.gram);

@@ -29,6 +29,9 @@ struct FeatureOptions {
   StdKind fv_std = StdKind::kSample;
   double min_cycles = 1.0;    // fewer electrical cycles: sequence features are NaN
   double min_neg_seq_current_a = 1e-9;  // below this |I2|, z_neg is NaN (division by ~0)
+  // kBrent: the previous frequency refinement and phasor fit (estimate_fundamental_brent), for
+  // comparisons only; the service uses the default.
+  Refinement refinement = Refinement::kNewton;
 };
 
 struct Features {
@@ -48,7 +51,8 @@ struct Features {
 };
 
 // Precondition: validate_window(window, limits) returned nothing (equal lengths >= 4, finite samples,
-// positive finite sample rate). Never throws; cost O(n) with a ~40-pass frequency refinement.
+// positive finite sample rate). Never throws; cost O(n): about 10 passes over the window (RMS,
+// validation-free sums, 2 coarse-frequency passes, 2-4 Newton passes, 1 voltage phasor pass).
 Features compute_features(const WindowView& window, const FeatureOptions& options);
 
 // Names a configuration may select: "f1", "f2", "f3", "fv", "i_pos", "i_neg", "neg_seq_ratio", "z_neg".

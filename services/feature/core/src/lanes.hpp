@@ -1,0 +1,73 @@
+// lanes.hpp: four-lane double accumulation for the feature core's O(n) loops (internal header).
+//
+// GCC vector extensions: one v4d holds four independent partial sums, lane l taking the samples
+// k = l (mod 4); the lanes are summed in a fixed order at the end. The compiler maps a v4d to two SSE2
+// registers or one AVX register, with the same arithmetic per lane either way, so the results do not
+// depend on the instruction set (no reassociation, no fused multiply-add).
+#pragma once
+
+#include <cstddef>
+#include <cstring>
+#include <span>
+
+// The v4d helpers and the lambdas of the files including this header are inlined; GCC's note that a
+// 32-byte vector argument changes the ABI without AVX concerns calls across object files, which do not
+// happen, so it is off for the rest of the including (internal) file.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace phm::feature::lanes {
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef float v4f __attribute__((vector_size(16)));
+
+inline __attribute__((always_inline)) v4d load4(const float* p) {
+  v4f f;
+  std::memcpy(&f, p, sizeof f);
+  return __builtin_convertvector(f, v4d);
+}
+inline __attribute__((always_inline)) v4d load4(const double* p) {
+  v4d d;
+  std::memcpy(&d, p, sizeof d);
+  return d;
+}
+inline __attribute__((always_inline)) double total(v4d v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+// sum_k f(x_k), f applied lane-wise; the tail (n mod 4) goes to lane 0.
+template <class F>
+double reduce(std::span<const float> x, F f) {
+  v4d acc = {0.0, 0.0, 0.0, 0.0};
+  const std::size_t n = x.size();
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) acc += f(load4(x.data() + k));
+  double tail = 0.0;
+  for (; k < n; ++k) {
+    const v4d one = {static_cast<double>(x[k]), 0.0, 0.0, 0.0};
+    tail += f(one)[0];
+  }
+  acc[0] += tail;
+  return total(acc);
+}
+
+inline double sum(std::span<const float> x) {
+  return reduce(x, [](v4d v) { return v; });
+}
+inline double sum_of_squares(std::span<const float> x) {
+  return reduce(x, [](v4d v) { return v * v; });
+}
+// sum_k (x_k - y_k)^2, equal lengths.
+inline double sum_of_squared_differences(std::span<const float> x, std::span<const float> y) {
+  v4d acc = {0.0, 0.0, 0.0, 0.0};
+  const std::size_t n = x.size();
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const v4d d = load4(x.data() + k) - load4(y.data() + k);
+    acc += d * d;
+  }
+  for (; k < n; ++k) {
+    const double d = static_cast<double>(x[k]) - static_cast<double>(y[k]);
+    acc[0] += d * d;
+  }
+  return total(acc);
+}
+
+}  // namespace phm::feature::lanes
