@@ -4,14 +4,23 @@
 // is rejected with a reason, counted in ServiceStatus and logged, rate-limited), turned into one
 // FeatureSample, published, and its test id recorded in the state store, so a restarted service
 // neither loses its test-id history nor counts a replayed window twice (docs/services/feature.md).
+//
+// One wake-up of the loop takes a batch of windows (up to `batch` of them). Validation and the test-id
+// bookkeeping run in the batch's order on the loop thread; the features of the accepted windows are
+// computed in parallel on a WorkerPool; they are then published in the batch's order (so per
+// actuator in test-id order), and the tracker is stored once for the batch, after its publications
+// (publish, then record: a crash in between re-publishes at most that batch after the restart, and
+// the anomaly service drops the duplicates by test id).
 #pragma once
 
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/feature/test_id_tracker.hpp"
+#include "worker_pool.hpp"
 
 #include <memory>
+#include <vector>
 
 namespace phm::feature {
 
@@ -19,6 +28,12 @@ struct FeatureNodeConfig {
   ValidationLimits limits;
   FeatureOptions options;
   std::string state_dir;  // empty: no persistence (tests, ad-hoc runs)
+  // Resource limit of the window reader (max_samples): how many received windows wait in it at most.
+  // A reliable reader whose history is full refuses the next window without acknowledging it, so the
+  // writer keeps it and retransmits it later (back-pressure, nothing lost); 0: unlimited.
+  int32_t max_queued_windows = 64;
+  std::size_t workers = 0;  // threads computing features, the loop's included; 0: one per CPU (at most 8)
+  std::size_t batch = 32;   // windows taken per loop wake-up
 
   static FeatureNodeConfig from_json(const nlohmann::json& config);  // throws ConfigError
 };
@@ -27,8 +42,9 @@ class FeatureNode {
  public:
   FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig config);
 
-  // Handles one sample from the bus; public for tests of the node's accounting.
-  void on_window(const phm_PhaseCurrentWindow& sample, const dds_sample_info_t& info);
+  // Handles one batch of samples from the bus (the valid ones of `count`); public for tests of the
+  // node's accounting.
+  void on_windows(const phm_PhaseCurrentWindow* const* samples, const dds_sample_info_t* infos, std::size_t count);
 
  private:
   void reject(const std::string& actuator, const Rejection& rejection);
@@ -42,6 +58,10 @@ class FeatureNode {
   service::RateLimitedLog log_;
   dds::Subscription<phm_PhaseCurrentWindow> windows_;
   dds::Publisher<phm_FeatureSample> features_;
+  WorkerPool pool_;
+  // Per batch, reused: the accepted windows and their features, in the batch's order.
+  std::vector<WindowView> accepted_;
+  std::vector<Features> computed_;
 };
 
 }  // namespace phm::feature

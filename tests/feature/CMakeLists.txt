@@ -36,3 +36,9 @@ if(TARGET phm_plant_sim)
   target_link_libraries(feature_plant_test PRIVATE phm_feature_core phm_plant_sim GTest::gtest_main)
   gtest_discover_tests(feature_plant_test PROPERTIES LABELS feature)
 endif()
+
+# The service's worker pool (services/feature/worker_pool.hpp, header only).
+add_executable(feature_worker_pool_test worker_pool_test.cpp)
+target_include_directories(feature_worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/services/feature)
+target_link_libraries(feature_worker_pool_test PRIVATE GTest::gtest_main Threads::Threads)
+gtest_discover_tests(feature_worker_pool_test PROPERTIES LABELS feature)
