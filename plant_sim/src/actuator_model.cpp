@@ -223,7 +223,8 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
       spec_.inverter == InverterLevel::kAveraged ? spec_.solver.quasi_steady_fault_loop_below_s : 0.0;
   qss_fault_ = inter_turn_ &&
                (spec_.solver.averaged == AveragedIntegrator::kAuto ||
-                spec_.solver.averaged == AveragedIntegrator::kExponentialMri) &&
+                spec_.solver.averaged == AveragedIntegrator::kExponentialMri ||
+                spec_.solver.averaged == AveragedIntegrator::kArkImex) &&
                fault_loop_time_constant_s() < qss_below;
 
   // Controller design on the nominal parameters.

@@ -23,6 +23,7 @@ void ExponentialPartition::define(int slot, int key, std::vector<int> idx, const
   b.idx = std::move(idx);
   b.j = j;
   defined_[{slot, key}] = std::move(b);
+  ++version_;  // an active block may have been redefined in place
 }
 
 void ExponentialPartition::activate(int slot, int key) {
@@ -30,7 +31,9 @@ void ExponentialPartition::activate(int slot, int key) {
   if (it == defined_.end()) throw std::logic_error("ExponentialPartition::activate: undefined block");
   if (slot < 0) throw std::invalid_argument("ExponentialPartition::activate: slot");
   if (static_cast<std::size_t>(slot) >= active_.size()) active_.resize(static_cast<std::size_t>(slot) + 1, nullptr);
+  if (active_[static_cast<std::size_t>(slot)] == &it->second) return;
   active_[static_cast<std::size_t>(slot)] = &it->second;
+  ++version_;
   std::fill(in_block_.begin(), in_block_.end(), 0);
   for (const Block* b : active_)
     if (b)
@@ -159,6 +162,19 @@ void ExponentialPartition::subtract(const double* y, double* yd) const noexcept 
       for (int c = 0; c < m; ++c) s += b->j(r, c) * x[c];
       yd[b->idx[static_cast<std::size_t>(r)]] -= s;
     }
+  }
+}
+}  // namespace phm::plant::detail
+
+namespace phm::plant::detail {
+void ExponentialPartition::fill_dense(double* a) const noexcept {
+  for (const Block* b : active_) {
+    if (!b) continue;
+    const int m = static_cast<int>(b->idx.size());
+    for (int c = 0; c < m; ++c)
+      for (int r = 0; r < m; ++r)
+        a[static_cast<std::size_t>(b->idx[static_cast<std::size_t>(c)]) * static_cast<std::size_t>(n_) +
+          static_cast<std::size_t>(b->idx[static_cast<std::size_t>(r)])] = b->j(r, c);
   }
 }
 }  // namespace phm::plant::detail

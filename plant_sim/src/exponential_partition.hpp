@@ -29,7 +29,7 @@ namespace phm::plant::detail {
 class ExponentialPartition final : public LinearFastPartition {
  public:
   static constexpr int kMaxForcing = 3;   // MRI-GARK-ERK33a needs 2 (g_ holds 3 rows)
-  static constexpr int kMaxBlock = 12;
+  static constexpr int kMaxBlock = 16;
 
   explicit ExponentialPartition(int n);
 
@@ -43,6 +43,10 @@ class ExponentialPartition final : public LinearFastPartition {
   void apply(const double* y, double* jy) const noexcept override;
   // yd -= J y (the slow partition f - J y).
   void subtract(const double* y, double* yd) const noexcept;
+  // Writes the active J into a zeroed n x n column-major matrix (the implicit part of kArkImex).
+  void fill_dense(double* a) const noexcept;
+  // Incremented whenever activate() changes an active block (the Jacobian must be re-read).
+  long version() const { return version_; }
 
  private:
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBlock, kMaxBlock>;
@@ -64,6 +68,7 @@ class ExponentialPartition final : public LinearFastPartition {
   std::vector<Block*> active_;  // per slot
   std::vector<double> g_;       // kMaxForcing x n
   std::vector<char> in_block_;  // rows covered by an active block
+  long version_ = 0;
 };
 
 }  // namespace phm::plant::detail

@@ -12,6 +12,8 @@
 //    couplings of each actuator (a fixed Jacobian per regime, by central differences of the RHS),
 //    J y integrated exactly by ExponentialPartition inside ARKODE MRIStep; macro steps outside
 //    the linear regime are redone with the reference ERK;
+//  - averaged level, kArkImex (measured alternative): the same J y implicit in ARKODE ARKStep
+//    (linear implicit part, dense direct solver, J supplied), f - J y explicit, restarted at t_k;
 //  - the §4.1 step load: on the macro grid, CVODE is restarted at that instant;
 //  - PWM edges (switching level): each carrier period is split at its 2 x 3 x n_act edges
 //    (regular-sampled triangular carrier: edges at t0 + d T/2 and t0 + T - d T/2) and every smooth
@@ -73,6 +75,14 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
     cvode_ = std::make_unique<CvodeSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
   else
     erk_ = std::make_unique<ErkSolver>(n_, &PlantSystem::rhs, this, 0.0, y_.data(), solver_opts_.rtol, atol);
+  if (level_ == InverterLevel::kAveraged && !cvode_ && solver_opts_.averaged == AveragedIntegrator::kArkImex) {
+    if (solver_opts_.imex_order < 3 || solver_opts_.imex_order > 5)
+      throw std::invalid_argument("imex_order must be 3, 4 or 5");
+    erk_.reset();
+    fast_ = std::make_unique<ExponentialPartition>(n_);
+    imex_ = std::make_unique<ArkImexSolver>(n_, &PlantSystem::rhs_slow, &PlantSystem::rhs_fast, &PlantSystem::jac_fast,
+                                            this, 0.0, y_.data(), solver_opts_.rtol, atol, solver_opts_.imex_order);
+  }
   const bool exponential = solver_opts_.averaged == AveragedIntegrator::kExponentialMri;
   if (level_ == InverterLevel::kAveraged && exponential && !cvode_) {
     if (solver_opts_.mri_slow_steps_per_macro_step < 1)
@@ -122,6 +132,14 @@ int PlantSystem::rhs_slow(double t, const double* y, double* yd, void* self) noe
   s->fast_->subtract(y, yd);
   return 0;
 }
+
+int PlantSystem::rhs_fast(double t, const double* y, double* yd, void* self) noexcept {
+  (void)t;
+  static_cast<PlantSystem*>(self)->fast_->apply(y, yd);
+  return 0;
+}
+
+void PlantSystem::jac_fast(double* a, void* self) noexcept { static_cast<PlantSystem*>(self)->fast_->fill_dense(a); }
 
 namespace {
 // The fast couplings of one actuator (state indices within the actuator): the electrical
@@ -205,12 +223,28 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
   auto out = [&](int j) { return outs_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(n_); };
 
   bool done = false;
-  if (mri_) {
+  if (imex_) {
+    activate_fast_jacobian();
+    const bool changed = fast_->version() != jac_version_;
+    jac_version_ = fast_->version();
+    imex_->reset(t0, y_.data(), t1, changed);
+    ++restarts_;
+    for (int j = 1; j <= acq_per_step_; ++j) {
+      if (!all && j < acq_per_step_) continue;
+      imex_->advance(out_t_[static_cast<std::size_t>(j)], out(j));
+      project(out(j));
+    }
+    done = true;
+  }
+  if (!done && mri_) {
     done = advance_exponential(all);
     if (!done) ++fallbacks_;
   }
   if (!done) {
     if (erk_) {
+      // Experiment (SolverOptions::erk_fixed_steps_per_macro_step): fixed steps before the window.
+      const int nf = solver_opts_.erk_fixed_steps_per_macro_step;
+      erk_->set_fixed_step(nf > 0 && !all && t0 >= solver_opts_.erk_fixed_from_s ? h_ / nf : 0.0);
       // One-step method: restarting at every controller sample is exact and cheap.
       erk_->reset(t0, y_.data(), t1);
       ++restarts_;
@@ -244,6 +278,33 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
     }
   }
   if (energy_audit_) energy_.stored_change_j = stored_energy(y_.data()) - stored_initial_;
+}
+
+void PlantSystem::activate_fast_jacobian() {
+  for (int i = 0; i < n_act_; ++i) {
+    auto offset = [&](const std::vector<int>& b) {
+      std::vector<int> g(b);
+      for (int& q : g) q += kActuatorStates * i;
+      return g;
+    };
+    // Electrical block: linear with constant coefficients over a test (built once, as for
+    // kExponentialMri); the mechanical block per regime, or at the current state outside one
+    // (the split f = (f - J y) + J y is exact for any J: only the stability of the explicit part
+    // depends on it).
+    if (solver_opts_.imex_actuator_jacobian) {  // the whole actuator's Jacobian, at every macro step
+      std::vector<int> all(kActuatorStates);
+      for (int q = 0; q < kActuatorStates; ++q) all[static_cast<std::size_t>(q)] = q;
+      fast_->define(2 * i, 0, offset(all), fast_jacobian(i, y_.data(), all));
+      fast_->activate(2 * i, 0);
+      continue;
+    }
+    if (!fast_->has(2 * i, 0)) fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
+    fast_->activate(2 * i, 0);
+    const int mk = acts_[i]->fast_linear_regime(y_.data() + kActuatorStates * i);
+    if (mk < 0 || !fast_->has(2 * i + 1, mk))
+      fast_->define(2 * i + 1, mk, offset(kMechanicalBlock), fast_jacobian(i, y_.data(), kMechanicalBlock));
+    fast_->activate(2 * i + 1, mk);
+  }
 }
 
 bool PlantSystem::advance_exponential(bool all) {
@@ -386,6 +447,14 @@ SolverStats PlantSystem::stats() const {
     s.steps = cvode_->steps();
     s.rhs_evals = cvode_->rhs_evals();
     s.error_test_failures = cvode_->error_test_failures();
+    s.jacobian_evals = cvode_->jacobian_evals();
+    s.linear_setups = cvode_->linear_setups();
+  } else if (imex_) {
+    s.steps = imex_->steps();
+    s.rhs_evals = imex_->rhs_evals();
+    s.error_test_failures = imex_->error_test_failures();
+    s.jacobian_evals = imex_->jacobian_evals();
+    s.linear_setups = imex_->linear_setups();
   } else {
     s.steps = erk_->steps();
     s.rhs_evals = erk_->rhs_evals();

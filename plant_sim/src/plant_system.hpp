@@ -50,6 +50,11 @@ class PlantSystem {
   // differences of ActuatorModel::derivatives (exact for the linear couplings up to rounding).
   Eigen::MatrixXd fast_jacobian(int i, const double* y, const std::vector<int>& idx) const;
   void advance_switching(std::uint64_t k);
+  // kArkImex: makes the stiff linear couplings J of the current
+  // regime active in fast_ (cached per regime; outside a linear regime, J at the current state).
+  void activate_fast_jacobian();
+  static int rhs_fast(double t, const double* y, double* yd, void* self) noexcept;
+  static void jac_fast(double* a, void* self) noexcept;
 
   std::vector<ActuatorModel*> acts_;
   int n_act_;
@@ -73,6 +78,8 @@ class PlantSystem {
   std::unique_ptr<ErkSolver> erk_;
   std::unique_ptr<ExponentialPartition> fast_;
   std::unique_ptr<MriSolver> mri_;
+  std::unique_ptr<ArkImexSolver> imex_;
+  long jac_version_ = -1;
   int mri_substeps_ = 1;
   long fallbacks_ = 0;
   std::vector<double> outs_;        // (acq_per_step_ + 1) x n_: states at the macro step's output points

@@ -6,8 +6,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -16,6 +18,7 @@ namespace phm::plant::detail {
 void CvodeDeleter::operator()(void* m) const { CVodeFree(&m); }
 void ErkDeleter::operator()(void* m) const { ERKStepFree(&m); }
 void MriDeleter::operator()(void* m) const { MRIStepFree(&m); }
+void ArkDeleter::operator()(void* m) const { ARKStepFree(&m); }
 void InnerStepperDeleter::operator()(void* s) const {
   auto st = static_cast<MRIStepInnerStepper>(s);
   MRIStepInnerStepper_Free(&st);
@@ -64,6 +67,13 @@ CvodeSolver::CvodeSolver(int n, RhsFn f, void* user, double t0, const double* y0
 }
 
 void CvodeSolver::reinit(double t, const double* y) {
+  const Counts c = current();
+  base_.steps += c.steps;
+  base_.rhs += c.rhs;
+  base_.etf += c.etf;
+  base_.jac += c.jac;
+  base_.setups += c.setups;
+  base_.nni += c.nni;
   std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
   check(CVodeReInit(mem_.get(), t, y_.get()), "CVodeReInit");
 }
@@ -75,23 +85,26 @@ void CvodeSolver::advance(double tout, double tstop, double* y) {
   std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
 }
 
-long CvodeSolver::steps() const {
-  long v = 0;
-  CVodeGetNumSteps(mem_.get(), &v);
-  return v;
-}
-long CvodeSolver::rhs_evals() const {
-  long v = 0, j = 0;
-  CVodeGetNumRhsEvals(mem_.get(), &v);
-  CVodeGetNumLinRhsEvals(mem_.get(), &j);  // finite-difference Jacobian columns
-  return v + j;
+CvodeSolver::Counts CvodeSolver::current() const {
+  Counts c;
+  long lin_rhs = 0;
+  CVodeGetNumSteps(mem_.get(), &c.steps);
+  CVodeGetNumRhsEvals(mem_.get(), &c.rhs);
+  CVodeGetNumLinRhsEvals(mem_.get(), &lin_rhs);  // finite-difference Jacobian columns
+  c.rhs += lin_rhs;
+  CVodeGetNumErrTestFails(mem_.get(), &c.etf);
+  CVodeGetNumJacEvals(mem_.get(), &c.jac);
+  CVodeGetNumLinSolvSetups(mem_.get(), &c.setups);
+  CVodeGetNumNonlinSolvIters(mem_.get(), &c.nni);
+  return c;
 }
 
-long CvodeSolver::error_test_failures() const {
-  long v = 0;
-  CVodeGetNumErrTestFails(mem_.get(), &v);
-  return v;
-}
+long CvodeSolver::steps() const { return base_.steps + current().steps; }
+long CvodeSolver::rhs_evals() const { return base_.rhs + current().rhs; }
+long CvodeSolver::error_test_failures() const { return base_.etf + current().etf; }
+long CvodeSolver::jacobian_evals() const { return base_.jac + current().jac; }
+long CvodeSolver::linear_setups() const { return base_.setups + current().setups; }
+long CvodeSolver::nonlinear_iters() const { return base_.nni + current().nni; }
 
 int ErkSolver::rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
   auto* s = static_cast<Shim*>(shim);
@@ -132,7 +145,8 @@ void ErkSolver::integrate_piece(double t0, double t1, double* y) {
 
 void ErkSolver::reset(double t, const double* y, double tstop) {
   std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
-  if (h_last_ > 0.0) check(ERKStepSetInitStep(mem_.get(), std::min(h_last_, tstop - t)), "ERKStepSetInitStep");
+  if (h_last_ > 0.0 && h_fixed_ == 0.0)
+    check(ERKStepSetInitStep(mem_.get(), std::min(h_last_, tstop - t)), "ERKStepSetInitStep");
   check(ERKStepReset(mem_.get(), t, y_.get()), "ERKStepReset");
   check(ERKStepSetStopTime(mem_.get(), tstop), "ERKStepSetStopTime");
 }
@@ -142,8 +156,14 @@ void ErkSolver::advance(double tout, double* y) {
   check(ERKStepEvolve(mem_.get(), tout, y_.get(), &tret, ARK_NORMAL), "ERKStepEvolve");
   double hc = 0.0;
   ERKStepGetCurrentStep(mem_.get(), &hc);
-  if (hc > 0.0) h_last_ = hc;
+  if (hc > 0.0 && h_fixed_ == 0.0) h_last_ = hc;
   std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
+}
+
+void ErkSolver::set_fixed_step(double h) {
+  if (h == h_fixed_) return;
+  check(ERKStepSetFixedStep(mem_.get(), h), "ERKStepSetFixedStep");
+  h_fixed_ = h;
 }
 
 long ErkSolver::steps() const {
@@ -249,6 +269,93 @@ long MriSolver::rhs_evals() const {
   long e = 0, i = 0;
   MRIStepGetNumRhsEvals(mem_.get(), &e, &i);
   return e + i;
+}
+
+}  // namespace phm::plant::detail
+
+namespace phm::plant::detail {
+
+int ArkImexSolver::rhs_e(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
+  auto* s = static_cast<Shim*>(shim);
+  return s->fe(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
+}
+int ArkImexSolver::rhs_i(double t, N_Vector y, N_Vector yd, void* shim) noexcept {
+  auto* s = static_cast<Shim*>(shim);
+  return s->fi(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), s->user);
+}
+int ArkImexSolver::jac(double, N_Vector, N_Vector, SUNMatrix j, void* shim, N_Vector, N_Vector, N_Vector) noexcept {
+  auto* s = static_cast<Shim*>(shim);
+  SUNMatZero(j);
+  s->jac(SUNDenseMatrix_Data(j), s->user);
+  return 0;
+}
+
+ArkImexSolver::ArkImexSolver(int n, RhsFn fe, RhsFn fi, JacFillFn jac_fill, void* user, double t0, const double* y0,
+                             double rtol, const std::vector<double>& atol, int order)
+    : n_(n), shim_{fe, fi, jac_fill, user}, ctx_(make_context()) {
+  y_ = make_vector(n, y0, ctx_.get());
+  atol_ = make_vector(n, atol.data(), ctx_.get());
+  mem_.reset(ARKStepCreate(&ArkImexSolver::rhs_e, &ArkImexSolver::rhs_i, t0, y_.get(), ctx_.get()));
+  if (!mem_) throw std::runtime_error("ARKStepCreate failed");
+  check(ARKStepSVtolerances(mem_.get(), rtol, atol_.get()), "ARKStepSVtolerances");
+  check(ARKStepSetUserData(mem_.get(), &shim_), "ARKStepSetUserData");
+  check(ARKStepSetOrder(mem_.get(), order), "ARKStepSetOrder");
+  a_.reset(SUNDenseMatrix(n, n, ctx_.get()));
+  ls_.reset(SUNLinSol_Dense(y_.get(), a_.get(), ctx_.get()));
+  if (!a_ || !ls_) throw std::runtime_error("dense matrix / linear solver creation failed");
+  check(ARKStepSetLinearSolver(mem_.get(), ls_.get(), a_.get()), "ARKStepSetLinearSolver");
+  check(ARKStepSetJacFn(mem_.get(), &ArkImexSolver::jac), "ARKStepSetJacFn");
+  check(ARKStepSetLinear(mem_.get(), 0), "ARKStepSetLinear");  // fi = J y, J constant
+  check(ARKStepSetJacEvalFrequency(mem_.get(), 1000000), "ARKStepSetJacEvalFrequency");
+  check(ARKStepSetMaxNumSteps(mem_.get(), 100000), "ARKStepSetMaxNumSteps");
+}
+
+void ArkImexSolver::reset(double t, const double* y, double tstop, bool jacobian_changed) {
+  std::memcpy(N_VGetArrayPointer(y_.get()), y, sizeof(double) * static_cast<std::size_t>(n_));
+  if (h_last_ > 0.0) check(ARKStepSetInitStep(mem_.get(), std::min(h_last_, tstop - t)), "ARKStepSetInitStep");
+  check(ARKStepReset(mem_.get(), t, y_.get()), "ARKStepReset");
+  check(ARKStepSetStopTime(mem_.get(), tstop), "ARKStepSetStopTime");
+  // J is re-read at the next linear-solver setup (forced at the first stage after a reset) only
+  // when its evaluation is due: make it due now if J changed, else never (it is constant).
+  if (jacobian_changed != jac_forced_) {
+    check(ARKStepSetJacEvalFrequency(mem_.get(), jacobian_changed ? 1 : 1000000), "ARKStepSetJacEvalFrequency");
+    jac_forced_ = jacobian_changed;
+  }
+}
+
+void ArkImexSolver::advance(double tout, double* y) {
+  double tret = 0.0;
+  check(ARKStepEvolve(mem_.get(), tout, y_.get(), &tret, ARK_NORMAL), "ARKStepEvolve");
+  double hc = 0.0;
+  ARKStepGetCurrentStep(mem_.get(), &hc);
+  if (hc > 0.0) h_last_ = hc;
+  std::memcpy(y, N_VGetArrayPointer(y_.get()), sizeof(double) * static_cast<std::size_t>(n_));
+}
+
+long ArkImexSolver::steps() const {
+  long v = 0;
+  ARKStepGetNumSteps(mem_.get(), &v);
+  return v;
+}
+long ArkImexSolver::rhs_evals() const {
+  long e = 0, i = 0;
+  ARKStepGetNumRhsEvals(mem_.get(), &e, &i);
+  return e + i;
+}
+long ArkImexSolver::error_test_failures() const {
+  long v = 0;
+  ARKStepGetNumErrTestFails(mem_.get(), &v);
+  return v;
+}
+long ArkImexSolver::jacobian_evals() const {
+  long v = 0;
+  ARKStepGetNumJacEvals(mem_.get(), &v);
+  return v;
+}
+long ArkImexSolver::linear_setups() const {
+  long v = 0;
+  ARKStepGetNumLinSolvSetups(mem_.get(), &v);
+  return v;
 }
 
 }  // namespace phm::plant::detail

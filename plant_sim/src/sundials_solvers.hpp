@@ -1,6 +1,7 @@
 // RAII wrappers over the SUNDIALS integrators the plant uses: CVODE BDF with a dense direct
 // solver (averaged level cross-check), ARKODE ERKStep (reference of the averaged level; switching
-// level, integrated from PWM edge to PWM edge) and ARKODE MRIStep with a custom inner stepper
+// level, integrated from PWM edge to PWM edge), ARKODE ARKStep IMEX with a dense direct solver
+// (averaged level, kArkImex) and ARKODE MRIStep with a custom inner stepper
 // that integrates a linear fast partition exactly (averaged level, kExponentialMri). Every SUNDIALS object is owned by a unique_ptr whose deleter is its C free
 // function; every call is checked and a failure throws std::runtime_error with the return code.
 #pragma once
@@ -27,6 +28,7 @@ struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(
 struct CvodeDeleter { void operator()(void* m) const; };
 struct ErkDeleter { void operator()(void* m) const; };
 struct MriDeleter { void operator()(void* m) const; };
+struct ArkDeleter { void operator()(void* m) const; };
 struct InnerStepperDeleter { void operator()(void* s) const; };
 
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
@@ -36,6 +38,7 @@ using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSol
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 using ErkPtr = std::unique_ptr<void, ErkDeleter>;
 using MriPtr = std::unique_ptr<void, MriDeleter>;
+using ArkPtr = std::unique_ptr<void, ArkDeleter>;
 using InnerStepperPtr = std::unique_ptr<void, InnerStepperDeleter>;
 
 void check(int rc, const char* call);
@@ -50,10 +53,17 @@ class CvodeSolver {
   long steps() const;
   long rhs_evals() const;
   long error_test_failures() const;
+  // Jacobian evaluations, linear-solver setups (LU factorisations), nonlinear iterations; all
+  // counters are cumulative over reinit() (CVodeReInit resets CVODE's own).
+  long jacobian_evals() const;
+  long linear_setups() const;
+  long nonlinear_iters() const;
 
  private:
   struct Shim { RhsFn f; void* user; };
   static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
+  struct Counts { long steps = 0, rhs = 0, etf = 0, jac = 0, setups = 0, nni = 0; };
+  Counts current() const;
   int n_;
   Shim shim_;
   ContextPtr ctx_;
@@ -61,6 +71,7 @@ class CvodeSolver {
   MatrixPtr a_;
   LinSolPtr ls_;
   CvodePtr mem_;
+  Counts base_;
 };
 
 class ErkSolver {
@@ -75,6 +86,8 @@ class ErkSolver {
   // tstop bounds the steps until the next discontinuity; outputs before it are interpolated.
   void reset(double t, const double* y, double tstop);
   void advance(double tout, double* y);
+  // h > 0: fixed steps of h (no error control) from the next reset on; 0: adaptive again.
+  void set_fixed_step(double h);
   long steps() const;
   long rhs_evals() const;
   long error_test_failures() const;
@@ -87,7 +100,44 @@ class ErkSolver {
   ContextPtr ctx_;
   VectorPtr y_, atol_;
   ErkPtr mem_;
+  double h_fixed_ = 0.0;
   double h_last_ = 0.0;
+};
+
+// Writes the (constant) Jacobian of the implicit part into a zeroed n x n column-major matrix.
+using JacFillFn = void (*)(double* a, void* user) noexcept;
+
+// ARKODE ARKStep additive Runge-Kutta (IMEX): y' = fe(t, y) + fi(t, y) with fi linear in y and a
+// time-independent Jacobian (ARKStepSetLinear), dense direct linear solver (SUNLinSol_Dense on a
+// SUNDenseMatrix) and a user Jacobian. order 3: ARK3(2)4L-SA, 4: ARK4(3)6L-SA, 5: ARK5(4)8L-SA.
+class ArkImexSolver {
+ public:
+  ArkImexSolver(int n, RhsFn fe, RhsFn fi, JacFillFn jac, void* user, double t0, const double* y0, double rtol,
+                const std::vector<double>& atol, int order);
+  // Restart at (t, y) after a discontinuity (one-step method: no history is lost); tstop bounds
+  // the steps. jacobian_changed: the implicit part's J differs from the last one read.
+  void reset(double t, const double* y, double tstop, bool jacobian_changed);
+  void advance(double tout, double* y);
+  long steps() const;
+  long rhs_evals() const;  // fe + fi evaluations
+  long error_test_failures() const;
+  long linear_setups() const;
+  long jacobian_evals() const;
+
+ private:
+  struct Shim { RhsFn fe; RhsFn fi; JacFillFn jac; void* user; };
+  static int rhs_e(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
+  static int rhs_i(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
+  static int jac(double t, N_Vector y, N_Vector fy, SUNMatrix j, void* shim, N_Vector, N_Vector, N_Vector) noexcept;
+  int n_;
+  Shim shim_;
+  ContextPtr ctx_;
+  VectorPtr y_, atol_;
+  MatrixPtr a_;
+  LinSolPtr ls_;
+  ArkPtr mem_;
+  double h_last_ = 0.0;
+  bool jac_forced_ = false;
 };
 
 // The fast partition of a multirate split f(t, y) = f_slow(t, y) + J y: MRIStep's inner problem

@@ -7,6 +7,9 @@
 //   phm_plant_sweep [--params F] [--seeds N] [--first-seed S] [--inverter averaged|switching]
 //                   [--model eq5|interturn|both] [--max 0.7] [--step 0.05] [--phase 0|1|2]
 //                   [--cosim] [--csv FILE] [--verbose] [--rtol R] [--reinit] [--cvode]
+//                   [--integrator auto|erk|cvode|mri|imex] [--imex-order 3|4|5] [--imex-full-jacobian]
+//                   [--fixed-erk N]
+//   phm_plant_sweep --compare [--integrator ...] [--rtol ...] [...]: a variant vs the default (features, RMS)
 //   phm_plant_sweep --qss-check [--seeds N] [--inverter ...]: quasi-steady fault loop vs full model
 //   phm_plant_sweep --validate [--max W_f] [--seeds N] [--model ...]: co-sim vs monolithic, tolerance
 //   refinement, energy residual and switching-vs-averaged RMS differences per seed.
@@ -15,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -156,6 +160,73 @@ int qss_check(const PlantParams& params, std::uint64_t first_seed, int seeds, In
   return 0;
 }
 
+// --compare: an averaged-level integrator variant against the default (kAuto), same seeds and
+// W_f (docs/plant-model.md, "Implicit and IMEX integrators"). Per case: the largest relative
+// change of the acquired phase RMS (3 phases, monitored actuator) and of the noise-free phase RMS
+// (both actuators), the change of f1 (relative), f2 and f3 (mA and relative to f1), fv
+// (relative), and the CPU time of each run.
+double acquired_rms(const std::vector<float>& v) {
+  double s = 0;
+  for (float x : v) s += static_cast<double>(x) * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+int compare(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf_max, double wf_step,
+            const std::vector<FaultModel>& models, const SolverOptions& variant) {
+  std::printf("# variant vs default kAuto; max over phases of |relative change|\n");
+  std::printf("%9s %5s %5s %10s %10s %10s %9s %9s %10s %10s %9s %9s\n", "model", "W_f", "seed", "dRMSacq%",
+              "dRMStrue%", "df1%", "df2[mA]", "df3[mA]", "df23/f1%", "dfv%", "cpu_def", "cpu_var");
+  double worst_acq = 0, worst_true = 0, worst_f1 = 0, worst_f23 = 0, worst_fv = 0, cpu_d = 0, cpu_v = 0;
+  const int n_wf = static_cast<int>(std::floor(wf_max / wf_step + 1e-9)) + 1;
+  for (FaultModel fm : models) {
+    for (int w = 0; w < n_wf; ++w) {
+      for (int s = 0; s < seeds; ++s) {
+        HealthState mon;
+        mon.fault_ratio[0] = w * wf_step;
+        TestOptions o;
+        o.seed = first_seed + static_cast<std::uint64_t>(s);
+        o.fault_model = fm;
+        auto cpu = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
+        double c0 = cpu();
+        const PairTestResult d = run_pair_test(params, mon, HealthState{}, o);
+        const double cd = cpu() - c0;
+        o.solver = variant;
+        c0 = cpu();
+        const PairTestResult v = run_pair_test(params, mon, HealthState{}, o);
+        const double cv = cpu() - c0;
+        cpu_d += cd;
+        cpu_v += cv;
+        double d_acq = 0, d_true = 0;
+        const std::vector<float>* pd[3] = {&d.monitored.i_a, &d.monitored.i_b, &d.monitored.i_c};
+        const std::vector<float>* pv[3] = {&v.monitored.i_a, &v.monitored.i_b, &v.monitored.i_c};
+        for (std::size_t j = 0; j < 3; ++j) {
+          d_acq = std::max(d_acq, std::abs(acquired_rms(*pv[j]) / acquired_rms(*pd[j]) - 1));
+          d_true = std::max({d_true,
+                             std::abs(v.monitored_truth.phase_current_rms_a[j] / d.monitored_truth.phase_current_rms_a[j] - 1),
+                             std::abs(v.opposing_truth.phase_current_rms_a[j] / d.opposing_truth.phase_current_rms_a[j] - 1)});
+        }
+        const Features fd = features(d.monitored), fv = features(v.monitored);
+        const double df1 = fv.f1 / fd.f1 - 1;
+        const double df23 = std::max(std::abs(fv.f2 - fd.f2), std::abs(fv.f3 - fd.f3)) / fd.f1;
+        const double dfv = fd.fv > 0 ? fv.fv / fd.fv - 1 : 0.0;
+        worst_acq = std::max(worst_acq, d_acq);
+        worst_true = std::max(worst_true, d_true);
+        worst_f1 = std::max(worst_f1, std::abs(df1));
+        worst_f23 = std::max(worst_f23, df23);
+        worst_fv = std::max(worst_fv, std::abs(dfv));
+        std::printf("%9s %5.2f %5llu %10.5f %10.5f %10.5f %9.3f %9.3f %10.5f %10.3f %9.3f %9.3f\n",
+                    fm == FaultModel::kPaperEq5 ? "eq5" : "interturn", mon.fault_ratio[0],
+                    static_cast<unsigned long long>(o.seed), 100 * d_acq, 100 * d_true, 100 * df1,
+                    1e3 * (fv.f2 - fd.f2), 1e3 * (fv.f3 - fd.f3), 100 * df23, 100 * dfv, cd, cv);
+        std::fflush(stdout);
+      }
+    }
+  }
+  std::printf("# worst: acquired RMS %.5f %%, true RMS %.5f %%, f1 %.5f %%, f2/f3 %.5f %% of f1, fv %.3f %%; "
+              "CPU variant / default %.2f\n",
+              100 * worst_acq, 100 * worst_true, 100 * worst_f1, 100 * worst_f23, 100 * worst_fv, cpu_v / cpu_d);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,6 +237,9 @@ int main(int argc, char** argv) {
     double wf_max = 0.7, wf_step = 0.05;
     InverterLevel inverter = InverterLevel::kAveraged;
     bool cosim = false, verbose = false, reinit = false, do_validate = false, use_cvode = false, do_qss = false;
+    AveragedIntegrator integrator = AveragedIntegrator::kAuto;
+    int imex_order = SolverOptions{}.imex_order, fixed_erk = 0;
+    bool imex_full = false, do_compare = false;
     double rtol = SolverOptions{}.rtol;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -188,6 +262,19 @@ int main(int argc, char** argv) {
       else if (a == "--reinit") reinit = true;
       else if (a == "--cvode") use_cvode = true;
       else if (a == "--rtol") rtol = std::stod(next());
+      else if (a == "--imex-order") imex_order = std::stoi(next());
+      else if (a == "--fixed-erk") fixed_erk = std::stoi(next());
+      else if (a == "--imex-full-jacobian") imex_full = true;
+      else if (a == "--compare") do_compare = true;
+      else if (a == "--integrator") {
+        const std::string v = next();
+        if (v == "auto") integrator = AveragedIntegrator::kAuto;
+        else if (v == "erk") integrator = AveragedIntegrator::kArkodeErk;
+        else if (v == "cvode") integrator = AveragedIntegrator::kCvodeBdf;
+        else if (v == "mri") integrator = AveragedIntegrator::kExponentialMri;
+        else if (v == "imex") integrator = AveragedIntegrator::kArkImex;
+        else throw std::invalid_argument("--integrator auto|erk|cvode|mri|imex");
+      }
       else if (a == "--inverter") {
         const std::string v = next();
         if (v == "averaged") inverter = InverterLevel::kAveraged;
@@ -202,6 +289,16 @@ int main(int argc, char** argv) {
     if (model == "interturn" || model == "both") models.push_back(FaultModel::kInterTurn);
     if (models.empty()) throw std::invalid_argument("--model eq5|interturn|both");
     if (do_qss) return qss_check(params, first_seed, seeds, inverter);
+    if (do_compare) {
+      SolverOptions v;
+      v.averaged = use_cvode ? AveragedIntegrator::kCvodeBdf : integrator;
+      v.rtol = rtol;
+      v.reinit_each_macro_step = reinit;
+      v.imex_order = imex_order;
+      v.imex_actuator_jacobian = imex_full;
+      v.erk_fixed_steps_per_macro_step = fixed_erk;
+      return compare(params, first_seed, seeds, wf_max, wf_step, models, v);
+    }
     if (do_validate) {
       for (FaultModel fm : models) validate(params, first_seed, seeds, wf_max, fm);
       return 0;
@@ -232,17 +329,22 @@ int main(int argc, char** argv) {
           o.fault_model = fm;
           o.solver.rtol = rtol;
           o.solver.reinit_each_macro_step = reinit;
-          if (use_cvode) o.solver.averaged = AveragedIntegrator::kCvodeBdf;
+          o.solver.averaged = use_cvode ? AveragedIntegrator::kCvodeBdf : integrator;
+          o.solver.imex_order = imex_order;
+          o.solver.imex_actuator_jacobian = imex_full;
+          o.solver.erk_fixed_steps_per_macro_step = fixed_erk;
           o.execution = cosim ? ExecutionMode::kCoSimulation : ExecutionMode::kMonolithic;
           const PairTestResult r = run_pair_test(params, mon, HealthState{}, o);
           const Features f = features(r.monitored);
           if (verbose)
             std::printf("#  seed %llu: ambient %.1f C, load %.0f N at %.4f s; mon force %.0f N speed %.1f rad/s "
-                        "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld err-fails %ld; wall %.3f s\n",
+                        "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld err-fails %ld jac %ld "
+                        "lsetups %ld; wall %.3f s\n",
                         static_cast<unsigned long long>(o.seed), r.ambient_temp_c, r.load.force_n, r.load.time_s,
                         r.monitored_truth.mean_rod_force_n, r.monitored_truth.mean_motor_speed_rad_s,
                         r.monitored_truth.rms_position_error_m, r.opposing_truth.mean_rod_force_n, r.stats.steps,
-                        r.stats.rhs_evals, r.stats.restarts, r.stats.error_test_failures, r.wall_time_s);
+                        r.stats.rhs_evals, r.stats.restarts, r.stats.error_test_failures, r.stats.jacobian_evals,
+                        r.stats.linear_setups, r.wall_time_s);
           acc.f1 += f.f1 / seeds;
           acc.f2 += f.f2 / seeds;
           acc.f3 += f.f3 / seeds;

@@ -449,5 +449,46 @@ TEST(PairTest, ExponentialPartitionEnergyBalanceClosesWithinOnePercent) {
   EXPECT_LT(r.stats.erk_fallback_macro_steps, 200);  // most macro steps ran on the exponential partition
 }
 
+// The IMEX alternative (kArkImex: ARKStep, stiff linear couplings implicit with a dense direct
+// solver) against the default, on the acquired phase RMS and the noise-free RMS of both
+// actuators, healthy and faulted (docs/plant-model.md, "Implicit and IMEX integrators").
+TEST(PairTest, ArkImexMatchesTheDefaultOnThePhaseRms) {
+  const struct { std::uint64_t seed; double wf; bool full_jacobian; double rtol; } cases[] = {
+      {2, 0.0, false, 1e-4}, {3, 0.6, false, 1e-4}, {3, 0.6, true, 1e-2}};
+  for (const auto& c : cases) {
+    TestOptions o;
+    o.seed = c.seed;
+    const PairTestResult a = run_pair_test(default_params(), faulted(c.wf), HealthState{}, o);
+    o.solver.averaged = AveragedIntegrator::kArkImex;
+    o.solver.imex_actuator_jacobian = c.full_jacobian;
+    o.solver.rtol = c.rtol;
+    const PairTestResult b = run_pair_test(default_params(), faulted(c.wf), HealthState{}, o);
+    EXPECT_GT(b.stats.linear_setups, 0);
+    EXPECT_GT(b.stats.jacobian_evals, 0);
+    const std::vector<float>* pa[3] = {&a.monitored.i_a, &a.monitored.i_b, &a.monitored.i_c};
+    const std::vector<float>* pb[3] = {&b.monitored.i_a, &b.monitored.i_b, &b.monitored.i_c};
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_NEAR(b.monitored_truth.phase_current_rms_a[j] / a.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3)
+          << "seed " << c.seed << " phase " << j;
+      EXPECT_NEAR(b.opposing_truth.phase_current_rms_a[j] / a.opposing_truth.phase_current_rms_a[j], 1.0, 1e-3)
+          << "seed " << c.seed << " phase " << j;
+      EXPECT_NEAR(rms(*pb[j]) / rms(*pa[j]), 1.0, 1e-3) << "seed " << c.seed << " phase " << j;
+    }
+  }
+}
+
+// Experiment kept selectable: fixed ERK steps before the acquisition window (7 per macro step,
+// 71 us: 6 was measured unstable). The window itself is unchanged in method; the RMS must agree.
+TEST(PairTest, FixedStepErkBeforeTheWindowKeepsThePhaseRms) {
+  TestOptions o;
+  o.seed = 4;
+  const PairTestResult a = run_pair_test(default_params(), faulted(0.3), HealthState{}, o);
+  o.solver.erk_fixed_steps_per_macro_step = 7;
+  const PairTestResult b = run_pair_test(default_params(), faulted(0.3), HealthState{}, o);
+  EXPECT_LT(b.stats.rhs_evals, a.stats.rhs_evals);
+  for (std::size_t j = 0; j < 3; ++j)
+    EXPECT_NEAR(b.monitored_truth.phase_current_rms_a[j] / a.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3);
+}
+
 }  // namespace
 }  // namespace phm::plant

@@ -49,7 +49,12 @@ struct HealthState {
 //   noise-free RMS agrees with kArkodeErk to <= 1e-4 in most tests, but in a low-load test (seed
 //   22: a step load that nearly unloads the monitored actuator) it was 3.6 % off at n = 2 and
 //   converged only at n = 4, where it is no faster than kAuto. Same quasi-steady reduction as kAuto.
-enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri };
+// kArkImex (measured alternative, not the default; docs/plant-model.md "Implicit and IMEX
+//   integrators"): ARKODE ARKStep additive RK, the same stiff linear couplings J x as
+//   kExponentialMri implicit (ARKStepSetLinear, Jacobian J supplied, SUNLinSol_Dense), the rest
+//   f(x) - J x explicit; adaptive, restarted at every controller sample like ERK. Same quasi-steady
+//   reduction as kAuto. Order: SolverOptions::imex_order.
+enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri, kArkImex };
 
 struct SolverOptions {
   AveragedIntegrator averaged = AveragedIntegrator::kAuto;
@@ -63,6 +68,16 @@ struct SolverOptions {
   // halving the slow step changed the phase RMS by < 0.1 % in every case tried (test
   // ExponentialMriConvergesUnderSlowStepHalving).
   int mri_slow_steps_per_macro_step = 4;
+  // kArkImex: 3 (ARK3(2)4L-SA), 4 (ARK4(3)6L-SA) or 5 (ARK5(4)8L-SA).
+  int imex_order = 3;
+  // kArkImex: false: J = the stiff linear couplings (block diagonal per actuator: electrical 9 x 9,
+  // backlash 3 x 3; constant per regime). true: J = each actuator's whole 16 x 16 Jacobian at the
+  // start of every macro step (central differences; a W-method-like linearisation).
+  bool imex_actuator_jacobian = false;
+  // kAuto / kArkodeErk, experiment: > 0 integrates every macro step before the acquisition window
+  // (after the first erk_fixed_from_s seconds) with this many fixed ERK steps (no error control).
+  int erk_fixed_steps_per_macro_step = 0;
+  double erk_fixed_from_s = 0.05;
 };
 
 struct TestOptions {
@@ -119,6 +134,8 @@ struct SolverStats {
   long restarts = 0;
   long error_test_failures = 0;
   long erk_fallback_macro_steps = 0;  // kExponentialMri / kAuto: macro steps redone by the reference ERK
+  long jacobian_evals = 0;            // kCvodeBdf, kArkImex
+  long linear_setups = 0;             // kCvodeBdf, kArkImex: LU factorisations of I - gamma J
 };
 
 struct PairTestResult {
