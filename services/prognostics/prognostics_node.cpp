@@ -75,11 +75,15 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     }
     if (!tracks_.empty()) spdlog::info("restored {} actuators", tracks_.size());
   }
+  // The state of a batch is written in one transaction after the batch (flush): one commit, and one
+  // serialisation of a track, per batch instead of per sample.
   rt_.on_trigger(features_.condition(), [this] {
     features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
+    flush();
   });
   rt_.on_trigger(anomaly_.condition(), [this] {
     anomaly_.reader().take_batch([this](const phm_AnomalyStatus& s, const dds_sample_info_t&) { on_anomaly(s); });
+    flush();
   });
 }
 
@@ -88,13 +92,26 @@ void PrognosticsNode::reject(const std::string& actuator, const std::string& key
   log_.warn(key, "rejected sample of '" + actuator + "': " + key + ": " + why);
 }
 
-void PrognosticsNode::save(const std::string& actuator, const ActuatorTrack& t, std::optional<uint64_t> processed_test) {
+void PrognosticsNode::save(const std::string& actuator, const ActuatorTrack&, std::optional<uint64_t> processed_test) {
   if (!store_) return;
-  const std::string blob = t.serialize();
+  dirty_.insert(actuator);
+  if (processed_test) processed_in_batch_.emplace(actuator, *processed_test);
+}
+
+void PrognosticsNode::flush() {
+  if (!store_ || dirty_.empty()) return;
+  std::vector<std::pair<const std::string*, std::string>> blobs;
+  for (const std::string& a : dirty_) blobs.emplace_back(&a, tracks_.at(a).serialize());
   store_->transaction([&] {
-    store_->put(kNs, actuator, blob);
-    if (processed_test) store_->mark_processed(kNsFeature, actuator, *processed_test);
+    for (const auto& [actuator, blob] : blobs) store_->put(kNs, *actuator, blob);
+    for (const auto& [actuator, test_id] : processed_in_batch_) store_->mark_processed(kNsFeature, actuator, test_id);
   });
+  dirty_.clear();
+  processed_in_batch_.clear();
+}
+
+bool PrognosticsNode::processed(const std::string& actuator, uint64_t test_id) const {
+  return processed_in_batch_.count({actuator, test_id}) > 0 || store_->processed(kNsFeature, actuator, test_id);
 }
 
 void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o) {
@@ -161,7 +178,7 @@ void PrognosticsNode::on_feature(const phm_FeatureSample& s, const dds_sample_in
   rt_.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
   if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
-  if (store_ && store_->processed(kNsFeature, actuator, s.test_id)) {
+  if (store_ && processed(actuator, s.test_id)) {
     if (info.source_timestamp < started_) return;  // the transient-local replay after a restart: done already
     return reject(actuator, "repeated_test_id", "test id " + std::to_string(s.test_id) + " already processed");
   }

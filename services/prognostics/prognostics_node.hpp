@@ -15,6 +15,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
+#include <utility>
 
 namespace phm::prognostics {
 
@@ -37,13 +39,20 @@ class PrognosticsNode {
   void on_anomaly(const phm_AnomalyStatus& s);
   void handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r);
   void publish(const std::string& actuator, const TrackOutput& o);
+  // Marks the track for the batch's transaction (flush), with the feature's test id when it consumed one.
   void save(const std::string& actuator, const ActuatorTrack& t, std::optional<uint64_t> processed_test);
+  // One transaction for the batch just handled, after its publications: the touched tracks and the
+  // processed test ids (publish, then record, as per sample before).
+  void flush();
+  bool processed(const std::string& actuator, uint64_t test_id) const;
   void reject(const std::string& actuator, const std::string& key, const std::string& why);
 
   service::ServiceRuntime& rt_;
   PrognosticsNodeConfig config_;
   std::unique_ptr<state::StateStore> store_;
   std::map<std::string, ActuatorTrack> tracks_;
+  std::set<std::string> dirty_;                                      // tracks changed in this batch
+  std::set<std::pair<std::string, uint64_t>> processed_in_batch_;    // feature test ids of this batch
   dds_time_t started_;
   service::RateLimitedLog log_;
   dds::Subscription<phm_FeatureSample> features_;
