@@ -3,9 +3,12 @@
 //
 // Replays recorded acquisition windows for N actuators through the real phm-feature, phm-anomaly and
 // phm-prognostics processes on loopback DDS and measures, in one run:
-//  - the sustained rate (windows/s) at which features, anomaly statuses and RUL estimates come out;
+//  - the sustained rate (windows/s) at which features, anomaly statuses and RUL estimates come out, and
+//    end_to_end_windows_per_s: all windows over the time from the first write to the last output of
+//    the last stage (the whole chain, every prediction to end of life included);
 //  - the latency from a window's publication to its feature, anomaly status and RUL estimate (p50, p99),
-//    on this host's one clock (the bench publishes and receives);
+//    on this host's one clock (the bench publishes and receives); the first RUL estimate of each
+//    actuator (the particle filter's initialisation) is reported apart from the later ones;
 //  - each service's CPU time per window (/proc/PID/stat utime+stime) and peak memory (VmHWM).
 // The windows are one degrading life of the plant model (W_f of phase a from 0 to 0.6 over the life,
 // seeded §4.1 variations), recorded once with plant::run_pair_test into --record (a file in the build
@@ -14,12 +17,14 @@
 //
 //   phm-pipeline-bench --bin DIR --dds-config URI [--domain 79] [--actuators 20] [--life 60]
 //                      [--stage feature|chain] [--rate 0 (max) | windows/s] [--json out.json]
+//                      [--stall-at S --stall-for 1.5]   (phm-feature SIGSTOPped for a while)
 #include "recorded_life.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/service.hpp"
 #include "phm/plant_sim/pair_test.hpp"
 #include "phm/plant_sim/params.hpp"
 
+#include <malloc.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -108,11 +113,17 @@ struct Options {
   double rate = 0.0;
   std::string json_file;
   double timeout_s = 300.0;
+  double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
+  double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The writer serialises a 180 kB sample per write: keep those allocations on the heap (see
+  // services/feature/main.cpp) so that the bench's writer is not slowed by page faults.
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  mallopt(M_TRIM_THRESHOLD, 32 << 20);
   service::ShutdownSignals signals;
   Options o;
   o.common.domain = 79;
@@ -126,6 +137,8 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate, "windows/s offered (0: as fast as the writer goes)");
   app.add_option("--json", o.json_file, "write the figures as JSON");
   app.add_option("--timeout", o.timeout_s, "seconds to wait for the outputs");
+  app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
+  app.add_option("--stall-for", o.stall_for_s, "seconds phm-feature stays stopped");
   PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-pipeline-bench", [&] {
     service::setup_logging("phm-pipeline-bench", o.common.log_level);
@@ -176,6 +189,7 @@ int main(int argc, char** argv) {
     for (std::size_t a = 0; a < ids.size(); ++a) index[ids[a]] = a;
     std::atomic<bool> done_publishing{false};
     Clock::time_point t_start = Clock::now();
+    Clock::time_point t_published{};
     std::thread publisher([&] {
       t_start = Clock::now();
       std::size_t n = 0;
@@ -205,9 +219,21 @@ int main(int argc, char** argv) {
           }
         }
       }
+      t_published = Clock::now();
       done_publishing = true;
     });
 
+    // A stalled consumer: phm-feature stopped while the writer goes on (docs/reliability.md, "Memory
+    // under the flood": the bounded reader holds the writer back instead of growing).
+    std::thread staller;
+    if (o.stall_at_s > 0.0) {
+      staller = std::thread([&] {
+        std::this_thread::sleep_for(std::chrono::duration<double>(o.stall_at_s));
+        kill(pids.at("phm-feature"), SIGSTOP);
+        std::this_thread::sleep_for(std::chrono::duration<double>(o.stall_for_s));
+        kill(pids.at("phm-feature"), SIGCONT);
+      });
+    }
     struct Stage {
       std::vector<double> latency_ms;
       Clock::time_point last{};
@@ -215,12 +241,21 @@ int main(int argc, char** argv) {
     };
     Stage fs, as, rs;
     uint64_t rul_first_test = 0;
+    // The first estimate of an actuator initialises its particle filter on the whole history: its
+    // latency is reported apart from the others'.
+    std::vector<bool> had_rul(o.actuators, false);
+    std::vector<double> rul_first_ms, rul_later_ms;
     auto arrive = [&](Stage& st, const char* actuator, uint64_t test_id) {
       const auto now = Clock::now();
       const auto it = index.find(actuator);
       if (it == index.end() || test_id == 0 || test_id > life.size()) return;
       if (&st == &rs && rul_first_test == 0) rul_first_test = test_id;
-      st.latency_ms.push_back(std::chrono::duration<double, std::milli>(now - published[it->second * life.size() + test_id - 1]).count());
+      const double ms = std::chrono::duration<double, std::milli>(now - published[it->second * life.size() + test_id - 1]).count();
+      if (&st == &rs) {
+        (had_rul[it->second] ? rul_later_ms : rul_first_ms).push_back(ms);
+        had_rul[it->second] = true;
+      }
+      st.latency_ms.push_back(ms);
       st.last = now;
       ++st.count;
     };
@@ -241,6 +276,7 @@ int main(int argc, char** argv) {
       if (done_publishing && outputs_done && Clock::now() - quiet_since > 2s) break;
     }
     publisher.join();
+    if (staller.joinable()) staller.join();
     std::map<std::string, ProcStat> cpu1;
     for (const auto& [s, pid] : pids) cpu1[s] = proc_stat(pid);
     for (const auto& [s, pid] : pids) {
@@ -262,11 +298,25 @@ int main(int argc, char** argv) {
     j["samples_per_channel"] = samples;
     j["window_bytes"] = 9 * samples * sizeof(float);
     j["offered_rate"] = o.rate;
+    if (o.stall_at_s > 0.0) j["stall"] = {{"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
+    // The whole chain: every window through every stage, from the first write to the last output.
+    {
+      Clock::time_point last = fs.last;
+      if (o.stage == "chain") last = std::max({fs.last, as.last, rs.last});
+      const double s = std::chrono::duration<double>(last - t_start).count();
+      j["end_to_end_windows_per_s"] = s > 0 ? static_cast<double>(total) / s : 0.0;
+      j["publish_s"] = std::chrono::duration<double>(t_published - t_start).count();
+    }
     for (auto [name, st] : {std::pair<const char*, Stage*>{"feature", &fs}, {"anomaly", &as}, {"rul", &rs}}) {
       if (o.stage == "feature" && std::string(name) != "feature") continue;
       j[name] = {{"count", st->count}, {"per_s", rate_of(*st)}, {"latency_p50_ms", percentile(st->latency_ms, 0.50)},
                  {"latency_p99_ms", percentile(st->latency_ms, 0.99)}};
+    }
+    if (o.stage == "chain") {
+      j["rul"]["first_estimate_latency_p50_ms"] = percentile(rul_first_ms, 0.50);
+      j["rul"]["first_estimate_latency_max_ms"] = percentile(rul_first_ms, 1.0);
+      j["rul"]["later_estimates_latency_p99_ms"] = percentile(rul_later_ms, 0.99);
     }
     for (const auto& [s, pid] : pids) {
       j["services"][s] = {{"cpu_s", cpu1[s].cpu_s - cpu0[s].cpu_s},

@@ -8,10 +8,13 @@ OUT="@CMAKE_CURRENT_BINARY_DIR@"
 CONF="file://@PROJECT_SOURCE_DIR@/deploy/dds/cyclone-loopback.xml"
 N="${1:-20}"
 LIFE="${2:-200}"
+TAG="${3:-$N}"
 DOMAIN=79
 REC="$OUT/life-$LIFE.bin"
-B="$BIN/phm-pipeline-bench --bin $BIN --dds-config $CONF --domain $DOMAIN --record $REC --life $LIFE --log-level warn"
-echo "load before: $(cat /proc/loadavg)"
+SVC="${SERVICES_BIN:-$BIN}"
+B="$BIN/phm-pipeline-bench --bin $SVC --dds-config $CONF --domain $DOMAIN --record $REC --life $LIFE --log-level warn"
+echo "load before: $(cat /proc/loadavg); services from $SVC"
+if [ -z "${NO_DDSPERF:-}" ]; then
 # The transport alone: ddsperf on the same loopback config, samples of one window's size.
 BYTES=$(( 9 * 5000 * 4 ))
 export CYCLONEDDS_URI="$CONF"
@@ -30,9 +33,10 @@ echo "ddsperf throughput (kS/s per second of the run):"
 grep -o 'rate [0-9.]* kS/s' "$OUT/ddsperf-sub.txt" | tail -5 | tr '\n' ' '; echo
 echo "ddsperf round trip (ping-pong, $BYTES B):"
 grep ' mean ' "$OUT/ddsperf-ping.txt" | tail -2
+fi
 # The pipeline.
-$B --stage feature --actuators "$N" --json "$OUT/feature-max.json" > /dev/null
-$B --stage chain --actuators "$N" --json "$OUT/chain-max.json" > /dev/null
-$B --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100.json" > /dev/null
-for f in feature-max chain-max chain-100; do echo "== $f"; cat "$OUT/$f.json"; done
+$B --stage feature --actuators "$N" --json "$OUT/feature-max-$TAG.json" > /dev/null
+$B --stage chain --actuators "$N" --json "$OUT/chain-max-$TAG.json" > /dev/null
+$B --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100-$TAG.json" > /dev/null
+for f in feature-max chain-max chain-100; do echo "== $f-$TAG"; cat "$OUT/$f-$TAG.json"; done
 echo "load after: $(cat /proc/loadavg)"
