@@ -18,6 +18,7 @@
 //   phm-pipeline-bench --bin DIR --dds-config URI [--domain 79] [--actuators 20] [--life 60]
 //                      [--stage feature|chain] [--rate 0 (max) | windows/s] [--json out.json]
 //                      [--stall-at S --stall-for 1.5]   (phm-feature SIGSTOPped for a while)
+//                      [--writers N]                    (N threads write, each a share of the actuators)
 #include "recorded_life.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/service.hpp"
@@ -113,6 +114,7 @@ struct Options {
   double rate = 0.0;
   std::string json_file;
   double timeout_s = 300.0;
+  std::size_t writers = 1;
   double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
   double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
 };
@@ -137,6 +139,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate, "windows/s offered (0: as fast as the writer goes)");
   app.add_option("--json", o.json_file, "write the figures as JSON");
   app.add_option("--timeout", o.timeout_s, "seconds to wait for the outputs");
+  app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators)")->check(CLI::Range(1, 8));
   app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
   app.add_option("--stall-for", o.stall_for_s, "seconds phm-feature stays stopped");
   PHM_CLI_PARSE(app, argc, argv);
@@ -190,11 +193,15 @@ int main(int argc, char** argv) {
     std::atomic<bool> done_publishing{false};
     Clock::time_point t_start = Clock::now();
     Clock::time_point t_published{};
-    std::thread publisher([&] {
-      t_start = Clock::now();
+    // --writers N: N threads write, thread w the actuators a = w (mod N), each in test order, so every
+    // actuator's windows still arrive in order. The rate, when given, is the total over the threads.
+    std::atomic<std::size_t> writers_done{0};
+    t_start = Clock::now();
+    auto write_share = [&](std::size_t w) {
       std::size_t n = 0;
       for (std::size_t k = 0; k < life.size(); ++k) {
         for (std::size_t a = 0; a < o.actuators; ++a, ++n) {
+          if (a % o.writers != w) continue;
           if (o.rate > 0.0) {
             std::this_thread::sleep_until(t_start + std::chrono::duration_cast<Clock::duration>(
                                                         std::chrono::duration<double>(static_cast<double>(n) / o.rate)));
@@ -219,9 +226,13 @@ int main(int argc, char** argv) {
           }
         }
       }
-      t_published = Clock::now();
-      done_publishing = true;
-    });
+      if (writers_done.fetch_add(1) + 1 == o.writers) {
+        t_published = Clock::now();
+        done_publishing = true;
+      }
+    };
+    std::vector<std::thread> publishers;
+    for (std::size_t w = 0; w < o.writers; ++w) publishers.emplace_back(write_share, w);
 
     // A stalled consumer: phm-feature stopped while the writer goes on (docs/reliability.md, "Memory
     // under the flood": the bounded reader holds the writer back instead of growing).
@@ -275,7 +286,7 @@ int main(int argc, char** argv) {
       const bool outputs_done = fs.count >= total && (o.stage == "feature" || as.count >= total);
       if (done_publishing && outputs_done && Clock::now() - quiet_since > 2s) break;
     }
-    publisher.join();
+    for (std::thread& t : publishers) t.join();
     if (staller.joinable()) staller.join();
     std::map<std::string, ProcStat> cpu1;
     for (const auto& [s, pid] : pids) cpu1[s] = proc_stat(pid);
@@ -298,6 +309,7 @@ int main(int argc, char** argv) {
     j["samples_per_channel"] = samples;
     j["window_bytes"] = 9 * samples * sizeof(float);
     j["offered_rate"] = o.rate;
+    j["writers"] = o.writers;
     if (o.stall_at_s > 0.0) j["stall"] = {{"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
     // The whole chain: every window through every stage, from the first write to the last output.
