@@ -247,6 +247,7 @@ int main(int argc, char** argv) {
     }
     struct Stage {
       std::vector<double> latency_ms;
+      std::map<std::size_t, double> by_window;  // window index -> latency of its first arrival
       Clock::time_point last{};
       std::size_t count = 0;
     };
@@ -267,6 +268,7 @@ int main(int argc, char** argv) {
         had_rul[it->second] = true;
       }
       st.latency_ms.push_back(ms);
+      st.by_window.emplace(it->second * life.size() + test_id - 1, ms);
       st.last = now;
       ++st.count;
     };
@@ -326,6 +328,18 @@ int main(int argc, char** argv) {
                  {"latency_p99_ms", percentile(st->latency_ms, 0.99)}};
     }
     if (o.stage == "chain") {
+      // Where the time goes, per window: from its feature to its status (phm-anomaly's hop) and from
+      // its status to its estimate (phm-prognostics' hop), on the bench's one clock.
+      auto hop = [&](const Stage& from, const Stage& to) {
+        std::vector<double> d;
+        for (const auto& [w, ms] : to.by_window) {
+          const auto f = from.by_window.find(w);
+          if (f != from.by_window.end()) d.push_back(ms - f->second);
+        }
+        return nlohmann::json{{"p50_ms", percentile(d, 0.50)}, {"p99_ms", percentile(d, 0.99)}, {"max_ms", percentile(d, 1.0)}};
+      };
+      j["hops"]["feature_to_anomaly"] = hop(fs, as);
+      j["hops"]["anomaly_to_rul"] = hop(as, rs);
       j["rul"]["first_estimate_latency_p50_ms"] = percentile(rul_first_ms, 0.50);
       j["rul"]["first_estimate_latency_max_ms"] = percentile(rul_first_ms, 1.0);
       j["rul"]["later_estimates_latency_p99_ms"] = percentile(rul_later_ms, 0.99);
