@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 namespace phm::eval {
@@ -69,7 +70,82 @@ TEST(EvalConfiguration, TheServicesConfigurationsAreUsedAndRefusalsExplained) {
   EXPECT_EQ(f1.anomaly.detector.kind, anomaly::DetectorKind::kParticleFilter);
   EXPECT_FALSE(f1.prognostics_json.contains("threshold")) << "f1 takes the service's per-feature default threshold";
   EXPECT_NE(f1.prognostics.prognoser.hazard.upper, fv.prognostics.prognoser.hazard.upper);
+  // fv's scale settings (log, its health map) stay with fv; f1 is prognosed in its own, linear scale.
+  EXPECT_EQ(fv.prognostics.prognoser.scale, prognostics::FeatureScale::kLog);
+  EXPECT_FALSE(fv.prognostics.prognoser.health_map.empty());
+  EXPECT_EQ(f1.prognostics.prognoser.scale, prognostics::FeatureScale::kLinear);
+  EXPECT_TRUE(f1.prognostics.prognoser.health_map.empty());
   EXPECT_THROW(make_configuration(dir, "fv", "pf"), service::ConfigError);  // its Eq. 19 map is not monotone
+}
+
+}  // namespace
+}  // namespace phm::eval
+
+namespace phm::eval {
+namespace {
+
+TEST(EvalRecords, ALifeRecordReadsBackBitForBitAndMalformedOnesAreRefused) {
+  LifeResult life;
+  life.dataset = "rec";
+  life.actuators = {"ema_l1", "ema_l2"};
+  life.winding_fault = {true, false};
+  life.magnet_health = {1.0, 0.7};
+  life.t_eol_h = 0.1 + 0.2;  // not a short decimal
+  life.final_hours = 312.5;
+  life.plant_failures = 1;
+  life.first_plant_error = "test 3: \"quoted\"";
+  for (std::uint64_t i = 1; i <= 3; ++i) {
+    TestRecord t;
+    t.test_id = i;
+    t.flight_hours = std::nextafter(1.0 / 3.0 * static_cast<double>(i), 10.0);
+    t.monitored = static_cast<int>(i % 2);
+    t.post_flight = i == 2;
+    t.wf_true = {1e-4 * std::exp(0.1 * static_cast<double>(i)), 0.0};
+    t.plant_ok = i != 3;
+    t.feature_ok = i == 1;
+    for (std::size_t k = 0; k < kFeatureCount; ++k) t.features[k] = i == 1 ? std::ldexp(1.0 + 1e-15 * k, -30) : kNaN;
+    life.tests.push_back(t);
+  }
+  const auto dir = std::filesystem::temp_directory_path() / "phm_eval_record_test";
+  std::filesystem::create_directories(dir);
+  write_life_record(dir / "rec.json", life);
+  const LifeResult back = read_life_record(dir / "rec.json");
+  EXPECT_EQ(back.dataset, life.dataset);
+  EXPECT_EQ(back.actuators, life.actuators);
+  EXPECT_EQ(back.winding_fault, life.winding_fault);
+  EXPECT_EQ(back.magnet_health, life.magnet_health);
+  EXPECT_EQ(back.t_eol_h, life.t_eol_h);
+  EXPECT_EQ(back.final_hours, life.final_hours);
+  EXPECT_EQ(back.plant_failures, life.plant_failures);
+  EXPECT_EQ(back.first_plant_error, life.first_plant_error);
+  ASSERT_EQ(back.tests.size(), life.tests.size());
+  for (std::size_t i = 0; i < life.tests.size(); ++i) {
+    const TestRecord &a = life.tests[i], &b = back.tests[i];
+    EXPECT_EQ(a.test_id, b.test_id);
+    EXPECT_EQ(a.flight_hours, b.flight_hours);
+    EXPECT_EQ(a.monitored, b.monitored);
+    EXPECT_EQ(a.post_flight, b.post_flight);
+    EXPECT_EQ(a.wf_true, b.wf_true);
+    EXPECT_EQ(a.plant_ok, b.plant_ok);
+    EXPECT_EQ(a.feature_ok, b.feature_ok);
+    for (std::size_t k = 0; k < kFeatureCount; ++k) {
+      if (std::isnan(a.features[k])) {
+        EXPECT_TRUE(std::isnan(b.features[k]));
+      } else {
+        EXPECT_EQ(a.features[k], b.features[k]);
+      }
+    }
+  }
+  {
+    std::ofstream(dir / "bad.json") << R"({"format":"phm.eval.life/0"})";
+  }
+  EXPECT_THROW(read_life_record(dir / "bad.json"), std::runtime_error);
+  {
+    std::ofstream(dir / "cut.json") << R"({"format":"phm.eval.life/1","features":)";
+  }
+  EXPECT_THROW(read_life_record(dir / "cut.json"), std::runtime_error);
+  EXPECT_THROW(read_life_record(dir / "missing.json"), std::runtime_error);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

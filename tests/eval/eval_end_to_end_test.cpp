@@ -76,6 +76,17 @@ TEST(EvalEndToEnd, TwoShortLivesGiveTheDocumentedOutputsIndependentOfJobs) {
   EXPECT_NEAR(c.at("mean_ra").get<double>(), sum / n, 1e-12);
   EXPECT_TRUE(std::filesystem::exists(a / "report.html"));
   EXPECT_NE(read(a / "report.html").find("Fig. 13"), std::string::npos);
+
+  // --replay scores the recorded lives again without the plant: the same outputs, for any --jobs.
+  const auto r = work / "e2e_replay";
+  ASSERT_EQ(run_eval(r, "--jobs 2 --replay " + a.string()), 0) << read(r.string() + ".log");
+  EXPECT_EQ(read(r / "predictions.csv"), pred);
+  EXPECT_EQ(read(r / "lives/short_a.csv"), read(a / "lives/short_a.csv"));
+  EXPECT_EQ(read(r / "lives/short_b.csv"), read(a / "lives/short_b.csv"));
+  const nlohmann::json rs = nlohmann::json::parse(read(r / "summary.json"));
+  EXPECT_EQ(rs.at("configurations"), s.at("configurations"));
+  // A replay cannot be its own output, nor run the bus.
+  EXPECT_NE(run_eval(work / "e2e_replay_bus", "--bus --replay " + a.string()), 0);
 }
 
 TEST(EvalBus, TheLiveProcessesPublishWhatTheInProcessRunComputes) {

@@ -109,8 +109,12 @@ TEST(EvalSummary, PrognosisFiguresOnHandComputedPredictions) {
   EXPECT_DOUBLE_EQ(m.ph_h, 80.0);
   EXPECT_EQ(m.covered, 2u);  // 80 in [70, 90], 50 not in [55, 65], 20 in [5, 30]
   EXPECT_EQ(m.covered_total, 3u);
+  // RA at t_λ = 20 + 80 λ for λ = 0.1 … 0.9: the prediction at 20 h for λ ≤ 0.3 (RA 1), at 50 h for
+  // 0.4 … 0.7 (0.84), at 80 h for 0.8 and 0.9 (0.5).
+  EXPECT_NEAR(m.mean_ra_lambda_grid, (3 * 1.0 + 4 * 0.84 + 2 * 0.5) / 9.0, 1e-12);
 
   const ConfigSummary s = summarize(lives, 0, config_with_baseline(100), SummaryOptions{});
+  EXPECT_DOUBLE_EQ(s.mean_ra_lambda_grid, m.mean_ra_lambda_grid);
   EXPECT_EQ(s.scored_lives, 1u);
   EXPECT_DOUBLE_EQ(s.mean_ra, m.mean_ra);
   EXPECT_DOUBLE_EQ(s.mean_cra, m.cra);

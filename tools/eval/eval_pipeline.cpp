@@ -158,7 +158,14 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   a["detector"]["kind"] = detector;
   c.anomaly = anomaly::AnomalyNodeConfig::from_json(a);
   nlohmann::json p = prognostics_file;
-  if (p.value("feature", std::string("fv")) != feature) p.erase("threshold");  // the node's per-feature default
+  if (p.value("feature", std::string("fv")) != feature) {
+    // The threshold and the scale settings belong to the file's feature (the health map is fv's): another
+    // feature takes the node's per-feature default threshold and the linear scale.
+    p.erase("threshold");
+    if (p.contains("prognoser") && p["prognoser"].is_object()) {
+      for (const char* k : {"health_map", "feature_scale", "log_floor"}) p["prognoser"].erase(k);
+    }
+  }
   p["feature"] = feature;
   c.prognostics = prognostics::PrognosticsNodeConfig::from_json(p);
   c.anomaly_json = a;
@@ -228,7 +235,7 @@ struct TruthClock {
 
 }  // namespace
 
-LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* progress, std::size_t life_index) {
+LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* progress, std::size_t life_index) {
   const auto t0 = std::chrono::steady_clock::now();
   LifeResult life;
   life.dataset = dataset.name;
@@ -255,31 +262,6 @@ LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
   }
 
   feature::TestIdTracker tracker(o.feature.limits.max_tracked_actuators);
-  const std::size_t nc = o.configurations.size();
-  life.outputs.resize(nc);
-  std::vector<std::array<DetectionTrack, 2>> detect;
-  std::vector<std::array<prognostics::ActuatorTrack, 2>> prog;
-  std::vector<std::array<std::size_t, 2>> prog_rejected(o.configurations.size(), {0, 0});
-  for (const Configuration& c : o.configurations) {
-    detect.push_back({DetectionTrack(c.anomaly), DetectionTrack(c.anomaly)});
-    prog.push_back({prognostics::ActuatorTrack(c.prognostics.track()), prognostics::ActuatorTrack(c.prognostics.track())});
-  }
-  // What phm-prognostics publishes for one TrackResult (PrognosticsNode::publish).
-  auto take = [](const prognostics::TrackResult& r, ActuatorOutputs& out, std::size_t& rejected) {
-    if (r.reject != prognostics::TrackReject::kNone) ++rejected;
-    for (const prognostics::TrackOutput& t : r.outputs) {
-      RulRecord rec;
-      rec.test_id = t.test_id;
-      rec.flight_hours = t.flight_hours;
-      rec.valid = t.estimate.valid;
-      if (t.estimate.valid) {
-        rec.p05 = t.estimate.rul_p05_h;
-        rec.p50 = t.estimate.rul_p50_h;
-        rec.p95 = t.estimate.rul_p95_h;
-      }
-      out.rul.push_back(rec);
-    }
-  };
   const double w0 = std::max(1e-9, std::max(max_wf(health[0].health), max_wf(health[1].health)));
   double max_fault_ratio = 0.0;
   try {
@@ -337,21 +319,6 @@ LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
           s.neg_seq_ratio = f.neg_seq_ratio;
           s.z_neg_ohm = f.z_neg_ohm;
           for (std::size_t k = 0; k < kFeatureCount; ++k) rec.features[k] = *idl::feature_field(s, feature::kFeatureNames[k]);
-          for (std::size_t c = 0; c < nc; ++c) {
-            const double value = *idl::feature_field(s, o.configurations[c].feature);
-            ActuatorOutputs& out = life.outputs[c][mon];
-            // phm-prognostics gets the feature; phm-anomaly's status for it follows.
-            take(prog[c][mon].on_feature(t->test_id, t->flight_hours, value), out, prog_rejected[c][mon]);
-            if (auto a = detect[c][mon].on_feature(t->test_id, t->flight_hours, value)) {
-              out.anomaly.push_back(*a);
-              if (a->detected && !out.detection_test) {
-                out.detection_test = a->test_id;
-                out.detection_h = a->flight_hours;
-                out.wf_at_detection = rec.wf_true[mon];
-              }
-              take(prog[c][mon].on_anomaly(a->test_id, a->detected), out, prog_rejected[c][mon]);
-            }
-          }
         }
       }
       for (int a = 0; a < 2; ++a) max_fault_ratio = std::max(max_fault_ratio, rec.wf_true[a]);
@@ -368,22 +335,182 @@ LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
   } catch (const std::exception& e) {
     life.error = e.what();
   }
-  for (std::size_t c = 0; c < nc; ++c) {
-    for (int a = 0; a < 2; ++a) {
-      life.outputs[c][a].anomaly_rejected = detect[c][a].rejected();
-      life.outputs[c][a].prognostics_rejected = prog_rejected[c][a];
-    }
-  }
   for (int a = 0; a < 2; ++a) {
     if (life.winding_fault[a] && std::isnan(life.t_eol_h)) life.t_eol_h = truth[a].t_eol;
   }
   life.final_hours = schedule.flight_hours();
   life.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return life;
+}
+
+void score_life(LifeResult& life, const PipelineOptions& o) {
+  const std::size_t nc = o.configurations.size();
+  life.outputs.assign(nc, {});
+  // What phm-prognostics publishes for one TrackResult (PrognosticsNode::publish).
+  auto take = [](const prognostics::TrackResult& r, ActuatorOutputs& out, std::size_t& rejected) {
+    if (r.reject != prognostics::TrackReject::kNone) ++rejected;
+    for (const prognostics::TrackOutput& t : r.outputs) {
+      RulRecord rec;
+      rec.test_id = t.test_id;
+      rec.flight_hours = t.flight_hours;
+      rec.valid = t.estimate.valid;
+      if (t.estimate.valid) {
+        rec.p05 = t.estimate.rul_p05_h;
+        rec.p50 = t.estimate.rul_p50_h;
+        rec.p95 = t.estimate.rul_p95_h;
+      }
+      out.rul.push_back(rec);
+    }
+  };
+  // Each configuration is a separate pair of services (phm-anomaly + phm-prognostics) on the same features:
+  // they do not interact, so one configuration after the other computes what the services would.
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Configuration& cfg = o.configurations[c];
+    std::array<DetectionTrack, 2> detect{DetectionTrack(cfg.anomaly), DetectionTrack(cfg.anomaly)};
+    std::array<prognostics::ActuatorTrack, 2> prog{prognostics::ActuatorTrack(cfg.prognostics.track()),
+                                                   prognostics::ActuatorTrack(cfg.prognostics.track())};
+    std::array<std::size_t, 2> prog_rejected{0, 0};
+    const std::size_t k = feature_index(cfg.feature);
+    for (const TestRecord& rec : life.tests) {
+      if (!rec.plant_ok || !rec.feature_ok) continue;
+      const int mon = rec.monitored;
+      const double value = rec.features[k];
+      ActuatorOutputs& out = life.outputs[c][mon];
+      // phm-prognostics gets the feature; phm-anomaly's status for it follows.
+      take(prog[mon].on_feature(rec.test_id, rec.flight_hours, value), out, prog_rejected[mon]);
+      if (auto a = detect[mon].on_feature(rec.test_id, rec.flight_hours, value)) {
+        out.anomaly.push_back(*a);
+        if (a->detected && !out.detection_test) {
+          out.detection_test = a->test_id;
+          out.detection_h = a->flight_hours;
+          out.wf_at_detection = rec.wf_true[mon];
+        }
+        take(prog[mon].on_anomaly(a->test_id, a->detected), out, prog_rejected[mon]);
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      life.outputs[c][a].anomaly_rejected = detect[a].rejected();
+      life.outputs[c][a].prognostics_rejected = prog_rejected[a];
+    }
+  }
+}
+
+LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* progress, std::size_t life_index) {
+  LifeResult life = fly_life(dataset, o, progress, life_index);
+  const auto t0 = std::chrono::steady_clock::now();
+  score_life(life, o);
+  life.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (progress) {
     if (progress->life_fraction) (*progress->life_fraction)[life_index] = 1.0;
     ++progress->lives_done;
   }
   return life;
+}
+
+void score_lives(std::vector<LifeResult>& lives, const PipelineOptions& options, int jobs) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < lives.size(); i = next++) score_life(lives[i], options);
+  };
+  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(lives.size())));
+  std::vector<std::thread> threads;
+  for (int k = 1; k < n; ++k) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+}
+
+std::size_t feature_index(std::string_view name) {
+  for (std::size_t k = 0; k < kFeatureCount; ++k) {
+    if (feature::kFeatureNames[k] == name) return k;
+  }
+  throw std::invalid_argument("unknown feature '" + std::string(name) + "'");
+}
+
+// ---- life records ---------------------------------------------------------------------------------
+
+namespace {
+constexpr const char* kRecordFormat = "phm.eval.life/1";
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+double num_of(const nlohmann::json& j) { return j.is_null() ? kNaN : j.get<double>(); }
+}  // namespace
+
+void write_life_record(const std::filesystem::path& path, const LifeResult& life) {
+  nlohmann::json tests = nlohmann::json::array();
+  for (const TestRecord& t : life.tests) {
+    nlohmann::json f = nlohmann::json::array();
+    for (double v : t.features) f.push_back(num(v));
+    tests.push_back({t.test_id, num(t.flight_hours), t.monitored, t.post_flight, num(t.wf_true[0]), num(t.wf_true[1]),
+                     t.plant_ok, t.feature_ok, f});
+  }
+  std::vector<std::string> names(feature::kFeatureNames.begin(), feature::kFeatureNames.end());
+  const nlohmann::json j = {{"format", kRecordFormat},
+                            {"dataset", life.dataset},
+                            {"actuators", life.actuators},
+                            {"winding_fault", life.winding_fault},
+                            {"magnet_health", {num(life.magnet_health[0]), num(life.magnet_health[1])}},
+                            {"t_eol_h", num(life.t_eol_h)},
+                            {"final_hours", num(life.final_hours)},
+                            {"plant_failures", life.plant_failures},
+                            {"first_plant_error", life.first_plant_error},
+                            {"wall_s", num(life.wall_s)},
+                            {"error", life.error},
+                            {"features", names},
+                            {"test_columns", {"test_id", "flight_hours", "monitored", "post_flight", "wf_true_0",
+                                              "wf_true_1", "plant_ok", "feature_ok", "features"}},
+                            {"tests", tests}};
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << j.dump() << '\n';
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+LifeResult read_life_record(const std::filesystem::path& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot read " + path.string());
+  try {
+    const nlohmann::json j = nlohmann::json::parse(f);
+    if (j.at("format").get<std::string>() != kRecordFormat) {
+      throw std::runtime_error("format is not " + std::string(kRecordFormat));
+    }
+    const auto names = j.at("features").get<std::vector<std::string>>();
+    if (names.size() != kFeatureCount || !std::equal(names.begin(), names.end(), feature::kFeatureNames.begin())) {
+      throw std::runtime_error("its features are not this build's (" + std::to_string(names.size()) + " columns)");
+    }
+    LifeResult life;
+    life.dataset = j.at("dataset").get<std::string>();
+    life.actuators = j.at("actuators").get<std::array<std::string, 2>>();
+    life.winding_fault = j.at("winding_fault").get<std::array<bool, 2>>();
+    for (int a = 0; a < 2; ++a) life.magnet_health[a] = num_of(j.at("magnet_health").at(a));
+    life.t_eol_h = num_of(j.at("t_eol_h"));
+    life.final_hours = num_of(j.at("final_hours"));
+    life.plant_failures = j.at("plant_failures").get<std::size_t>();
+    life.first_plant_error = j.at("first_plant_error").get<std::string>();
+    life.wall_s = num_of(j.at("wall_s"));
+    life.error = j.at("error").get<std::string>();
+    for (const auto& t : j.at("tests")) {
+      TestRecord r;
+      r.test_id = t.at(0).get<std::uint64_t>();
+      r.flight_hours = num_of(t.at(1));
+      r.monitored = t.at(2).get<int>();
+      if (r.monitored != 0 && r.monitored != 1) throw std::runtime_error("monitored actuator index out of range");
+      r.post_flight = t.at(3).get<bool>();
+      r.wf_true = {num_of(t.at(4)), num_of(t.at(5))};
+      r.plant_ok = t.at(6).get<bool>();
+      r.feature_ok = t.at(7).get<bool>();
+      const auto& fv = t.at(8);
+      if (fv.size() != kFeatureCount) throw std::runtime_error("a test has the wrong number of features");
+      for (std::size_t k = 0; k < kFeatureCount; ++k) r.features[k] = num_of(fv.at(k));
+      life.tests.push_back(r);
+    }
+    return life;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path.string() + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path.string() + ": " + e.what());
+  }
 }
 
 std::vector<LifeResult> run_lives(const std::vector<Dataset>& datasets, const PipelineOptions& options, int jobs,

@@ -32,6 +32,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace phm::eval {
@@ -152,8 +153,27 @@ struct Progress {
   std::vector<std::atomic<double>>* life_fraction = nullptr;  // log-W_f progress towards eol, per life
 };
 
+// A life is flown once (the plant, the sequencer, the truth, phm-feature's windows: fly_life) and then
+// scored by every configuration (phm-anomaly and phm-prognostics on the recorded features: score_life).
+// The features do not depend on the configurations, so run_life = fly_life + score_life computes what the
+// services publish, and a recorded life (write_life_record) can be scored again with other settings.
+LifeResult fly_life(const Dataset& dataset, const PipelineOptions& options, Progress* progress = nullptr,
+                    std::size_t life_index = 0);
+// Replaces life.outputs with one entry per options.configurations.
+void score_life(LifeResult& life, const PipelineOptions& options);
 LifeResult run_life(const Dataset& dataset, const PipelineOptions& options, Progress* progress = nullptr,
                     std::size_t life_index = 0);
+// score_life on every life, on `jobs` threads.
+void score_lives(std::vector<LifeResult>& lives, const PipelineOptions& options, int jobs);
+
+// Index of a feature name in kFeatureNames; throws std::invalid_argument for an unknown name.
+std::size_t feature_index(std::string_view name);
+
+// The flown part of a life (everything but the configurations' outputs) as JSON (format
+// "phm.eval.life/1"): every double is written so that it reads back bit for bit (NaN as null).
+// read_life_record throws std::runtime_error naming the file on a malformed record.
+void write_life_record(const std::filesystem::path& path, const LifeResult& life);
+LifeResult read_life_record(const std::filesystem::path& path);
 
 // Runs every life on `jobs` threads (each life independent and seeded: the results do not depend on jobs).
 std::vector<LifeResult> run_lives(const std::vector<Dataset>& datasets, const PipelineOptions& options, int jobs,

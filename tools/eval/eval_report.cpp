@@ -136,6 +136,7 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
     c["predictions"] = s.predictions;
     c["invalid_predictions_in_scope"] = s.invalid_predictions;
     c["mean_ra"] = jnum(s.mean_ra);
+    c["mean_ra_lambda_grid"] = jnum(s.mean_ra_lambda_grid);
     c["mean_cra_at_end"] = jnum(s.mean_cra);
     c["alpha"] = 0.2;
     c["alpha_lambda_fraction"] = jnum(s.alpha_lambda_fraction);
@@ -148,7 +149,8 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
     for (const LifeMetrics& m : s.per_life) {
       pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", jnum(m.wf_at_detection)},
                     {"t_detect_h", jnum(m.t_detect_h)}, {"t_eol_h", jnum(m.t_eol_h)}, {"scored", m.scored},
-                    {"predictions", m.predictions}, {"mean_ra", jnum(m.mean_ra)}, {"cra", jnum(m.cra)},
+                    {"predictions", m.predictions}, {"mean_ra", jnum(m.mean_ra)},
+                    {"mean_ra_lambda_grid", jnum(m.mean_ra_lambda_grid)}, {"cra", jnum(m.cra)},
                     {"inside_cone", m.inside_cone}, {"in_scope", m.in_scope}, {"ph_h", m.ph_h}, {"ph_cone_h", m.ph_cone_h},
                     {"covered", m.covered}, {"covered_total", m.covered_total}});
     }
@@ -205,6 +207,9 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
                   (std::to_string(s.false_early + s.healthy_false) + "/" + std::to_string(s.faulty_series + s.healthy_series)).c_str(),
                   (std::to_string(s.missed_none + s.late) + "/" + std::to_string(s.faulty_series)).c_str(),
                   (std::to_string(s.scored_lives) + " lives").c_str());
+    out << line;
+    std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s   (mean RA at t_λ, λ = 0.1 … 0.9)\n", "", "RA(λ)", "", "",
+                  "", pct(s.mean_ra_lambda_grid).c_str());
     out << line;
   }
   if (study) {

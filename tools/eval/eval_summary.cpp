@@ -57,6 +57,14 @@ LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOpt
     if (prognostics::alpha_lambda(m.rul, truth, o.alpha, p.lambda).inside) ++m.inside_cone;
   }
   m.alpha_lambda_05 = prognostics::alpha_lambda(m.rul, truth, o.alpha, 0.5).inside;
+  {
+    std::vector<double> ras;
+    for (int k = 1; k <= 9; ++k) {
+      const prognostics::AlphaLambdaPoint pt = prognostics::alpha_lambda(m.rul, truth, o.alpha, 0.1 * k);
+      if (pt.has_prediction) ras.push_back(prognostics::relative_accuracy(pt.rul_true_h, pt.rul_pred_h));
+    }
+    m.mean_ra_lambda_grid = finite_mean(ras);
+  }
   const auto ph = prognostics::prognostic_horizon(m.rul, truth, o.alpha, prognostics::HorizonBand::kAlphaTimesEol);
   const auto phc = prognostics::prognostic_horizon(m.rul, truth, o.alpha, prognostics::HorizonBand::kAlphaTimesTrueRul);
   m.ph_reached = ph.reached;
@@ -76,7 +84,7 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   s.feature = config.feature;
   s.detector = config.detector;
   s.lives = lives.size();
-  std::vector<double> wf_det, h_det, ra, cra, ph, phc, phrel;
+  std::vector<double> wf_det, h_det, ra, ra_grid, cra, ph, phc, phrel;
   std::size_t cone_in = 0, cone_n = 0, al05 = 0, cov_in = 0, cov_n = 0;
   const std::size_t baseline = config.anomaly.detector.baseline_size;
   const double level = config.anomaly.detector.confidence_level;
@@ -111,6 +119,7 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
     if (m.scored) {
       ++s.scored_lives;
       ra.push_back(m.mean_ra);
+      ra_grid.push_back(m.mean_ra_lambda_grid);
       cra.push_back(m.cra);
       cone_in += m.inside_cone;
       cone_n += m.in_scope;
@@ -134,6 +143,7 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   s.mean_wf_at_detection = finite_mean(wf_det);
   s.mean_hours_at_detection = finite_mean(h_det);
   s.mean_ra = finite_mean(ra);
+  s.mean_ra_lambda_grid = finite_mean(ra_grid);
   s.mean_cra = finite_mean(cra);
   if (cone_n > 0) s.alpha_lambda_fraction = static_cast<double>(cone_in) / static_cast<double>(cone_n);
   if (s.scored_lives > 0) s.alpha_lambda_05_fraction = static_cast<double>(al05) / static_cast<double>(s.scored_lives);

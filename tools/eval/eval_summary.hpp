@@ -42,6 +42,10 @@ struct LifeMetrics {
   bool scored = false;  // prognosis metrics computed
   std::size_t predictions = 0, invalid = 0;
   double mean_ra = kNaN, cra = kNaN;
+  // Saxena's RA at t_λ: the mean over λ = 0.1, 0.2, …, 0.9 of Eq. 26 for the latest valid prediction at or
+  // before t_λ (the α-λ points). Unlike mean_ra (every prediction) it is not dominated by the last hours,
+  // where RUL* → 0 makes Eq. 26 unbounded below for any absolute error.
+  double mean_ra_lambda_grid = kNaN;
   std::size_t inside_cone = 0, in_scope = 0;  // α-λ cone at every valid prediction's own λ
   bool alpha_lambda_05 = false;
   double ph_h = 0.0, ph_cone_h = 0.0;
@@ -61,6 +65,7 @@ struct ConfigSummary {
   double healthy_per_decision_type1 = kNaN;
   std::size_t scored_lives = 0, predictions = 0, invalid_predictions = 0;
   double mean_ra = kNaN, mean_cra = kNaN;
+  double mean_ra_lambda_grid = kNaN;         // mean over scored lives of LifeMetrics::mean_ra_lambda_grid
   double alpha_lambda_fraction = kNaN;       // pooled over valid predictions in scope
   double alpha_lambda_05_fraction = kNaN;    // lives inside the cone at λ = 0.5
   double mean_ph_h = kNaN, mean_ph_cone_h = kNaN;  // over scored lives, 0 where not reached

@@ -15,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,7 +48,22 @@ struct Options {
   std::string bin_dir;
   int bus_domain = 60;
   double bus_tolerance_wf = 0.0;
+  std::string replay;  // a previous run's DIR: score its recorded lives instead of flying them
 };
+
+// DIR/records/*.json (or DIR/records/multi/*.json), sorted by file name.
+std::vector<eval::LifeResult> read_records(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  if (std::filesystem::is_directory(dir)) {
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<eval::LifeResult> lives;
+  for (const auto& f : files) lives.push_back(eval::read_life_record(f));
+  return lives;
+}
 
 class ProgressBar {
  public:
@@ -123,11 +139,23 @@ int run(const Options& o, const std::string& command_line) {
   std::filesystem::create_directories(out / "lives");
   std::filesystem::create_directories(out / "scenarios");
   std::filesystem::create_directories(out / "config");
+  std::filesystem::create_directories(out / "records" / "multi");
+  const bool replay = !o.replay.empty();
+  if (replay && o.bus) throw service::ConfigError("--replay scores recorded lives: it cannot be combined with --bus");
+  if (replay && !o.multi_fault.empty()) {
+    throw service::ConfigError("--replay scores the recorded §7 lives of its directory: do not give --multi-fault");
+  }
+  if (replay && !std::filesystem::is_directory(std::filesystem::path(o.replay) / "records")) {
+    throw service::ConfigError("--replay: " + o.replay + "/records is not a directory (a run of this version writes it)");
+  }
+  if (replay && std::filesystem::equivalent(std::filesystem::absolute(o.replay), std::filesystem::absolute(out))) {
+    throw service::ConfigError("--replay DIR must not be the --out directory");
+  }
 
   // Data sets.
   std::vector<eval::Dataset> datasets;
   try {
-    datasets = o.scenarios.empty() ? eval::generate_datasets(o.datasets, o.seed)
+    if (!replay) datasets = o.scenarios.empty() ? eval::generate_datasets(o.datasets, o.seed)
                                    : eval::load_datasets(o.scenarios, o.datasets, o.kinds);
   } catch (const ema_sim::ScenarioError& e) {
     throw service::ConfigError(e.what());
@@ -174,16 +202,30 @@ int run(const Options& o, const std::string& command_line) {
 
   const std::optional<eval::FeatureStudy> study = feature_study(o);
 
-  std::fprintf(stderr, "phm-eval: %zu lives, %zu configurations, %d jobs\n", datasets.size(), po.configurations.size(), o.jobs);
+  if (replay) {
+    std::fprintf(stderr, "phm-eval: replaying the lives recorded in %s, %zu configurations, %d jobs\n", o.replay.c_str(),
+                 po.configurations.size(), o.jobs);
+  } else {
+    std::fprintf(stderr, "phm-eval: %zu lives, %zu configurations, %d jobs\n", datasets.size(), po.configurations.size(), o.jobs);
+  }
   eval::Progress progress;
   std::vector<std::atomic<double>> fractions(datasets.size());
   progress.life_fraction = &fractions;
   std::vector<eval::LifeResult> lives;
   {
     ProgressBar bar(progress, datasets.size(), o.progress || isatty(STDERR_FILENO));
-    lives = eval::run_lives(datasets, po, o.jobs, &progress);
+    if (replay) {
+      lives = read_records(std::filesystem::path(o.replay) / "records");
+      if (lives.empty()) throw service::ConfigError("--replay: no life record in " + o.replay + "/records");
+      eval::score_lives(lives, po, o.jobs);
+      progress.lives_done = lives.size();
+      for (auto& f : fractions) f = 1.0;
+    } else {
+      lives = eval::run_lives(datasets, po, o.jobs, &progress);
+    }
   }
   for (const auto& l : lives) {
+    if (!replay) eval::write_life_record(out / "records" / (l.dataset + ".json"), l);
     if (!l.error.empty()) std::fprintf(stderr, "phm-eval: life %s stopped: %s\n", l.dataset.c_str(), l.error.c_str());
     eval::write_life_csv(out / "lives" / (l.dataset + ".csv"), l, po.configurations);
   }
@@ -192,7 +234,10 @@ int run(const Options& o, const std::string& command_line) {
   std::vector<eval::Dataset> mf_sets;
   std::vector<eval::LifeResult> mf_lives;
   nlohmann::json mf_json = nlohmann::json::array();
-  if (!o.multi_fault.empty()) {
+  if (replay) {
+    mf_lives = read_records(std::filesystem::path(o.replay) / "records" / "multi");
+    eval::score_lives(mf_lives, po, o.jobs);
+  } else if (!o.multi_fault.empty()) {
     try {
       mf_sets = eval::load_datasets(o.multi_fault, 0, {"multi"});
     } catch (const ema_sim::ScenarioError& e) {
@@ -206,6 +251,9 @@ int run(const Options& o, const std::string& command_line) {
       ProgressBar bar(mp, mf_sets.size(), o.progress || isatty(STDERR_FILENO));
       mf_lives = eval::run_lives(mf_sets, po, o.jobs, &mp);
     }
+    for (const auto& l : mf_lives) eval::write_life_record(out / "records" / "multi" / (l.dataset + ".json"), l);
+  }
+  if (!mf_lives.empty()) {
     std::cout << "\n§7 multi-fault cases (first detection per actuator; true W_f of its windings at that test):\n";
     for (const auto& l : mf_lives) {
       eval::write_life_csv(out / "lives" / (l.dataset + ".csv"), l, po.configurations);
@@ -237,7 +285,8 @@ int run(const Options& o, const std::string& command_line) {
   info.seed = o.seed;
   info.jobs = o.jobs;
   info.max_hours = o.hours;
-  info.scenarios = o.scenarios.empty() ? "generated from --seed " + std::to_string(o.seed) : o.scenarios;
+  info.scenarios = replay ? "replay of the lives recorded in " + o.replay
+                  : o.scenarios.empty() ? "generated from --seed " + std::to_string(o.seed) : o.scenarios;
   for (const auto& l : lives) info.tests += l.tests.size();
   const eval::SummaryOptions so;
   std::vector<eval::ConfigSummary> summaries;
@@ -299,6 +348,9 @@ int main(int argc, char** argv) {
   app.add_option("--anomaly-config", o.anomaly_config, "phm-anomaly configuration, data-driven");
   app.add_option("--pf-config", o.pf_config, "phm-anomaly configuration with the Eq. 19 maps, particle filter");
   app.add_option("--prognostics-config", o.prognostics_config, "phm-prognostics configuration");
+  app.add_option("--replay", o.replay,
+                 "score the lives recorded in a previous run's DIR/records (the flown part: plant, truth, features) "
+                 "instead of flying them: for studying other detector and prognoser settings");
   app.add_flag("--bus", o.bus, "also run the data sets through the live processes on loopback and compare");
   app.add_option("--bin-dir", o.bin_dir, "where the service executables are (--bus)");
   app.add_option("--bus-domain", o.bus_domain, "first DDS domain id of --bus (one per life)")->check(CLI::Range(0, 200));
