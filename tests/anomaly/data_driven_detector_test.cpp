@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -123,6 +125,21 @@ TEST(DataDrivenDetector, HealthyFalseAlarmRatesStayWithinTheirBounds) {
   EXPECT_EQ(h.decisions, 60000u);
   EXPECT_LE(h.per_decision_type1, 1.0 - exceedance_confidence(7, 50, 100, 0.95));
   EXPECT_LE(h.per_series_false_alarm, 0.35);  // 0.26 measured + ~3 sd
+}
+
+// With decision_horizon = 300 the level is that of the whole series: the same 200 healthy series of 300
+// decisions (an independent simulation with Gaussian features, not the detector's uniform Monte Carlo)
+// must false-alarm at most 5 % + 3 binomial sd (0.015).
+TEST(DataDrivenDetector, SeriesLevelBoundsTheFalseAlarmRateOfAWholeHealthySeries) {
+  DetectorConfig c;
+  c.decision_horizon = 300;
+  const auto h = test::healthy_stats(c, 200, c.baseline_size + c.window_size - 1 + 300, 1);
+  EXPECT_EQ(h.decisions, 60000u);
+  EXPECT_LE(h.per_series_false_alarm, 0.05 + 3.0 * std::sqrt(0.05 * 0.95 / 200.0));
+  // A step still gets detected, later than at the per-decision level.
+  const auto s = test::step_stats(c, 200, 0.1, 100000);
+  EXPECT_EQ(s.missed, 0.0);
+  EXPECT_LE(s.false_alarm_before_change, 0.05);
 }
 
 // A step of W_f = 0.1 (3 A, about 3 noise standard deviations) 100 samples after the baseline. Measured

@@ -82,3 +82,46 @@ TEST(ExceedanceTest, CountsFollowTheBetaBinomialForExponentialData) { expect_exc
 
 }  // namespace
 }  // namespace phm::anomaly
+
+namespace phm::anomaly {
+namespace {
+
+// The series-level law: C_H(k) is a distribution function of the maximum window count, deterministic and
+// cached; it needs more exceedances than the per-decision test at the same level, and fewer for a shorter
+// horizon (H = 1 is the single decision, whose law is the exact beta-binomial).
+TEST(SeriesLevel, IsADeterministicCachedDistributionFunctionBetweenTheOneDecisionLawAndLongerHorizons) {
+  const SeriesLevelKey k600{50, 100, 600, 20000, 0.95, 7};
+  const auto a = series_level_confidence(k600);
+  const auto b = series_level_confidence(k600);
+  EXPECT_EQ(a.get(), b.get()) << "cached";
+  ASSERT_EQ(a->size(), 52u);
+  EXPECT_EQ((*a)[0], 0.0);
+  EXPECT_EQ((*a)[51], 1.0);
+  for (std::size_t k = 1; k < a->size(); ++k) EXPECT_GE((*a)[k], (*a)[k - 1]) << k;
+  SeriesLevelKey other_seed = k600;
+  other_seed.seed = 8;
+  const auto c = series_level_confidence(other_seed);
+  for (std::size_t k = 0; k < a->size(); ++k) EXPECT_NEAR((*a)[k], (*c)[k], 0.01) << "Monte Carlo error at " << k;
+
+  // H = 1: one window, K ~ BetaBinomial(50, 5, 96) exactly; Monte Carlo within 4 standard errors.
+  const auto one = series_level_confidence({50, 100, 1, 20000, 0.95, 7});
+  for (std::size_t k = 1; k <= 20; ++k) {
+    const double exact = exceedance_confidence(k, 50, 100, 0.95);
+    EXPECT_NEAR((*one)[k], exact, 4.0 * std::sqrt(exact * (1.0 - exact) / 20000.0) + 1e-12) << k;
+  }
+  const auto h100 = series_level_confidence({50, 100, 100, 20000, 0.95, 7});
+  for (std::size_t k = 1; k <= 50; ++k) {
+    EXPECT_LE((*h100)[k], (*one)[k] + 0.01) << k;
+    EXPECT_LE((*a)[k], (*h100)[k] + 0.01) << k;
+  }
+  auto critical = [](const std::vector<double>& t, double level) {
+    std::size_t k = 0;
+    while (k < t.size() && t[k] < level) ++k;
+    return k;
+  };
+  EXPECT_EQ(critical(*one, 0.95), critical_exceedances(50, 100, 0.95, 0.95));
+  EXPECT_GT(critical(*a, 0.95), critical(*one, 0.95) + 2);
+}
+
+}  // namespace
+}  // namespace phm::anomaly

@@ -9,6 +9,10 @@
 
 namespace phm::anomaly {
 
+DataDrivenDetector::DataDrivenDetector(DetectorConfig config) : config_(std::move(config)) {
+  if (config_.decision_horizon > 0) series_level_ = series_level_confidence(series_level_key(config_));
+}
+
 Result<DataDrivenDetector> DataDrivenDetector::create(const DetectorConfig& config) {
   using R = Result<DataDrivenDetector>;
   if (config.kind != DetectorKind::kDataDriven) return R::failure("configuration is not of kind \"data\"");
@@ -50,10 +54,13 @@ AnomalyResult DataDrivenDetector::observe(double feature, double flight_hours) {
   recent_.push_back(feature);
   if (recent_.size() > config_.window_size) recent_.pop_front();
   // Decisions only on a full window: a partial one has too little evidence for the stated level.
-  r.confidence = recent_.size() == config_.window_size
-                     ? exceedance_confidence(exceedances(), config_.window_size, n,
-                                             config_.threshold_quantile)
-                     : 0.0;
+  if (recent_.size() != config_.window_size) {
+    r.confidence = 0.0;
+  } else if (series_level_) {
+    r.confidence = (*series_level_)[exceedances()];  // series level over decision_horizon decisions
+  } else {
+    r.confidence = exceedance_confidence(exceedances(), config_.window_size, n, config_.threshold_quantile);
+  }
   if (!r.detected && r.confidence >= config_.confidence_level) {
     r.detected = true;
     r.detection_flight_hours = flight_hours;

@@ -45,7 +45,24 @@ std::optional<ConfigError> validate_data_driven(const DetectorConfig& c) {
                  "threshold_quantile " + std::to_string(c.threshold_quantile) +
                      " needs a baseline larger than " + std::to_string(c.baseline_size));
   }
-  if (critical_exceedances(c.window_size, c.baseline_size, c.threshold_quantile, c.confidence_level) >
+  if (c.decision_horizon > 1000000) {
+    return error(ConfigErrorReason::kWindowSize, "decision_horizon must be in [0, 1000000]");
+  }
+  if (c.decision_horizon > 0 && (c.horizon_runs < 1000 || c.horizon_runs > 10000000 ||
+                                 static_cast<double>(c.horizon_runs) * static_cast<double>(c.decision_horizon) > 1e10)) {
+    return error(ConfigErrorReason::kWindowSize,
+                 "horizon_runs must be in [1000, 10000000] and horizon_runs * decision_horizon at most 1e10");
+  }
+  if (c.decision_horizon > 0) {
+    const auto table = series_level_confidence(series_level_key(c));
+    if ((*table)[c.window_size] < c.confidence_level) {
+      return error(ConfigErrorReason::kUndetectable,
+                   "even " + std::to_string(c.window_size) + " exceedances out of " + std::to_string(c.window_size) +
+                       " do not reach confidence_level over decision_horizon " + std::to_string(c.decision_horizon) +
+                       " (series level " + std::to_string((*table)[c.window_size]) +
+                       "); enlarge window_size, shorten the horizon or lower the level");
+    }
+  } else if (critical_exceedances(c.window_size, c.baseline_size, c.threshold_quantile, c.confidence_level) >
       c.window_size) {
     return error(ConfigErrorReason::kUndetectable,
                  "even " + std::to_string(c.window_size) +
@@ -93,6 +110,14 @@ std::optional<ConfigError> validate_particle_filter(const DetectorConfig& c) {
 
 }  // namespace
 
+SeriesLevelKey series_level_key(const DetectorConfig& c) {
+  // A fixed Monte Carlo seed: the law is a property of (W, N, q, H, runs), not of a detector instance (the
+  // detector's `seed` is the particle filter's and differs per actuator in some deployments).
+  constexpr std::uint64_t kSeriesLevelSeed = 20170101;
+  return SeriesLevelKey{c.window_size, c.baseline_size, c.decision_horizon, c.horizon_runs, c.threshold_quantile,
+                        kSeriesLevelSeed};
+}
+
 std::optional<ConfigError> validate(const DetectorConfig& c) {
   if (c.baseline_size < 10 || c.baseline_size > 100000) {
     return error(ConfigErrorReason::kBaselineSize, "baseline_size must be in [10, 100000]");
@@ -110,6 +135,8 @@ nlohmann::json to_json(const DetectorConfig& c) {
           {"window_size", c.window_size},
           {"threshold_quantile", c.threshold_quantile},
           {"tail", to_string(c.tail)},
+          {"decision_horizon", c.decision_horizon},
+          {"horizon_runs", c.horizon_runs},
           {"particle_count", c.particle_count},
           {"map", {{"a", c.map.a}, {"b", c.map.b}, {"c", c.map.c}, {"d", c.map.d}}},
           {"calibrate_from_baseline", c.calibrate_from_baseline},
@@ -155,6 +182,7 @@ Result<DetectorConfig> detector_config_from_json(const nlohmann::json& j) {
   if (!j.is_object()) return R::failure("detector configuration must be a JSON object");
   static const std::set<std::string> kKeys = {
       "kind", "baseline_size", "confidence_level", "window_size", "threshold_quantile", "tail",
+      "decision_horizon", "horizon_runs",
       "particle_count", "map", "calibrate_from_baseline", "measurement_noise_scale", "student_t_dof",
       "p_healthy_to_fault", "p_fault_to_healthy", "onset_max_fault_ratio", "process_noise_std",
       "max_fault_ratio", "seed"};
@@ -178,6 +206,8 @@ Result<DetectorConfig> detector_config_from_json(const nlohmann::json& j) {
       (e = read(j, "confidence_level", c.confidence_level)) ||
       (e = read_unsigned(j, "window_size", c.window_size)) ||
       (e = read(j, "threshold_quantile", c.threshold_quantile)) ||
+      (e = read_unsigned(j, "decision_horizon", c.decision_horizon)) ||
+      (e = read_unsigned(j, "horizon_runs", c.horizon_runs)) ||
       (e = read_unsigned(j, "particle_count", c.particle_count)) ||
       (e = read(j, "calibrate_from_baseline", c.calibrate_from_baseline)) ||
       (e = read(j, "measurement_noise_scale", c.measurement_noise_scale)) ||

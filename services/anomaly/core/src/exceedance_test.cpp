@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <mutex>
+#include <random>
 
 namespace phm::anomaly {
 
@@ -47,6 +49,62 @@ std::size_t critical_exceedances(std::size_t window, std::size_t baseline_size, 
     if (exceedance_confidence(k, window, baseline_size, quantile) >= level) return k;
   }
   return window + 1;
+}
+
+namespace {
+
+std::vector<double> compute_series_level(const SeriesLevelKey& key) {
+  const std::size_t n = key.baseline_size, w = key.window, h = key.horizon;
+  const std::size_t j = threshold_rank(n, key.quantile);
+  std::mt19937_64 rng(key.seed);
+  auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<std::size_t> max_count_histogram(w + 1, 0);
+  std::vector<double> baseline(n);
+  std::vector<unsigned char> ring(w);
+  for (std::size_t r = 0; r < key.runs; ++r) {
+    for (double& x : baseline) x = uniform();
+    std::nth_element(baseline.begin(), baseline.begin() + static_cast<std::ptrdiff_t>(j - 1), baseline.end());
+    const double tau = baseline[j - 1];
+    std::size_t count = 0, max_count = 0;
+    for (std::size_t t = 0; t < h + w - 1; ++t) {
+      const unsigned char e = uniform() > tau ? 1 : 0;
+      if (t >= w) count -= ring[t % w];
+      ring[t % w] = e;
+      count += e;
+      if (t + 1 >= w) max_count = std::max(max_count, count);
+    }
+    ++max_count_histogram[max_count];
+  }
+  // C_H(k) = P(M < k) = sum_{m < k} P(M = m).
+  std::vector<double> c(w + 2, 0.0);
+  std::size_t below = 0;
+  for (std::size_t k = 1; k <= w; ++k) {
+    below += max_count_histogram[k - 1];
+    c[k] = static_cast<double>(below) / static_cast<double>(key.runs);
+  }
+  c[w + 1] = 1.0;
+  return c;
+}
+
+}  // namespace
+
+std::shared_ptr<const std::vector<double>> series_level_confidence(const SeriesLevelKey& key) {
+  assert(key.window >= 1 && key.horizon >= 1 && key.runs >= 1 && key.baseline_size >= 1);
+  static std::mutex mutex;
+  static std::vector<std::pair<SeriesLevelKey, std::shared_ptr<const std::vector<double>>>> cache;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& [k, table] : cache) {
+      if (k == key) return table;
+    }
+  }
+  auto table = std::make_shared<const std::vector<double>>(compute_series_level(key));
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& [k, t] : cache) {
+    if (k == key) return t;  // another thread computed the same table meanwhile
+  }
+  cache.emplace_back(key, table);
+  return table;
 }
 
 }  // namespace phm::anomaly

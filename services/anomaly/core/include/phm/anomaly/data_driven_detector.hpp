@@ -6,10 +6,13 @@
 // Decision: over the last window_size values, the count of exceedances is tested against its exact
 // healthy (beta-binomial) distribution; confidence = P_H0(K < k), detection when >= confidence_level.
 // With Tail::kLower the same is done on the negated feature (a fault lowers it).
+// With decision_horizon H > 0 the confidence is the series-level C_H(k) instead (exceedance_test.hpp):
+// confidence_level then bounds the false-alarm probability of a healthy series over H decisions.
 #pragma once
 
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,13 +38,14 @@ class DataDrivenDetector final : public Detector {
   std::uint64_t samples_used() const { return samples_used_; }
 
  private:
-  explicit DataDrivenDetector(DetectorConfig config) : config_(std::move(config)) {}
+  explicit DataDrivenDetector(DetectorConfig config);
   double signed_value(double feature) const { return config_.tail == Tail::kUpper ? feature : -feature; }
 
   DetectorConfig config_;
   std::vector<double> baseline_;  // in arrival order, feature units
   std::optional<double> threshold_;
   std::deque<double> recent_;     // the last window_size values after the baseline
+  std::shared_ptr<const std::vector<double>> series_level_;  // C_H(k) when decision_horizon > 0
   AnomalyResult last_;
   std::uint64_t samples_used_ = 0;
 };

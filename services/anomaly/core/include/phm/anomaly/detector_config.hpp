@@ -11,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "phm/anomaly/cubic_map.hpp"
+#include "phm/anomaly/exceedance_test.hpp"
 #include "phm/anomaly/result.hpp"
 
 namespace phm::anomaly {
@@ -33,6 +34,13 @@ struct DetectorConfig {
   std::size_t window_size = 50;     // recent values compared with the baseline (trade-off: anomaly.md)
   double threshold_quantile = 0.95; // the threshold covers this fraction of the baseline distribution
   Tail tail = Tail::kUpper;
+  // 0: confidence_level is the level of each decision (P_H0 of one window, the paper's "type I fixed at
+  // 5 %"). H > 0: the level of a whole healthy series over its first H decisions (exceedance_test.hpp,
+  // series_level_confidence): the flag is raised only when no healthy series would have reached this many
+  // exceedances in any of H windows with probability confidence_level. horizon_runs Monte Carlo
+  // replications (with a fixed seed) compute that law once per configuration and process.
+  std::size_t decision_horizon = 0;
+  std::size_t horizon_runs = 20000;
   // Particle filter (§5.3).
   std::size_t particle_count = 500;
   CubicMap map;                            // Eq. 19
@@ -69,6 +77,9 @@ struct ConfigError {
 };
 
 std::optional<ConfigError> validate(const DetectorConfig& config);
+
+// The Monte Carlo law of the series-level confidence of a data-driven configuration (decision_horizon > 0).
+SeriesLevelKey series_level_key(const DetectorConfig& config);
 
 nlohmann::json to_json(const DetectorConfig& config);
 // Missing keys keep their defaults; a present key of the wrong type or value is an error. The result is
