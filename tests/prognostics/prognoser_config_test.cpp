@@ -22,11 +22,18 @@ TEST(PrognoserConfig, JsonRoundTripIsExact) {
   c.filter.seed = 0xfedcba9876543210ULL;
   c.filter.level_noise_ratio = 0.1 + 0.2;  // not representable in short decimal
   c.hazard = HazardZone{20.0, 26.5};
+  c.scale = FeatureScale::kLog;
+  c.log_floor = 1e-9;
   const ConfigParseResult r = parse_prognoser_config(prognoser_config_to_json(c));
   ASSERT_TRUE(r.config.has_value()) << r.error;
   EXPECT_EQ(prognoser_config_to_json(*r.config), prognoser_config_to_json(c));
   EXPECT_EQ(r.config->filter.level_noise_ratio, c.filter.level_noise_ratio);
   EXPECT_EQ(r.config->filter.seed, c.filter.seed);
+  EXPECT_EQ(r.config->scale, FeatureScale::kLog);
+  EXPECT_EQ(r.config->log_floor, 1e-9);
+  // In the log scale the hazard zone must lie above the floor.
+  EXPECT_FALSE(parse_prognoser_config(nlohmann::json{{"feature_scale", "log"}, {"failure_threshold", 0.0}}).config);
+  EXPECT_FALSE(parse_prognoser_config(nlohmann::json{{"feature_scale", "exp"}}).config);
 }
 
 TEST(PrognoserConfig, MissingKeysKeepDefaultsAndThresholdSetsBothBounds) {

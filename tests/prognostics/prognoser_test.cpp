@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <random>
 #include <vector>
 
 namespace phm::prognostics {
@@ -165,6 +166,75 @@ TEST(Prognoser, IntervalStaysCalibratedOnCurvesTheDefaultsWereNotTunedOn) {
   const Campaign f = run_campaign(0.3, test::Noise::kGaussian, fast, 150.0, 5);
   EXPECT_EQ(f.unordered, 0);
   EXPECT_GE(f.inside, (f.total * 8) / 10) << f.inside << "/" << f.total;
+}
+
+// Multiplicative noise (the spread in proportion to the value, as fv's on our plant): y = c·e^{d t}·e^{σ ν},
+// c = 1e-4, d = 0.03 /h, σ = 0.2, threshold 0.0234 (true end of life 181.8 h), a sample every 0.75 h,
+// predictions every 15 samples from 60 h on, 5 seeds. The log scale makes the noise additive and of constant
+// variance; the linear scale sees noise growing with the feature. Measured (PHM_PROGNOSTICS_VERBOSE=1):
+// log 46/55 inside, mean RA 0.855; linear 41/55, mean RA 0.587. Required: log at least as accurate as
+// linear, its interval covering >= 80 %, no invalid estimate.
+struct MultiplicativeCampaign {
+  int inside = 0, total = 0, invalid = 0;
+  double mean_ra = 0.0;
+};
+MultiplicativeCampaign run_multiplicative(FeatureScale scale) {
+  constexpr double c0 = 1e-4, d = 0.03, sigma = 0.2, threshold = 0.0234;
+  const double t_eol = std::log(threshold / c0) / d;
+  MultiplicativeCampaign out;
+  double ra_sum = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    std::mt19937_64 rng(seed);
+    auto normal = [&rng] {
+      const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
+      const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    };
+    PrognoserConfig cfg;
+    cfg.with_threshold(threshold);
+    cfg.scale = scale;
+    cfg.min_noise_std = scale == FeatureScale::kLog ? 1e-6 : 1e-9;
+    Prognoser p(cfg);
+    std::vector<RulPrediction> preds;
+    std::size_t k = 0;
+    for (double t = 0.0; t < t_eol - 1.0; t += 0.75, ++k) {
+      p.observe(t, c0 * std::exp(d * t + sigma * normal()));
+      if (t < 60.0 || k % 15 != 0) continue;
+      const RulEstimate r = p.predict();
+      preds.push_back(RulPrediction{r.prediction_time_h, r.rul_p05_h, r.rul_p50_h, r.rul_p95_h, r.valid});
+    }
+    const GroundTruth truth{preds.front().t_h, t_eol};
+    const IntervalCoverage cov = interval_coverage(preds, truth);
+    out.inside += static_cast<int>(cov.inside);
+    out.total += static_cast<int>(cov.total + cov.skipped_invalid);
+    out.invalid += static_cast<int>(cov.skipped_invalid);
+    ra_sum += accuracy_series(preds, truth).mean_ra;
+  }
+  out.mean_ra = ra_sum / 5.0;
+  if (std::getenv("PHM_PROGNOSTICS_VERBOSE") != nullptr)
+    std::printf("multiplicative scale=%s inside=%d/%d invalid=%d mean_ra=%.3f\n",
+                scale == FeatureScale::kLog ? "log" : "linear", out.inside, out.total, out.invalid, out.mean_ra);
+  return out;
+}
+
+TEST(Prognoser, LogScaleHandlesMultiplicativeNoise) {
+  const MultiplicativeCampaign log = run_multiplicative(FeatureScale::kLog);
+  const MultiplicativeCampaign lin = run_multiplicative(FeatureScale::kLinear);
+  EXPECT_GE(log.inside, (log.total * 8) / 10) << log.inside << "/" << log.total;
+  EXPECT_EQ(log.invalid, 0);
+  EXPECT_GE(log.mean_ra, lin.mean_ra);
+  // The published feature estimate and threshold are in feature units, not in the model's log scale.
+  PrognoserConfig cfg;
+  cfg.with_threshold(0.0234);
+  cfg.scale = FeatureScale::kLog;
+  Prognoser p(cfg);
+  StepResult st;
+  for (int i = 0; i < 40; ++i) st = p.observe(i * 0.75, 1e-3);
+  EXPECT_NEAR(st.feature_estimate, 1e-3, 1e-6);
+  EXPECT_EQ(p.predict().threshold, 0.0234);
+  // A zero or negative feature is taken at log_floor, not refused; NaN still is.
+  EXPECT_TRUE(p.observe(31.0, 0.0).accepted);
+  EXPECT_FALSE(p.observe(32.0, std::numeric_limits<double>::quiet_NaN()).accepted);
 }
 
 TEST(Prognoser, OneOutlierDoesNotInflateTheNoiseScaleOrDerailTheFeatureEstimate) {

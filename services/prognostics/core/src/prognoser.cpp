@@ -67,7 +67,7 @@ Prognoser::Prognoser(const PrognoserConfig& config)
     : config_(config),
       fitter_(config.fit, std::max<std::size_t>(config.window_size, 5)),
       filter_(config.filter),
-      predictor_(config.prediction, config.hazard),
+      predictor_(config.prediction, config.model_hazard()),
       window_t_h_(static_cast<Eigen::Index>(config.window_size)),
       window_y_(static_cast<Eigen::Index>(config.window_size)),
       tau_scratch_(static_cast<Eigen::Index>(config.window_size)),
@@ -109,6 +109,7 @@ StepResult Prognoser::observe(double flight_hours, double feature) {
     return out;
   }
   out.accepted = true;
+  feature = config_.to_model(feature);  // from here on in the model's scale (identity for kLinear)
   if (!has_origin_) {
     has_origin_ = true;
     origin_h_ = flight_hours;
@@ -135,7 +136,7 @@ StepResult Prognoser::observe(double flight_hours, double feature) {
     }
   }
   out.filter_active = started_;
-  if (started_) out.feature_estimate = filter_.level_mean();
+  if (started_) out.feature_estimate = config_.from_model(filter_.level_mean());
   return out;
 }
 
@@ -196,7 +197,7 @@ RulEstimate Prognoser::predict() const {
   out.c = model_.c();
   out.d = model_.d_per_h();
   out.noise_std = noise_std_;
-  out.feature_estimate = filter_.level_mean();
+  out.feature_estimate = config_.from_model(filter_.level_mean());
   // Per-particle growth curves over the current window (parameter and model-form uncertainty, see
   // predictor.hpp), drawn with a generator derived from (seed, accepted samples): predict() stays const.
   const Eigen::Index n = static_cast<Eigen::Index>(window_count_);

@@ -8,6 +8,30 @@
 
 namespace phm::prognostics {
 
+namespace {
+// Piecewise-linear interpolation of y(x) through the knots, extrapolated with the end segments.
+double interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  std::size_t k = 1;
+  while (k + 1 < xs.size() && x > xs[k]) ++k;
+  const double t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+  return ys[k - 1] + t * (ys[k] - ys[k - 1]);
+}
+std::vector<double> logs(const std::vector<double>& v) {
+  std::vector<double> out;
+  out.reserve(v.size());
+  for (double x : v) out.push_back(std::log(x));
+  return out;
+}
+}  // namespace
+
+double HealthMap::log_fault_ratio(double feature_value) const {
+  return interpolate(logs(feature), logs(fault_ratio), std::log(feature_value));
+}
+
+double HealthMap::feature_at_log(double log_fault_ratio) const {
+  return std::exp(interpolate(logs(fault_ratio), logs(feature), log_fault_ratio));
+}
+
 std::optional<std::string> PrognoserConfig::validate() const {
   std::ostringstream err;
   const auto bad = [&err](const char* key, const char* why) { err << key << ": " << why << "; "; };
@@ -35,6 +59,19 @@ std::optional<std::string> PrognoserConfig::validate() const {
     bad("initial_rate_spread", "must be finite and >= 0");
   if (!std::isfinite(hazard.lower) || !std::isfinite(hazard.upper) || hazard.upper < hazard.lower)
     bad("hazard_lower/hazard_upper", "must be finite with hazard_lower <= hazard_upper");
+  if (!finite_pos(log_floor)) bad("log_floor", "must be finite and > 0");
+  if (!health_map.empty()) {
+    bool ok = health_map.feature.size() >= 2 && health_map.feature.size() == health_map.fault_ratio.size();
+    for (std::size_t i = 0; ok && i < health_map.feature.size(); ++i) {
+      ok = finite_pos(health_map.feature[i]) && finite_pos(health_map.fault_ratio[i]) &&
+           (i == 0 || (health_map.feature[i] > health_map.feature[i - 1] &&
+                       health_map.fault_ratio[i] > health_map.fault_ratio[i - 1]));
+    }
+    if (!ok) bad("health_map", "needs >= 2 knots, feature and fault_ratio of equal size, finite, > 0, strictly increasing");
+    if (scale != FeatureScale::kLog) bad("health_map", "needs feature_scale \"log\"");
+  }
+  if (scale == FeatureScale::kLog && !(hazard.lower > log_floor))
+    bad("hazard_lower", "must be > log_floor with feature_scale \"log\"");
   if (!finite_pos(prediction.step_h)) bad("prediction_step_h", "must be finite and > 0");
   if (!finite_pos(prediction.resolution_h) || prediction.resolution_h > prediction.step_h)
     bad("prediction_resolution_h", "must be finite, > 0 and <= prediction_step_h");
@@ -48,6 +85,9 @@ std::optional<std::string> PrognoserConfig::validate() const {
 
 nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
   return nlohmann::json{{"repeated_time", c.repeated_time == RepeatedTimePolicy::kReject ? "reject" : "measurement_update"},
+                        {"feature_scale", c.scale == FeatureScale::kLog ? "log" : "linear"},
+                        {"log_floor", c.log_floor},
+                        {"health_map", {{"feature", c.health_map.feature}, {"fault_ratio", c.health_map.fault_ratio}}},
                         {"window_size", c.window_size},
                         {"min_fit_points", c.min_fit_points},
                         {"min_noise_std", c.min_noise_std},
@@ -94,6 +134,24 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
         if (v == "reject") c.repeated_time = RepeatedTimePolicy::kReject;
         else if (v == "measurement_update") c.repeated_time = RepeatedTimePolicy::kMeasurementUpdate;
         else throw std::invalid_argument(key + ": must be \"measurement_update\" or \"reject\"");
+      }
+      else if (key == "feature_scale") {
+        if (v == "log") c.scale = FeatureScale::kLog;
+        else if (v == "linear") c.scale = FeatureScale::kLinear;
+        else throw std::invalid_argument(key + ": must be \"linear\" or \"log\"");
+      }
+      else if (key == "log_floor") { need_number(); c.log_floor = v.get<double>(); }
+      else if (key == "health_map") {
+        if (!v.is_object() || !v.contains("feature") || !v.contains("fault_ratio") || v.size() != 2 ||
+            !v.at("feature").is_array() || !v.at("fault_ratio").is_array())
+          throw std::invalid_argument(key + ": must be {\"feature\": [...], \"fault_ratio\": [...]}");
+        for (const auto* name : {"feature", "fault_ratio"}) {
+          for (const auto& x : v.at(name)) {
+            if (!x.is_number()) throw std::invalid_argument(key + "." + name + ": must hold numbers");
+          }
+        }
+        c.health_map.feature = v.at("feature").get<std::vector<double>>();
+        c.health_map.fault_ratio = v.at("fault_ratio").get<std::vector<double>>();
       }
       else if (key == "window_size") { need_unsigned(); c.window_size = v.get<std::size_t>(); }
       else if (key == "min_fit_points") { need_unsigned(); c.min_fit_points = v.get<std::size_t>(); }

@@ -79,16 +79,17 @@ struct RulEstimate {
   double rul_p50_h = 0.0;
   double rul_p95_h = 0.0;
   double eol_p50_h = 0.0;  // t_p + rul_p50_h
-  // Eq. 24 in hours since origin_h: f(t) = a + b (t − t0)² + c e^{d (t − t0)}.
+  // Eq. 24 in hours since origin_h: f(t) = a + b (t − t0)² + c e^{d (t − t0)}, in the model's scale
+  // (config.scale: the feature itself, or its natural log).
   double a = 0.0;
   double b = 0.0;
   double c = 0.0;
   double d = 0.0;
   double origin_h = 0.0;
-  double threshold = 0.0;  // H_up (= H_lb for a hard threshold)
+  double threshold = 0.0;  // H_up (= H_lb for a hard threshold), feature units
   double hazard_lower = 0.0;
-  double feature_estimate = 0.0;         // weighted mean particle level at t_p
-  double noise_std = 0.0;                // σ_y, robust scale 1.4826·median|residual| of the window fit
+  double feature_estimate = 0.0;         // weighted mean particle level at t_p, back in feature units
+  double noise_std = 0.0;                // σ_y, robust scale 1.4826·median|residual| of the window fit (model scale)
   double failure_probability_now = 0.0;  // Eq. 23 at t_p
 };
 
