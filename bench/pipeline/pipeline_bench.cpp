@@ -19,6 +19,7 @@
 //                      [--stage feature|chain] [--rate 0 (max) | windows/s] [--json out.json]
 //                      [--stall-at S --stall-for 1.5]   (phm-feature SIGSTOPped for a while)
 //                      [--writers N]                    (N threads write, each a share of the actuators)
+//                      [--feature-config FILE]          (phm-feature's --config, e.g. {"workers": 1})
 #include "recorded_life.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/service.hpp"
@@ -115,6 +116,7 @@ struct Options {
   std::string json_file;
   double timeout_s = 300.0;
   std::size_t writers = 1;
+  std::string feature_config;  // --config of phm-feature (e.g. {"workers": 1})
   double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
   double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
 };
@@ -139,6 +141,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate, "windows/s offered (0: as fast as the writer goes)");
   app.add_option("--json", o.json_file, "write the figures as JSON");
   app.add_option("--timeout", o.timeout_s, "seconds to wait for the outputs");
+  app.add_option("--feature-config", o.feature_config, "JSON configuration file given to phm-feature");
   app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators)")->check(CLI::Range(1, 8));
   app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
   app.add_option("--stall-for", o.stall_for_s, "seconds phm-feature stays stopped");
@@ -164,9 +167,14 @@ int main(int argc, char** argv) {
     std::map<std::string, pid_t> pids;
     for (const std::string& s : services) {
       std::filesystem::create_directories(scratch / s);
-      pids[s] = spawn({o.bin + "/" + s, "--domain", std::to_string(o.common.domain), "--dds-config", o.common.dds_config,
-                       "--instance", "bench", "--state-dir", (scratch / s).string(), "--log-level", "warn"},
-                      (scratch / (s + ".log")).string());
+      std::vector<std::string> argv{o.bin + "/" + s, "--domain", std::to_string(o.common.domain), "--dds-config",
+                                    o.common.dds_config, "--instance", "bench", "--state-dir", (scratch / s).string(),
+                                    "--log-level", "warn"};
+      if (s == "phm-feature" && !o.feature_config.empty()) {
+        argv.push_back("--config");
+        argv.push_back(o.feature_config);
+      }
+      pids[s] = spawn(argv, (scratch / (s + ".log")).string());
     }
     dds::Participant p(o.common.domain, o.common.dds_config);
     dds::Publisher<phm_PhaseCurrentWindow> windows(p);
@@ -312,6 +320,7 @@ int main(int argc, char** argv) {
     j["window_bytes"] = 9 * samples * sizeof(float);
     j["offered_rate"] = o.rate;
     j["writers"] = o.writers;
+    if (!o.feature_config.empty()) j["feature_config"] = o.feature_config;
     if (o.stall_at_s > 0.0) j["stall"] = {{"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
     // The whole chain: every window through every stage, from the first write to the last output.
