@@ -235,6 +235,22 @@ struct TruthClock {
 
 }  // namespace
 
+namespace {
+// f(0) … f(n − 1) on min(jobs, n) threads (this one included), each index taken once from a shared counter.
+template <class F>
+void for_each_index(std::size_t n, int jobs, F f) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < n; i = next++) f(i);
+  };
+  const int threads_wanted = std::max(1, std::min<int>(jobs, static_cast<int>(n)));
+  std::vector<std::thread> threads;
+  for (int k = 1; k < threads_wanted; ++k) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+}
+}  // namespace
+
 LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* progress, std::size_t life_index) {
   const auto t0 = std::chrono::steady_clock::now();
   LifeResult life;
@@ -408,15 +424,7 @@ LifeResult run_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
 }
 
 void score_lives(std::vector<LifeResult>& lives, const PipelineOptions& options, int jobs) {
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < lives.size(); i = next++) score_life(lives[i], options);
-  };
-  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(lives.size())));
-  std::vector<std::thread> threads;
-  for (int k = 1; k < n; ++k) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
+  for_each_index(lives.size(), jobs, [&](std::size_t i) { score_life(lives[i], options); });
 }
 
 std::size_t feature_index(std::string_view name) {
@@ -430,7 +438,6 @@ std::size_t feature_index(std::string_view name) {
 
 namespace {
 constexpr const char* kRecordFormat = "phm.eval.life/1";
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 double num_of(const nlohmann::json& j) { return j.is_null() ? kNaN : j.get<double>(); }
 }  // namespace
 
@@ -438,8 +445,8 @@ void write_life_record(const std::filesystem::path& path, const LifeResult& life
   nlohmann::json tests = nlohmann::json::array();
   for (const TestRecord& t : life.tests) {
     nlohmann::json f = nlohmann::json::array();
-    for (double v : t.features) f.push_back(num(v));
-    tests.push_back({t.test_id, num(t.flight_hours), t.monitored, t.post_flight, num(t.wf_true[0]), num(t.wf_true[1]),
+    for (double v : t.features) f.push_back(json_number(v));
+    tests.push_back({t.test_id, json_number(t.flight_hours), t.monitored, t.post_flight, json_number(t.wf_true[0]), json_number(t.wf_true[1]),
                      t.plant_ok, t.feature_ok, f});
   }
   std::vector<std::string> names(feature::kFeatureNames.begin(), feature::kFeatureNames.end());
@@ -447,12 +454,12 @@ void write_life_record(const std::filesystem::path& path, const LifeResult& life
                             {"dataset", life.dataset},
                             {"actuators", life.actuators},
                             {"winding_fault", life.winding_fault},
-                            {"magnet_health", {num(life.magnet_health[0]), num(life.magnet_health[1])}},
-                            {"t_eol_h", num(life.t_eol_h)},
-                            {"final_hours", num(life.final_hours)},
+                            {"magnet_health", {json_number(life.magnet_health[0]), json_number(life.magnet_health[1])}},
+                            {"t_eol_h", json_number(life.t_eol_h)},
+                            {"final_hours", json_number(life.final_hours)},
                             {"plant_failures", life.plant_failures},
                             {"first_plant_error", life.first_plant_error},
-                            {"wall_s", num(life.wall_s)},
+                            {"wall_s", json_number(life.wall_s)},
                             {"error", life.error},
                             {"features", names},
                             {"test_columns", {"test_id", "flight_hours", "monitored", "post_flight", "wf_true_0",
@@ -516,15 +523,7 @@ LifeResult read_life_record(const std::filesystem::path& path) {
 std::vector<LifeResult> run_lives(const std::vector<Dataset>& datasets, const PipelineOptions& options, int jobs,
                                   Progress* progress) {
   std::vector<LifeResult> out(datasets.size());
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < datasets.size(); i = next++) out[i] = run_life(datasets[i], options, progress, i);
-  };
-  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(datasets.size())));
-  std::vector<std::thread> threads;
-  for (int k = 1; k < n; ++k) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
+  for_each_index(datasets.size(), jobs, [&](std::size_t i) { out[i] = run_life(datasets[i], options, progress, i); });
   return out;
 }
 

@@ -24,6 +24,7 @@
 #include "prognostics_node.hpp"
 
 #include <array>
+#include <cmath>
 #include <atomic>
 #include <cstdint>
 #include <deque>
@@ -168,6 +169,9 @@ void score_lives(std::vector<LifeResult>& lives, const PipelineOptions& options,
 
 // Index of a feature name in kFeatureNames; throws std::invalid_argument for an unknown name.
 std::size_t feature_index(std::string_view name);
+
+// A finite double as a JSON number, NaN and infinities as null (summary.json, life records).
+inline nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // The flown part of a life (everything but the configurations' outputs) as JSON (format
 // "phm.eval.life/1"): every double is written so that it reads back bit for bit (NaN as null).

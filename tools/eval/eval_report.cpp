@@ -29,7 +29,6 @@ std::string num(double v, int prec = 6) {
   return s.str();
 }
 
-nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 std::string pct(double v, int decimals = 2) {
   if (!std::isfinite(v)) return "—";
@@ -110,7 +109,7 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
   j["definitions"] = "docs/eval.md";
   nlohmann::json ls = nlohmann::json::array();
   for (const LifeResult& l : lives) {
-    ls.push_back({{"dataset", l.dataset}, {"t_eol_h", jnum(l.t_eol_h)}, {"final_hours", l.final_hours},
+    ls.push_back({{"dataset", l.dataset}, {"t_eol_h", json_number(l.t_eol_h)}, {"final_hours", l.final_hours},
                   {"tests", l.tests.size()}, {"plant_failures", l.plant_failures}, {"first_plant_error", l.first_plant_error}, {"wall_s", l.wall_s},
                   {"error", l.error}});
   }
@@ -126,31 +125,31 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
     c["healthy_series"] = s.healthy_series;
     c["detections"] = {{"timely", s.timely}, {"late", s.late}, {"missed", s.missed_none}, {"false_early", s.false_early},
                        {"healthy_false", s.healthy_false}};
-    c["mean_fault_ratio_at_detection"] = jnum(s.mean_wf_at_detection);
-    c["mean_flight_hours_at_detection"] = jnum(s.mean_hours_at_detection);
-    c["type1_rate"] = jnum(s.type1_rate);
-    c["type2_rate"] = jnum(s.type2_rate);
+    c["mean_fault_ratio_at_detection"] = json_number(s.mean_wf_at_detection);
+    c["mean_flight_hours_at_detection"] = json_number(s.mean_hours_at_detection);
+    c["type1_rate"] = json_number(s.type1_rate);
+    c["type2_rate"] = json_number(s.type2_rate);
     c["healthy_decisions"] = s.healthy_decisions;
-    c["healthy_per_decision_type1"] = jnum(s.healthy_per_decision_type1);
+    c["healthy_per_decision_type1"] = json_number(s.healthy_per_decision_type1);
     c["scored_lives"] = s.scored_lives;
     c["predictions"] = s.predictions;
     c["invalid_predictions_in_scope"] = s.invalid_predictions;
-    c["mean_ra"] = jnum(s.mean_ra);
-    c["mean_ra_lambda_grid"] = jnum(s.mean_ra_lambda_grid);
-    c["mean_cra_at_end"] = jnum(s.mean_cra);
+    c["mean_ra"] = json_number(s.mean_ra);
+    c["mean_ra_lambda_grid"] = json_number(s.mean_ra_lambda_grid);
+    c["mean_cra_at_end"] = json_number(s.mean_cra);
     c["alpha"] = 0.2;
-    c["alpha_lambda_fraction"] = jnum(s.alpha_lambda_fraction);
-    c["alpha_lambda_at_0_5_fraction"] = jnum(s.alpha_lambda_05_fraction);
-    c["prognostic_horizon_mean_h"] = jnum(s.mean_ph_h);
-    c["prognostic_horizon_cone_mean_h"] = jnum(s.mean_ph_cone_h);
-    c["prognostic_horizon_cone_relative"] = jnum(s.mean_ph_relative);
-    c["coverage_5_95"] = jnum(s.coverage);
+    c["alpha_lambda_fraction"] = json_number(s.alpha_lambda_fraction);
+    c["alpha_lambda_at_0_5_fraction"] = json_number(s.alpha_lambda_05_fraction);
+    c["prognostic_horizon_mean_h"] = json_number(s.mean_ph_h);
+    c["prognostic_horizon_cone_mean_h"] = json_number(s.mean_ph_cone_h);
+    c["prognostic_horizon_cone_relative"] = json_number(s.mean_ph_relative);
+    c["coverage_5_95"] = json_number(s.coverage);
     nlohmann::json pl = nlohmann::json::array();
     for (const LifeMetrics& m : s.per_life) {
-      pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", jnum(m.wf_at_detection)},
-                    {"t_detect_h", jnum(m.t_detect_h)}, {"t_eol_h", jnum(m.t_eol_h)}, {"scored", m.scored},
-                    {"predictions", m.predictions}, {"mean_ra", jnum(m.mean_ra)},
-                    {"mean_ra_lambda_grid", jnum(m.mean_ra_lambda_grid)}, {"cra", jnum(m.cra)},
+      pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", json_number(m.wf_at_detection)},
+                    {"t_detect_h", json_number(m.t_detect_h)}, {"t_eol_h", json_number(m.t_eol_h)}, {"scored", m.scored},
+                    {"predictions", m.predictions}, {"mean_ra", json_number(m.mean_ra)},
+                    {"mean_ra_lambda_grid", json_number(m.mean_ra_lambda_grid)}, {"cra", json_number(m.cra)},
                     {"inside_cone", m.inside_cone}, {"in_scope", m.in_scope}, {"ph_h", m.ph_h}, {"ph_cone_h", m.ph_cone_h},
                     {"covered", m.covered}, {"covered_total", m.covered_total}});
     }
@@ -161,8 +160,8 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
   if (study) {
     nlohmann::json fs = nlohmann::json::array();
     for (const auto& r : study->rows) {
-      fs.push_back({{"feature", r.name}, {"computable", r.computable}, {"accuracy", jnum(r.accuracy)},
-                    {"precision", jnum(r.precision)}, {"sensitivity", jnum(r.sensitivity)}});
+      fs.push_back({{"feature", r.name}, {"computable", r.computable}, {"accuracy", json_number(r.accuracy)},
+                    {"precision", json_number(r.precision)}, {"sensitivity", json_number(r.sensitivity)}});
     }
     j["feature_study"] = {{"command", study->command}, {"points", study->wf.size()}, {"features", fs}};
   }

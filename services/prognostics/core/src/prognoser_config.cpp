@@ -9,27 +9,23 @@
 namespace phm::prognostics {
 
 namespace {
-// Piecewise-linear interpolation of y(x) through the knots, extrapolated with the end segments.
-double interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+// Linear interpolation of ln y against ln x through the knots (xs, ys strictly increasing and > 0),
+// extrapolated with the end segments. No allocation: the knots are logged where they are compared.
+double log_log_interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double log_x) {
   std::size_t k = 1;
-  while (k + 1 < xs.size() && x > xs[k]) ++k;
-  const double t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
-  return ys[k - 1] + t * (ys[k] - ys[k - 1]);
-}
-std::vector<double> logs(const std::vector<double>& v) {
-  std::vector<double> out;
-  out.reserve(v.size());
-  for (double x : v) out.push_back(std::log(x));
-  return out;
+  while (k + 1 < xs.size() && log_x > std::log(xs[k])) ++k;
+  const double x0 = std::log(xs[k - 1]), x1 = std::log(xs[k]);
+  const double y0 = std::log(ys[k - 1]), y1 = std::log(ys[k]);
+  return y0 + (log_x - x0) / (x1 - x0) * (y1 - y0);
 }
 }  // namespace
 
 double HealthMap::log_fault_ratio(double feature_value) const {
-  return interpolate(logs(feature), logs(fault_ratio), std::log(feature_value));
+  return log_log_interpolate(feature, fault_ratio, std::log(feature_value));
 }
 
 double HealthMap::feature_at_log(double log_fault_ratio) const {
-  return std::exp(interpolate(logs(fault_ratio), logs(feature), log_fault_ratio));
+  return std::exp(log_log_interpolate(fault_ratio, feature, log_fault_ratio));
 }
 
 std::optional<std::string> PrognoserConfig::validate() const {
