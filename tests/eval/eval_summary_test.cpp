@@ -123,6 +123,82 @@ TEST(EvalSummary, PrognosisFiguresOnHandComputedPredictions) {
   EXPECT_DOUBLE_EQ(s.mean_ph_h, 80.0);
 }
 
+// Checks every hour with the faulty actuator's W_f given by `wf(t)` (the healthy one at 0).
+template <class F>
+void add_checks(LifeResult& l, double until_h, F wf) {
+  for (int k = 0; k <= static_cast<int>(until_h); ++k) {
+    TestRecord t;
+    t.test_id = static_cast<std::uint64_t>(k + 1);
+    t.flight_hours = k;
+    t.wf_true = {wf(static_cast<double>(k)), 0.0};
+    l.tests.push_back(t);
+  }
+}
+
+TEST(EvalSummary, ExactStateReferenceIsExactForAConstantGrowthRate) {
+  // Eq. 7 with a constant rate: W_f = 1e-4 e^{0.02 t}, end of life at W_f = 0.6, t_EOL = ln(6000) / 0.02.
+  const double t_eol = std::log(6000.0) / 0.02;
+  LifeResult l = make_life("a", t_eol);
+  add_checks(l, 400.0, [](double t) { return 1e-4 * std::exp(0.02 * t); });
+  const std::vector<prognostics::RulPrediction> at{{100.0, 0, 0, 0, true}, {300.5, 0, 0, 0, true}};
+  const auto ref = exact_state_reference(l, 0, at, 0.6);
+  ASSERT_EQ(ref.size(), 2u);
+  ASSERT_TRUE(ref[0].valid);
+  EXPECT_NEAR(ref[0].rul_p50_h, t_eol - 100.0, 1e-9);
+  // At 300.5 h the latest check is the one at 300 h: the reference starts from it.
+  EXPECT_NEAR(ref[1].rul_p50_h, t_eol - 300.0, 1e-9);
+  EXPECT_DOUBLE_EQ(ref[1].rul_p05_h, ref[1].rul_p50_h);
+  EXPECT_DOUBLE_EQ(ref[1].rul_p95_h, ref[1].rul_p50_h);
+}
+
+TEST(EvalSummary, ExactStateReferenceUsesTheMeanRateSoFarAndStartsFromTheLatestValue) {
+  // The rate doubles at 50 h: at 80 h the reference's rate is the least-squares slope of ln W_f over the
+  // 81 checks 0..80 h, computed here independently, and its start the true value at 80 h.
+  auto wf = [](double t) { return t < 50.0 ? 1e-3 * std::exp(0.01 * t) : 1e-3 * std::exp(0.5 + 0.02 * (t - 50.0)); };
+  LifeResult l = make_life("a", 500.0);
+  add_checks(l, 200.0, wf);
+  double mt = 0, my = 0;
+  for (int k = 0; k <= 80; ++k) {
+    mt += k / 81.0;
+    my += std::log(wf(k)) / 81.0;
+  }
+  double sxy = 0, sxx = 0;
+  for (int k = 0; k <= 80; ++k) {
+    sxy += (k - mt) * (std::log(wf(k)) - my);
+    sxx += (k - mt) * (k - mt);
+  }
+  const double gamma = sxy / sxx;
+  EXPECT_GT(gamma, 0.01);
+  EXPECT_LT(gamma, 0.02);
+  const std::vector<prognostics::RulPrediction> at{{-1.0, 0, 0, 0, true}, {80.0, 0, 0, 0, true}, {10.0, 0, 0, 0, true}};
+  const auto ref = exact_state_reference(l, 0, at, 0.6);
+  ASSERT_EQ(ref.size(), 3u);
+  EXPECT_FALSE(ref[0].valid);  // no check yet
+  ASSERT_TRUE(ref[1].valid);
+  EXPECT_NEAR(ref[1].rul_p50_h, (std::log(0.6) - std::log(wf(80.0))) / gamma, 1e-9);
+  EXPECT_FALSE(ref[2].valid);  // out of order
+}
+
+TEST(EvalSummary, ExactStateReferenceIsScoredAtTheSystemsOwnPredictionTimes) {
+  const double t_eol = std::log(6000.0) / 0.02;
+  LifeResult l = make_life("a", t_eol);
+  add_checks(l, 430.0, [](double t) { return 1e-4 * std::exp(0.02 * t); });
+  detect(l.outputs[0][0], 3, 300.0, 0.04);
+  l.outputs[0][0].rul.push_back(RulRecord{301, 300.0, true, 50.0, 100.0, 150.0});
+  l.outputs[0][0].rul.push_back(RulRecord{302, 350.0, false});  // invalid: the reference is not scored here
+  l.outputs[0][0].rul.push_back(RulRecord{401, 400.0, true, 10.0, 20.0, 40.0});
+  const LifeMetrics m = life_metrics(l, 0, SummaryOptions{});
+  ASSERT_TRUE(m.scored);
+  EXPECT_EQ(m.reference.in_scope, 2u);
+  EXPECT_NEAR(m.reference.mean_ra, 1.0, 1e-9);  // a constant rate: the exact state predicts it exactly
+  EXPECT_NEAR(m.reference.cra, 1.0, 1e-9);
+  EXPECT_EQ(m.reference.inside_cone, 2u);
+  const ConfigSummary s = summarize({l}, 0, config_with_baseline(100), SummaryOptions{});
+  EXPECT_NEAR(s.reference_mean_ra, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(s.reference_alpha_lambda_fraction, 1.0);
+  EXPECT_LT(s.mean_ra, 0.9);  // the system's own predictions are not
+}
+
 TEST(EvalSummary, InvalidPredictionsAreCountedApartAndDoNotScore) {
   std::vector<LifeResult> lives{make_life("a", 100.0)};
   add_predictions(lives[0].outputs[0][0]);

@@ -144,6 +144,10 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
     c["prognostic_horizon_cone_mean_h"] = json_number(s.mean_ph_cone_h);
     c["prognostic_horizon_cone_relative"] = json_number(s.mean_ph_relative);
     c["coverage_5_95"] = json_number(s.coverage);
+    c["exact_state_reference"] = {{"mean_ra", json_number(s.reference_mean_ra)},
+                                  {"mean_ra_lambda_grid", json_number(s.reference_mean_ra_lambda_grid)},
+                                  {"mean_cra_at_end", json_number(s.reference_mean_cra)},
+                                  {"alpha_lambda_fraction", json_number(s.reference_alpha_lambda_fraction)}};
     nlohmann::json pl = nlohmann::json::array();
     for (const LifeMetrics& m : s.per_life) {
       pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", json_number(m.wf_at_detection)},
@@ -151,7 +155,11 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
                     {"predictions", m.predictions}, {"mean_ra", json_number(m.mean_ra)},
                     {"mean_ra_lambda_grid", json_number(m.mean_ra_lambda_grid)}, {"cra", json_number(m.cra)},
                     {"inside_cone", m.inside_cone}, {"in_scope", m.in_scope}, {"ph_h", m.ph_h}, {"ph_cone_h", m.ph_cone_h},
-                    {"covered", m.covered}, {"covered_total", m.covered_total}});
+                    {"covered", m.covered}, {"covered_total", m.covered_total},
+                    {"reference", {{"mean_ra", json_number(m.reference.mean_ra)},
+                                   {"mean_ra_lambda_grid", json_number(m.reference.mean_ra_lambda_grid)},
+                                   {"cra", json_number(m.reference.cra)}, {"inside_cone", m.reference.inside_cone},
+                                   {"in_scope", m.reference.in_scope}}}});
     }
     c["per_life"] = pl;
     cs.push_back(c);
@@ -210,6 +218,12 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
     std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s   (mean RA at t_λ, λ = 0.1 … 0.9)\n", "", "RA(λ)", "", "",
                   "", pct(s.mean_ra_lambda_grid).c_str());
     out << line;
+    if (s.scored_lives > 0) {
+      std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s   (exact W_f; RA(λ) %s)\n", "", "exact", "", "",
+                    "", pct(s.reference_mean_ra).c_str(), pct(s.reference_mean_cra).c_str(),
+                    pct(s.reference_alpha_lambda_fraction, 0).c_str(), pct(s.reference_mean_ra_lambda_grid).c_str());
+      out << line;
+    }
   }
   if (study) {
     for (const auto& r : study->rows) {
@@ -220,7 +234,7 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
     }
   }
   out << "(type I: false detections / series; type II: faulty series missed by W_f 0.2; PH: α-λ cone band, α = 0.2;"
-         " definitions in docs/eval.md)\n";
+         " exact: a predictor that sees the true W_f, Eq. 7 rate so far; definitions in docs/eval.md)\n";
 }
 
 std::vector<double> cra_versus_lambda(const LifeMetrics& m, const std::vector<double>& lambdas) {

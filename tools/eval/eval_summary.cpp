@@ -1,7 +1,9 @@
 // eval_summary.cpp: see eval_summary.hpp.
 #include "eval_summary.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace phm::eval {
 
@@ -23,6 +25,70 @@ DetectionClass classify_detection(bool faulty, bool detected, double wf, const S
   if (wf < o.wf_onset) return DetectionClass::kFalseEarly;
   if (wf > o.wf_missed) return DetectionClass::kLate;
   return DetectionClass::kTimely;
+}
+
+std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& life, int faulty,
+                                                              const std::vector<prognostics::RulPrediction>& at,
+                                                              double eol_fault_ratio) {
+  std::vector<prognostics::RulPrediction> out;
+  out.reserve(at.size());
+  const double y_eol = std::log(eol_fault_ratio);
+  // Running sums of the least-squares line through (t, ln W_f); t is centred on the first check for
+  // conditioning.
+  double n = 0.0, st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0, y_last = kNaN, t0 = kNaN;
+  std::size_t next = 0;
+  double t_prev = -std::numeric_limits<double>::infinity();
+  for (const prognostics::RulPrediction& p : at) {
+    prognostics::RulPrediction r{p.t_h, kNaN, kNaN, kNaN, false};
+    if (p.t_h < t_prev) {  // the sums only move forward: out of order is not a prediction series
+      out.push_back(r);
+      continue;
+    }
+    t_prev = p.t_h;
+    for (; next < life.tests.size() && life.tests[next].flight_hours <= p.t_h; ++next) {
+      const TestRecord& t = life.tests[next];
+      const double w = t.wf_true[static_cast<std::size_t>(faulty)];
+      if (!(w > 0.0) || !std::isfinite(t.flight_hours)) continue;
+      if (std::isnan(t0)) t0 = t.flight_hours;
+      const double x = t.flight_hours - t0, y = std::log(w);
+      n += 1.0;
+      st += x;
+      sy += y;
+      stt += x * x;
+      sty += x * y;
+      y_last = y;
+    }
+    const double var_t = stt - st * st / n;
+    if (n >= 2.0 && var_t > 0.0) {
+      const double gamma = (sty - st * sy / n) / var_t;  // Eq. 7: the mean growth rate so far, 1/h
+      if (gamma > 0.0) {
+        const double rul = std::max(0.0, (y_eol - y_last) / gamma);
+        r = prognostics::RulPrediction{p.t_h, rul, rul, rul, true};
+      }
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul, const prognostics::GroundTruth& truth,
+                                 double alpha) {
+  AccuracyFigures f;
+  const prognostics::AccuracySeries acc = prognostics::accuracy_series(rul, truth);
+  if (acc.points.empty()) return f;
+  f.mean_ra = acc.mean_ra;
+  f.cra = acc.cra;
+  for (const prognostics::AccuracyPoint& p : acc.points) {
+    ++f.in_scope;
+    if (prognostics::alpha_lambda(rul, truth, alpha, p.lambda).inside) ++f.inside_cone;
+  }
+  std::vector<double> ras;
+  for (int k = 1; k <= 9; ++k) {
+    const prognostics::AlphaLambdaPoint pt = prognostics::alpha_lambda(rul, truth, alpha, 0.1 * k);
+    if (pt.has_prediction) ras.push_back(prognostics::relative_accuracy(pt.rul_true_h, pt.rul_pred_h));
+  }
+  f.mean_ra_lambda_grid = finite_mean(ras);
+  return f;
 }
 
 LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o) {
@@ -50,21 +116,19 @@ LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOpt
   m.invalid = acc.skipped_invalid;
   if (acc.points.empty()) return m;
   m.scored = true;
-  m.mean_ra = acc.mean_ra;
-  m.cra = acc.cra;
-  for (const prognostics::AccuracyPoint& p : acc.points) {
-    ++m.in_scope;
-    if (prognostics::alpha_lambda(m.rul, truth, o.alpha, p.lambda).inside) ++m.inside_cone;
-  }
+  const AccuracyFigures fig = accuracy_figures(m.rul, truth, o.alpha);
+  m.mean_ra = fig.mean_ra;
+  m.cra = fig.cra;
+  m.in_scope = fig.in_scope;
+  m.inside_cone = fig.inside_cone;
+  m.mean_ra_lambda_grid = fig.mean_ra_lambda_grid;
   m.alpha_lambda_05 = prognostics::alpha_lambda(m.rul, truth, o.alpha, 0.5).inside;
-  {
-    std::vector<double> ras;
-    for (int k = 1; k <= 9; ++k) {
-      const prognostics::AlphaLambdaPoint pt = prognostics::alpha_lambda(m.rul, truth, o.alpha, 0.1 * k);
-      if (pt.has_prediction) ras.push_back(prognostics::relative_accuracy(pt.rul_true_h, pt.rul_pred_h));
-    }
-    m.mean_ra_lambda_grid = finite_mean(ras);
+  // The reference predicts at the system's own valid times, so both are scored at the same λ.
+  std::vector<prognostics::RulPrediction> times;
+  for (const prognostics::RulPrediction& p : m.rul) {
+    if (p.valid) times.push_back(p);
   }
+  m.reference = accuracy_figures(exact_state_reference(life, faulty, times, o.eol_fault_ratio), truth, o.alpha);
   const auto ph = prognostics::prognostic_horizon(m.rul, truth, o.alpha, prognostics::HorizonBand::kAlphaTimesEol);
   const auto phc = prognostics::prognostic_horizon(m.rul, truth, o.alpha, prognostics::HorizonBand::kAlphaTimesTrueRul);
   m.ph_reached = ph.reached;
@@ -84,8 +148,8 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   s.feature = config.feature;
   s.detector = config.detector;
   s.lives = lives.size();
-  std::vector<double> wf_det, h_det, ra, ra_grid, cra, ph, phc, phrel;
-  std::size_t cone_in = 0, cone_n = 0, al05 = 0, cov_in = 0, cov_n = 0;
+  std::vector<double> wf_det, h_det, ra, ra_grid, cra, ph, phc, phrel, ref_ra, ref_grid, ref_cra;
+  std::size_t cone_in = 0, cone_n = 0, al05 = 0, cov_in = 0, cov_n = 0, ref_in = 0, ref_n = 0;
   const std::size_t baseline = config.anomaly.detector.baseline_size;
   const double level = config.anomaly.detector.confidence_level;
   for (const LifeResult& life : lives) {
@@ -129,6 +193,11 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
       phrel.push_back(m.ph_cone_h / (m.t_eol_h - m.t_detect_h));
       cov_in += m.covered;
       cov_n += m.covered_total;
+      ref_ra.push_back(m.reference.mean_ra);
+      ref_grid.push_back(m.reference.mean_ra_lambda_grid);
+      ref_cra.push_back(m.reference.cra);
+      ref_in += m.reference.inside_cone;
+      ref_n += m.reference.in_scope;
     }
     s.predictions += m.predictions;
     s.invalid_predictions += m.invalid;
@@ -151,6 +220,10 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   s.mean_ph_cone_h = finite_mean(phc);
   s.mean_ph_relative = finite_mean(phrel);
   if (cov_n > 0) s.coverage = static_cast<double>(cov_in) / static_cast<double>(cov_n);
+  s.reference_mean_ra = finite_mean(ref_ra);
+  s.reference_mean_ra_lambda_grid = finite_mean(ref_grid);
+  s.reference_mean_cra = finite_mean(ref_cra);
+  if (ref_n > 0) s.reference_alpha_lambda_fraction = static_cast<double>(ref_in) / static_cast<double>(ref_n);
   return s;
 }
 

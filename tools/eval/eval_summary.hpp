@@ -27,7 +27,28 @@ struct SummaryOptions {
   double wf_onset = 0.01;
   double wf_missed = 0.2;
   double alpha = 0.2;
+  double eol_fault_ratio = 0.6;  // the end of life of the reference predictor (PipelineOptions::eol_fault_ratio)
 };
+
+// The exact-state reference (docs/eval.md "Exact-state reference"): what a predictor that saw the true
+// fault ratio at every check, without a feature and without noise, would have predicted at the same times.
+// At each time t of `at`, ln W_f of the faulty actuator's checks up to t is fitted by least squares with
+// Eq. 7's line ln W_f = ln W_f,0 + γ̄ t (γ̄ the mean growth rate so far), and the prediction starts from
+// the latest true value: RUL = (ln W_eol − ln W_f(t)) / γ̄. It is a point prediction (p05 = p50 = p95);
+// invalid where no check precedes t or γ̄ ≤ 0. Its error is the part of the RUL that no feature can
+// reveal: the growth rate of the flights still to come (Eq. 7 with §5.1's random temperatures).
+std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& life, int faulty,
+                                                              const std::vector<prognostics::RulPrediction>& at,
+                                                              double eol_fault_ratio);
+
+// The accuracy figures of one series of predictions against the truth.
+struct AccuracyFigures {
+  double mean_ra = kNaN, cra = kNaN;
+  double mean_ra_lambda_grid = kNaN;
+  std::size_t inside_cone = 0, in_scope = 0;
+};
+AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul, const prognostics::GroundTruth& truth,
+                                 double alpha);
 
 enum class DetectionClass { kNone, kFalseEarly, kTimely, kLate, kHealthyFalse };
 // Classification of one series' first detection (wf: true W_f at it; NaN when none).
@@ -52,6 +73,7 @@ struct LifeMetrics {
   bool ph_reached = false, ph_cone_reached = false;
   std::size_t covered = 0, covered_total = 0;
   std::vector<prognostics::RulPrediction> rul;  // the faulty actuator's predictions
+  AccuracyFigures reference;                     // exact_state_reference at the times of `rul`
 };
 
 struct ConfigSummary {
@@ -71,6 +93,9 @@ struct ConfigSummary {
   double mean_ph_h = kNaN, mean_ph_cone_h = kNaN;  // over scored lives, 0 where not reached
   double mean_ph_relative = kNaN;                  // PH / (t_EOL − t_D)
   double coverage = kNaN;                          // pooled 5–95 % coverage
+  // The exact-state reference at the same prediction times, same definitions.
+  double reference_mean_ra = kNaN, reference_mean_cra = kNaN, reference_mean_ra_lambda_grid = kNaN;
+  double reference_alpha_lambda_fraction = kNaN;
   std::vector<LifeMetrics> per_life;
 };
 

@@ -288,7 +288,8 @@ int run(const Options& o, const std::string& command_line) {
   info.scenarios = replay ? "replay of the lives recorded in " + o.replay
                   : o.scenarios.empty() ? "generated from --seed " + std::to_string(o.seed) : o.scenarios;
   for (const auto& l : lives) info.tests += l.tests.size();
-  const eval::SummaryOptions so;
+  eval::SummaryOptions so;
+  so.eol_fault_ratio = po.eol_fault_ratio;
   std::vector<eval::ConfigSummary> summaries;
   for (std::size_t c = 0; c < po.configurations.size(); ++c) {
     summaries.push_back(eval::summarize(lives, c, po.configurations[c], so));
