@@ -6,6 +6,7 @@
 #include "phm/common/idl_util.hpp"
 #include "phm/common/input_checks.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace phm::anomaly {
@@ -13,6 +14,17 @@ namespace phm::anomaly {
 namespace {
 constexpr const char* kNs = "anomaly";
 constexpr std::size_t kMaxActuators = 4096;
+
+dds::Qos feature_reader_qos(int32_t max_queued) {
+  dds::Qos q = dds::TopicTraits<phm_FeatureSample>::reader_qos();
+  if (max_queued > 0) q.resource_limits(max_queued, DDS_LENGTH_UNLIMITED, max_queued);
+  return q;
+}
+
+std::string serialize(const std::string& detector, uint64_t last_test_id, double last_flight_hours) {
+  nlohmann::json j{{"detector", detector}, {"last_test_id", last_test_id}, {"last_flight_hours", last_flight_hours}};
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::strict);
+}
 }  // namespace
 
 AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
@@ -20,6 +32,10 @@ AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
   out.feature = service::config_value<std::string>(c, "feature", out.feature);
   out.state_dir = service::config_value<std::string>(c, "state_dir", "");
   out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
+  out.max_queued_samples = service::config_value<int32_t>(c, "max_queued_samples", out.max_queued_samples);
+  if (out.max_queued_samples < 0) throw service::ConfigError("max_queued_samples must be 0 (unlimited) or positive");
+  out.max_uncommitted = service::config_value<std::size_t>(c, "max_uncommitted", out.max_uncommitted);
+  if (out.max_uncommitted < 1 || out.max_uncommitted > 1000) throw service::ConfigError("max_uncommitted must be 1 to 1000");
   if (c.contains("detector")) {
     Result<DetectorConfig> d = detector_config_from_json(c.at("detector"));
     if (!d) throw service::ConfigError("detector: " + d.error);
@@ -35,10 +51,12 @@ AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig con
     : rt_(runtime),
       config_(std::move(config)),
       started_(dds_time()),
-      features_(runtime.participant()),
+      features_(runtime.participant(), feature_reader_qos(config_.max_queued_samples)),
       status_(runtime.participant()) {
   if (!config_.state_dir.empty()) {
-    store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) / "anomaly.db");
+    const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "anomaly.db";
+    store_ = std::make_unique<state::StateStore>(db);
+    writer_ = std::make_unique<state::StateWriter>(db, config_.max_uncommitted);
     for (const auto& [actuator, blob] : store_->list(kNs)) {
       const nlohmann::json j = nlohmann::json::parse(blob);
       Result<std::unique_ptr<Detector>> d = deserialize_detector(j.at("detector").get<std::string>());
@@ -53,13 +71,30 @@ AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig con
   }
   rt_.on_trigger(features_.condition(), [this] {
     features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
+    flush();
   });
 }
 
-std::string AnomalyNode::serialize(const Track& t) const {
-  nlohmann::json j{{"detector", t.detector->serialize()}, {"last_test_id", t.last_test_id},
-                   {"last_flight_hours", t.last_flight_hours}};
-  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::strict);
+bool AnomalyNode::processed(const std::string& actuator, uint64_t test_id) const {
+  const std::pair<std::string, uint64_t> key{actuator, test_id};
+  return std::find(processed_in_batch_.begin(), processed_in_batch_.end(), key) != processed_in_batch_.end() ||
+         writer_->pending_processed(kNs, actuator, test_id) || store_->processed(kNs, actuator, test_id);
+}
+
+void AnomalyNode::flush() {
+  if (!writer_ || (dirty_.empty() && processed_in_batch_.empty())) return;
+  state::StateWriter::Batch batch;
+  for (const std::string& a : dirty_) {
+    const Track& t = tracks_.at(a);
+    // The detector's own text on the loop (it has no copy); the JSON wrapping on the writer thread.
+    batch.put(kNs, a, [d = t.detector->serialize(), id = t.last_test_id, h = t.last_flight_hours] {
+      return serialize(d, id, h);
+    });
+  }
+  for (auto& [actuator, test_id] : processed_in_batch_) batch.mark_processed(kNs, std::move(actuator), test_id);
+  dirty_.clear();
+  processed_in_batch_.clear();
+  writer_->commit(std::move(batch));
 }
 
 void AnomalyNode::reject(const std::string& actuator, const std::string& key, const std::string& why) {
@@ -71,7 +106,7 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t
   rt_.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
   if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
-  if (store_ && store_->processed(kNs, actuator, s.test_id)) {
+  if (store_ && processed(actuator, s.test_id)) {
     // Written before this process started: the transient-local replay after a restart, not bad input.
     if (info.source_timestamp < started_) return;
     return reject(actuator, "repeated_test_id", "test id " + std::to_string(s.test_id) + " already processed");
@@ -113,10 +148,8 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t
   service::publish_output(rt_, status_, out);
   rt_.count_published();
   if (store_) {
-    store_->transaction([&] {
-      store_->put(kNs, actuator, serialize(t));
-      store_->mark_processed(kNs, actuator, s.test_id);
-    });
+    dirty_.insert(actuator);
+    processed_in_batch_.emplace_back(actuator, s.test_id);
   }
 }
 

@@ -2,16 +2,24 @@
 //
 // The detector (data-driven §5.2 or particle filter §5.3, phm_anomaly_core) runs on the feature the
 // configuration names. Its state per actuator and the set of processed (actuator, test id) are
-// written in one transaction per sample to the state store, so a restarted service continues
-// exactly where it stopped and a replayed feature is not counted twice.
+// recorded after the batch's publications (publish, then record) by a StateWriter on its own thread,
+// one transaction per batch: the SQLite commit and its WAL checkpoints stay off the loop. A restarted
+// service continues exactly where it stopped (what was published but not yet recorded is re-delivered
+// by the transient-local replay and republished identically) and a replayed feature is not counted
+// twice. The feature reader is bounded (max_queued_samples): a full reader withholds its
+// acknowledgement, the writer keeps the sample and sends it again, nothing is lost.
 #pragma once
 
 #include "phm/anomaly/detector.hpp"
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
+#include "phm/common/state_writer.hpp"
 
 #include <map>
 #include <memory>
+#include <set>
+#include <utility>
+#include <vector>
 
 namespace phm::anomaly {
 
@@ -20,6 +28,12 @@ struct AnomalyNodeConfig {
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
+  // Resource limit of the phm_feature reader: samples received and not yet taken, at most; a full
+  // reliable reader does not acknowledge the next sample (back-pressure). 0: unlimited.
+  int32_t max_queued_samples = 1024;
+  // Processed test ids handed to the state writer and not yet committed, at most (then the loop
+  // waits): well below the feature topic's replay depth (1024 per actuator, topics.hpp).
+  std::size_t max_uncommitted = 256;
   static AnomalyNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
 };
 
@@ -35,12 +49,18 @@ class AnomalyNode {
     double last_flight_hours = 0.0;
   };
   void reject(const std::string& actuator, const std::string& key, const std::string& why);
-  std::string serialize(const Track& t) const;
+  // Recorded as processed: in this batch, handed to the writer, or in the store.
+  bool processed(const std::string& actuator, uint64_t test_id) const;
+  // Hands the batch's record to the state writer (after the batch's publications).
+  void flush();
 
   service::ServiceRuntime& rt_;
   AnomalyNodeConfig config_;
-  std::unique_ptr<state::StateStore> store_;
+  std::unique_ptr<state::StateStore> store_;    // the loop's connection: restore, processed lookups
+  std::unique_ptr<state::StateWriter> writer_;  // records on its own thread and connection
   std::map<std::string, Track> tracks_;
+  std::set<std::string> dirty_;                                    // detectors changed in this batch
+  std::vector<std::pair<std::string, uint64_t>> processed_in_batch_;  // test ids of this batch
   dds_time_t started_;
   service::RateLimitedLog log_;
   dds::Subscription<phm_FeatureSample> features_;

@@ -14,6 +14,11 @@ constexpr const char* kNs = "prognostics";
 constexpr const char* kNsFeature = "prognostics/feature";
 constexpr std::size_t kMaxActuators = 4096;
 
+dds::Qos bounded_reader_qos(dds::Qos q, int32_t max_queued) {
+  if (max_queued > 0) q.resource_limits(max_queued, DDS_LENGTH_UNLIMITED, max_queued);
+  return q;
+}
+
 // Failure threshold per feature: its mean value at the end-of-life fault ratio W_f = 0.6 in our plant
 // model (as the paper's 24 A was in its own), measured by
 //   phm-feature-analysis --levels 15 --seeds 40 --seed 1   (docs/services/feature.md)
@@ -36,6 +41,10 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   out.history_size = service::config_value<std::size_t>(c, "history_size", out.history_size);
   out.state_dir = service::config_value<std::string>(c, "state_dir", "");
   out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
+  out.max_queued_samples = service::config_value<int32_t>(c, "max_queued_samples", out.max_queued_samples);
+  if (out.max_queued_samples < 0) throw service::ConfigError("max_queued_samples must be 0 (unlimited) or positive");
+  out.max_uncommitted = service::config_value<std::size_t>(c, "max_uncommitted", out.max_uncommitted);
+  if (out.max_uncommitted < 1 || out.max_uncommitted > 1000) throw service::ConfigError("max_uncommitted must be 1 to 1000");
   if (c.contains("prognoser")) {
     ConfigParseResult p = parse_prognoser_config(c.at("prognoser"));
     if (!p.config) throw service::ConfigError("prognoser: " + p.error);
@@ -62,11 +71,15 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     : rt_(runtime),
       config_(std::move(config)),
       started_(dds_time()),
-      features_(runtime.participant()),
-      anomaly_(runtime.participant()),
+      features_(runtime.participant(),
+                bounded_reader_qos(dds::TopicTraits<phm_FeatureSample>::reader_qos(), config_.max_queued_samples)),
+      anomaly_(runtime.participant(),
+               bounded_reader_qos(dds::TopicTraits<phm_AnomalyStatus>::reader_qos(), config_.max_queued_samples)),
       rul_(runtime.participant()) {
   if (!config_.state_dir.empty()) {
-    store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) / "prognostics.db");
+    const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "prognostics.db";
+    store_ = std::make_unique<state::StateStore>(db);
+    writer_ = std::make_unique<state::StateWriter>(db, config_.max_uncommitted);
     for (const auto& [actuator, blob] : store_->list(kNs)) {
       std::string err;
       std::optional<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob, &err);
@@ -75,8 +88,8 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     }
     if (!tracks_.empty()) spdlog::info("restored {} actuators", tracks_.size());
   }
-  // The state of a batch is written in one transaction after the batch (flush): one commit, and one
-  // serialisation of a track, per batch instead of per sample.
+  // The state of a batch is recorded after the batch (flush): one copy of a touched track per batch on
+  // the loop; its serialisation and the commit on the state writer's thread.
   rt_.on_trigger(features_.condition(), [this] {
     features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
     flush();
@@ -99,19 +112,21 @@ void PrognosticsNode::save(const std::string& actuator, const ActuatorTrack&, st
 }
 
 void PrognosticsNode::flush() {
-  if (!store_ || dirty_.empty()) return;
-  std::vector<std::pair<const std::string*, std::string>> blobs;
-  for (const std::string& a : dirty_) blobs.emplace_back(&a, tracks_.at(a).serialize());
-  store_->transaction([&] {
-    for (const auto& [actuator, blob] : blobs) store_->put(kNs, *actuator, blob);
-    for (const auto& [actuator, test_id] : processed_in_batch_) store_->mark_processed(kNsFeature, actuator, test_id);
-  });
+  if (!writer_ || dirty_.empty()) return;
+  state::StateWriter::Batch batch;
+  for (const std::string& a : dirty_) {
+    auto copy = std::make_shared<const ActuatorTrack>(tracks_.at(a));
+    batch.put(kNs, a, [copy] { return copy->serialize(); });
+  }
+  for (const auto& [actuator, test_id] : processed_in_batch_) batch.mark_processed(kNsFeature, actuator, test_id);
   dirty_.clear();
   processed_in_batch_.clear();
+  writer_->commit(std::move(batch));
 }
 
 bool PrognosticsNode::processed(const std::string& actuator, uint64_t test_id) const {
-  return processed_in_batch_.count({actuator, test_id}) > 0 || store_->processed(kNsFeature, actuator, test_id);
+  return processed_in_batch_.count({actuator, test_id}) > 0 || writer_->pending_processed(kNsFeature, actuator, test_id) ||
+         store_->processed(kNsFeature, actuator, test_id);
 }
 
 void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o) {

@@ -3,12 +3,19 @@
 // Per actuator an ActuatorTrack (phm_prognostics_core) joins the two streams: when the anomaly service
 // declares a detection it starts a Prognoser on the feature history and, after every later feature,
 // publishes the RUL percentiles. The track's state (history, features waiting for their anomaly status,
-// particles, weights, generator) and the processed test ids are written in one transaction per sample,
-// so a restarted service continues the same output sequence.
+// particles, weights, generator) and the processed test ids of a batch are recorded after the batch's
+// publications (publish, then record), by a StateWriter on its own thread: the loop copies the touched
+// tracks and goes on, the writer serialises the copies and commits them in one transaction, so the
+// SQLite commit and its periodic WAL checkpoint (fdatasync) stay off the path from a status to its
+// estimate. A restarted service continues the same output sequence: what was published but not yet
+// recorded is re-delivered by the inputs' transient-local replay and republished identically.
+// Both readers are bounded (max_queued_samples): a full reader withholds its acknowledgement, the
+// writer keeps the sample and sends it again later, nothing is lost and the backlog stays upstream.
 #pragma once
 
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
+#include "phm/common/state_writer.hpp"
 #include "phm/prognostics/actuator_track.hpp"
 
 #include <deque>
@@ -27,6 +34,12 @@ struct PrognosticsNodeConfig {
   std::size_t history_size = 200;  // features kept per actuator before detection
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
+  // Resource limit of each reader (phm_feature, phm_anomaly): samples received and not yet taken, at
+  // most; a full reliable reader does not acknowledge the next sample (back-pressure). 0: unlimited.
+  int32_t max_queued_samples = 1024;
+  // Processed test ids handed to the state writer and not yet committed, at most (then the loop
+  // waits): bounded well below the inputs' replay depth (1024 per actuator, topics.hpp).
+  std::size_t max_uncommitted = 256;
   static PrognosticsNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
 };
 
@@ -39,17 +52,18 @@ class PrognosticsNode {
   void on_anomaly(const phm_AnomalyStatus& s);
   void handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r);
   void publish(const std::string& actuator, const TrackOutput& o);
-  // Marks the track for the batch's transaction (flush), with the feature's test id when it consumed one.
+  // Marks the track for the batch's record (flush), with the feature's test id when it consumed one.
   void save(const std::string& actuator, const ActuatorTrack& t, std::optional<uint64_t> processed_test);
-  // One transaction for the batch just handled, after its publications: the touched tracks and the
-  // processed test ids (publish, then record, as per sample before).
+  // Hands the batch just handled to the state writer, after its publications: copies of the touched
+  // tracks and the processed test ids, committed in one transaction (publish, then record).
   void flush();
   bool processed(const std::string& actuator, uint64_t test_id) const;
   void reject(const std::string& actuator, const std::string& key, const std::string& why);
 
   service::ServiceRuntime& rt_;
   PrognosticsNodeConfig config_;
-  std::unique_ptr<state::StateStore> store_;
+  std::unique_ptr<state::StateStore> store_;     // the loop's connection: restore, processed lookups
+  std::unique_ptr<state::StateWriter> writer_;   // records on its own thread and connection
   std::map<std::string, ActuatorTrack> tracks_;
   std::set<std::string> dirty_;                                      // tracks changed in this batch
   std::set<std::pair<std::string, uint64_t>> processed_in_batch_;    // feature test ids of this batch
