@@ -54,6 +54,56 @@ TEST(ParticleFilter, HeavyTailedLikelihoodLimitsTheEffectOfOneOutlier) {
   EXPECT_LT(f.level_mean() - before, 0.1);
 }
 
+TEST(ParticleFilter, GrowthNoiseSpreadIsProportionalToTheIncrement) {
+  // s² = σ_x² Δt + κ² (β Δf)² / Δt with σ_x = 0 and β = 1: the cloud spreads by κ Δf / √Δt.
+  ParticleFilterOptions opt;
+  opt.particle_count = 20000;
+  opt.level_noise_ratio = 0.0;
+  opt.rate_noise_per_sqrt_h = 0.0;
+  opt.initial_rate_spread = 0.0;
+  opt.increment_noise_ratio = 1.3;
+  for (const double inc : {0.2, 0.05}) {
+    ParticleFilter f(opt);
+    f.initialize(1.0, 1e-12);
+    f.step(inc, 4.0, 1.0 + inc, 1e6);  // a flat likelihood: the prediction step alone
+    const Eigen::ArrayXd& x = f.level();
+    const double mean = x.mean();
+    const double sd = std::sqrt((x - mean).square().mean());
+    EXPECT_NEAR(mean, 1.0 + inc, 0.05 * inc);
+    EXPECT_NEAR(sd, 1.3 * inc / 2.0, 0.03 * 1.3 * inc / 2.0) << inc;
+  }
+  opt.increment_noise_ratio = 0.0;
+  ParticleFilter f(opt);
+  f.initialize(1.0, 1e-12);
+  f.step(0.2, 4.0, 1.2, 1e6);
+  EXPECT_LT((f.level() - f.level().mean()).abs().maxCoeff(), 1e-9);  // κ = 0: no growth noise
+}
+
+TEST(ParticleFilter, GrowthNoiseLetsTheLevelFollowARandomGrowth) {
+  // Increments of mean m = 0.03 per 1.5 h step with a coefficient of variation of 1 (a log-normal rate,
+  // as Eq. 7's e^{α T_w} gives), measured with a small noise. With the model giving only the mean
+  // increment, a filter without growth noise lags behind the runs of fast flights; κ = CV·√Δt follows.
+  auto run = [](double kappa) {
+    ParticleFilterOptions opt;
+    opt.increment_noise_ratio = kappa;
+    ParticleFilter f(opt);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> z(0.0, 1.0);
+    const double m = 0.03, dt = 1.5, sigma_ln = std::sqrt(std::log(2.0));  // CV² = e^{σ²} − 1 = 1
+    double x = 0.0, err = 0.0;
+    f.initialize(0.0, 0.01);
+    for (int k = 0; k < 400; ++k) {
+      x += m * std::exp(sigma_ln * z(rng) - 0.5 * sigma_ln * sigma_ln);
+      f.step(m, dt, x + 0.01 * z(rng), 0.01);
+      if (k >= 100) err += std::abs(f.level_mean() - x) / 300.0;
+    }
+    return err;
+  };
+  const double without = run(0.0);
+  const double with = run(std::sqrt(1.5));
+  EXPECT_LT(with, 0.5 * without) << "without " << without << ", with " << with;
+}
+
 TEST(ParticleFilter, ResamplesOnLowEssToEqualWeights) {
   ParticleFilterOptions opt;
   opt.ess_resample_fraction = 0.5;

@@ -21,6 +21,7 @@ TEST(PrognoserConfig, JsonRoundTripIsExact) {
   c.window_size = 30;
   c.filter.seed = 0xfedcba9876543210ULL;
   c.filter.level_noise_ratio = 0.1 + 0.2;  // not representable in short decimal
+  c.filter.increment_noise_ratio = 1.3;
   c.hazard = HazardZone{20.0, 26.5};
   c.scale = FeatureScale::kLog;
   c.log_floor = 1e-9;
@@ -28,6 +29,7 @@ TEST(PrognoserConfig, JsonRoundTripIsExact) {
   ASSERT_TRUE(r.config.has_value()) << r.error;
   EXPECT_EQ(prognoser_config_to_json(*r.config), prognoser_config_to_json(c));
   EXPECT_EQ(r.config->filter.level_noise_ratio, c.filter.level_noise_ratio);
+  EXPECT_EQ(r.config->filter.increment_noise_ratio, 1.3);
   EXPECT_EQ(r.config->filter.seed, c.filter.seed);
   EXPECT_EQ(r.config->scale, FeatureScale::kLog);
   EXPECT_EQ(r.config->log_floor, 1e-9);
@@ -57,6 +59,7 @@ TEST(PrognoserConfig, RejectsUnknownKeysWrongTypesAndInvalidValuesWithAReason) {
   EXPECT_NE(error_of({{"hazard_lower", 30.0}, {"hazard_upper", 20.0}}).find("hazard"), std::string::npos);
   EXPECT_NE(error_of({{"failure_threshold", 20.0}, {"hazard_upper", 25.0}}).find("either"), std::string::npos);
   EXPECT_NE(error_of({{"ess_resample_fraction", 1.5}}).find("ess_resample_fraction"), std::string::npos);
+  EXPECT_NE(error_of({{"increment_noise_ratio", -0.5}}).find("increment_noise_ratio"), std::string::npos);
   EXPECT_NE(error_of({{"prediction_step_h", 0.0}}).find("prediction_step_h"), std::string::npos);
   EXPECT_NE(error_of(nlohmann::json::array()).find("object"), std::string::npos);
 }

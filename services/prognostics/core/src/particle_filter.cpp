@@ -36,7 +36,14 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
   const double sqrt_dt = std::sqrt(dt_h);
   // Prediction (Eq. 20): the tuned Eq. 24 increment scaled per particle, plus process noise.
   normal_batch_.fill(rng_, noise_);
-  level_ += rate_ * model_increment + (options_.level_noise_ratio * noise_std * sqrt_dt) * noise_;
+  const double sigma_x = options_.level_noise_ratio * noise_std * sqrt_dt;
+  if (options_.increment_noise_ratio > 0.0 && dt_h > 0.0) {
+    // s_i² = σ_x² Δt + κ² (β_i Δf)² / Δt (particle_filter.hpp)
+    const double k = options_.increment_noise_ratio * model_increment / sqrt_dt;
+    level_ += rate_ * model_increment + (sigma_x * sigma_x + (k * rate_).square()).sqrt() * noise_;
+  } else {
+    level_ += rate_ * model_increment + sigma_x * noise_;
+  }
   normal_batch_.fill(rng_, noise_);
   rate_ *= ((options_.rate_noise_per_sqrt_h * sqrt_dt) * noise_).exp();
 

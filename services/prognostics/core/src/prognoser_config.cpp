@@ -49,6 +49,9 @@ std::optional<std::string> PrognoserConfig::validate() const {
   if (!finite_pos(filter.student_t_dof)) bad("student_t_dof", "must be finite and > 0");
   if (!(std::isfinite(filter.level_noise_ratio) && filter.level_noise_ratio >= 0.0))
     bad("level_noise_ratio", "must be finite and >= 0");
+  if (!(std::isfinite(filter.increment_noise_ratio) && filter.increment_noise_ratio >= 0.0 &&
+        filter.increment_noise_ratio <= 100.0))
+    bad("increment_noise_ratio", "must be finite, >= 0 and <= 100");
   if (!(std::isfinite(filter.rate_noise_per_sqrt_h) && filter.rate_noise_per_sqrt_h >= 0.0))
     bad("rate_noise_per_sqrt_h", "must be finite and >= 0");
   if (!(std::isfinite(filter.initial_rate_spread) && filter.initial_rate_spread >= 0.0))
@@ -98,6 +101,7 @@ nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
                         {"ess_resample_fraction", c.filter.ess_resample_fraction},
                         {"student_t_dof", c.filter.student_t_dof},
                         {"level_noise_ratio", c.filter.level_noise_ratio},
+                        {"increment_noise_ratio", c.filter.increment_noise_ratio},
                         {"rate_noise_per_sqrt_h", c.filter.rate_noise_per_sqrt_h},
                         {"initial_rate_spread", c.filter.initial_rate_spread},
                         {"seed", c.filter.seed},
@@ -163,6 +167,7 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
       else if (key == "ess_resample_fraction") { need_number(); c.filter.ess_resample_fraction = v.get<double>(); }
       else if (key == "student_t_dof") { need_number(); c.filter.student_t_dof = v.get<double>(); }
       else if (key == "level_noise_ratio") { need_number(); c.filter.level_noise_ratio = v.get<double>(); }
+      else if (key == "increment_noise_ratio") { need_number(); c.filter.increment_noise_ratio = v.get<double>(); }
       else if (key == "rate_noise_per_sqrt_h") { need_number(); c.filter.rate_noise_per_sqrt_h = v.get<double>(); }
       else if (key == "initial_rate_spread") { need_number(); c.filter.initial_rate_spread = v.get<double>(); }
       else if (key == "seed") { need_unsigned(); c.filter.seed = v.get<std::uint64_t>(); }

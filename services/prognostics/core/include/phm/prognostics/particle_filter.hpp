@@ -5,11 +5,17 @@
 // factor β_i that scales the increments of the tuned Eq. 24 model. Between two samples at t_{k−1} and t_k
 // (Δt hours apart) the process model (prediction, Eq. 20) is
 //
-//     x_i ← x_i + β_i·[f(t_k) − f(t_{k−1})] + σ_x·√Δt·ξ_i,      ξ_i ~ N(0, 1)
+//     x_i ← x_i + β_i·Δf + s_i·ξ_i,                           ξ_i ~ N(0, 1),  Δf = f(t_k) − f(t_{k−1})
 //     β_i ← β_i·exp(σ_β·√Δt·η_i),                             η_i ~ N(0, 1)   (log-normal random walk)
 //
+//     s_i² = σ_x²·Δt + κ²·(β_i·Δf)²/Δt
+//
 // with σ_x = level_noise_ratio·σ_y (σ_y: the measurement noise scale, estimated from the window fit
-// residuals). The measurement model is y = x + σ_y·ν with ν Student-t with `student_t_dof` degrees of
+// residuals) and κ = increment_noise_ratio (√h). The second term is the randomness of the growth itself:
+// under Eq. 7 each flight's increment of ln W_f is γ·Δt with γ = β e^{α T_w} drawn by that flight's
+// temperatures (§5.1), so the spread of an increment is proportional to its mean, and over Δt hours of
+// independent flights its standard deviation is κ·(mean increment)/√Δt (docs/services/prognostics.md,
+// "Growth noise"). κ = 0 leaves only σ_x. The measurement model is y = x + σ_y·ν with ν Student-t with `student_t_dof` degrees of
 // freedom (heavy tails: one outlying pre-flight check does not collapse the cloud), so the weight update of
 // Eq. 22 is
 //
@@ -44,6 +50,7 @@ struct ParticleFilterOptions {
   double ess_resample_fraction = 0.5;      // resample when ESS < fraction · N
   double student_t_dof = 4.0;              // ν of the measurement noise
   double level_noise_ratio = 0.05;         // σ_x per √h, as a fraction of σ_y
+  double increment_noise_ratio = 0.0;      // κ, √h: spread of the growth, relative to its mean (0: none)
   double rate_noise_per_sqrt_h = 0.01;     // σ_β, log-rate random walk per √h
   double initial_rate_spread = 0.2;        // std of log β at initialisation
   std::uint64_t seed = 42;
