@@ -414,15 +414,21 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
   // Fig. 13: RA and CRA per data set, Fig. 14: CRA against λ.
   if (s0 && s0->scored_lives > 0) {
     std::ofstream d = open_out(pd / "fig13_ra_cra.dat");
-    d << "dataset RA CRA\n";
-    for (const auto& m : s0->per_life) d << m.dataset << ' ' << num(100 * m.mean_ra) << ' ' << num(100 * m.cra) << '\n';
+    d << "dataset RA CRA RA_lambda exact_RA_lambda\n";
+    for (const auto& m : s0->per_life) {
+      d << m.dataset << ' ' << num(100 * m.mean_ra) << ' ' << num(100 * m.cra) << ' ' << num(100 * m.mean_ra_lambda_grid)
+        << ' ' << num(100 * m.reference.mean_ra_lambda_grid) << '\n';
+    }
     gp << "set output 'fig13_ra_cra.png'\nset title 'Fig. 13: mean RA and CRA at end per data set (" << configs[c0].name()
        << ")'\nset style data histogram\nset style histogram cluster gap 1\nset style fill solid 0.8 border -1\n"
-          "set xtics rotate by -45\nset xlabel ''\nset ylabel '%'\nset yrange [0:100]\n"
-          "plot 'fig13_ra_cra.dat' using 2:xtic(1) title 'mean RA', '' using 3 title 'CRA'\n"
-          "unset style data\nset style fill empty\nset xtics norotate\nset autoscale y\n";
+          "set xtics rotate by -45\nset xlabel ''\nset ylabel '% (clipped to [-100, 100])'\nset yrange [-100:100]\nset key below\n"
+          "plot 'fig13_ra_cra.dat' using 2:xtic(1) title 'mean RA', '' using 3 title 'CRA', '' using 4 title 'RA at t_λ',"
+          " '' using 5 title 'exact-state reference, RA at t_λ'\n"
+          "unset style data\nset style fill empty\nset xtics norotate\nset autoscale y\nset key default\n";
     figs.push_back({"fig13_ra_cra.png", "Fig. 13: RA and CRA per data set",
-                    "Mean relative accuracy (Eq. 26) and cumulative relative accuracy at the end of prediction (Eq. 27, w = λ)."});
+                    "Mean relative accuracy (Eq. 26) over every prediction, cumulative relative accuracy at the end of "
+                    "prediction (Eq. 27, w = λ), the mean RA at t_λ (λ = 0.1 … 0.9), and the same for the exact-state "
+                    "reference: a predictor that sees the true W_f (docs/eval.md). Bars are clipped to ±100 %."});
     std::vector<double> lambdas;
     for (int k = 1; k <= 50; ++k) lambdas.push_back(k / 50.0);
     std::ofstream e = open_out(pd / "fig14_cra_lambda.dat");
