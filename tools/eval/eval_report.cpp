@@ -499,12 +499,15 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
   print_table(table, summaries, study, info);
   h << "<h2>Figures beside the paper's</h2>\n<pre>" << html_escape(table.str()) << "</pre>\n";
   h << "<table><tr><th>configuration</th><th>mean W_f at detection</th><th>type I</th><th>type II</th><th>mean RA</th>"
-       "<th>CRA at end</th><th>in α-λ cone</th><th>PH (cone, h)</th><th>5–95 % coverage</th><th>scored lives</th></tr>\n";
+       "<th>RA at t_λ</th><th>CRA at end</th><th>in α-λ cone</th><th>PH (cone, h)</th><th>5–95 % coverage</th>"
+       "<th>scored lives</th><th>exact-state reference: mean RA / RA at t_λ / CRA</th></tr>\n";
   for (const auto& s : summaries) {
     h << "<tr><td>" << s.name << "</td><td>" << pct(s.mean_wf_at_detection) << "</td><td>" << pct(s.type1_rate, 1) << "</td><td>"
-      << pct(s.type2_rate, 1) << "</td><td>" << pct(s.mean_ra) << "</td><td>" << pct(s.mean_cra) << "</td><td>"
-      << pct(s.alpha_lambda_fraction, 0) << "</td><td>" << num(s.mean_ph_cone_h, 4) << "</td><td>" << pct(s.coverage, 0)
-      << "</td><td>" << s.scored_lives << "/" << s.lives << "</td></tr>\n";
+      << pct(s.type2_rate, 1) << "</td><td>" << pct(s.mean_ra) << "</td><td>" << pct(s.mean_ra_lambda_grid) << "</td><td>"
+      << pct(s.mean_cra) << "</td><td>" << pct(s.alpha_lambda_fraction, 0) << "</td><td>" << num(s.mean_ph_cone_h, 4)
+      << "</td><td>" << pct(s.coverage, 0) << "</td><td>" << s.scored_lives << "/" << s.lives << "</td><td>"
+      << pct(s.reference_mean_ra) << " / " << pct(s.reference_mean_ra_lambda_grid) << " / " << pct(s.reference_mean_cra)
+      << "</td></tr>\n";
   }
   h << "</table>\n";
   if (!info.bus_note.empty()) h << "<h2>Bus run</h2>\n<pre>" << html_escape(info.bus_note) << "</pre>\n";
