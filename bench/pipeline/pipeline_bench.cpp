@@ -18,7 +18,9 @@
 //   phm-pipeline-bench --bin DIR --dds-config URI [--domain 79] [--actuators 20] [--life 60]
 //                      [--stage feature|chain] [--rate 0 (max) | windows/s] [--json out.json]
 //                      [--stall-at S --stall-for 1.5]   (phm-feature SIGSTOPped for a while)
-//                      [--writers N]                    (N threads write, each a share of the actuators)
+//                      [--stall-service phm-prognostics] (another service stalled instead)
+//                      [--writers N]                    (N threads write, each a share of the actuators
+//                                                        with its own DDS writer)
 //                      [--feature-config FILE]          (phm-feature's --config, e.g. {"workers": 1})
 #include "recorded_life.hpp"
 #include "phm/common/idl_util.hpp"
@@ -119,6 +121,7 @@ struct Options {
   std::string feature_config;  // --config of phm-feature (e.g. {"workers": 1})
   double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
   double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
+  std::string stall_service = "phm-feature";
 };
 
 }  // namespace
@@ -142,9 +145,10 @@ int main(int argc, char** argv) {
   app.add_option("--json", o.json_file, "write the figures as JSON");
   app.add_option("--timeout", o.timeout_s, "seconds to wait for the outputs");
   app.add_option("--feature-config", o.feature_config, "JSON configuration file given to phm-feature");
-  app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators)")->check(CLI::Range(1, 8));
+  app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators, its own DDS writer)")->check(CLI::Range(1, 8));
   app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
-  app.add_option("--stall-for", o.stall_for_s, "seconds phm-feature stays stopped");
+  app.add_option("--stall-for", o.stall_for_s, "seconds the service stays stopped");
+  app.add_option("--stall-service", o.stall_service, "the service stopped by --stall-at (default phm-feature)");
   PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-pipeline-bench", [&] {
     service::setup_logging("phm-pipeline-bench", o.common.log_level);
@@ -164,6 +168,9 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(scratch);
     std::vector<std::string> services{"phm-feature"};
     if (o.stage == "chain") services = {"phm-feature", "phm-anomaly", "phm-prognostics"};
+    if (o.stall_at_s > 0.0 && std::find(services.begin(), services.end(), o.stall_service) == services.end()) {
+      throw service::ConfigError("--stall-service: '" + o.stall_service + "' is not run by this stage");
+    }
     std::map<std::string, pid_t> pids;
     for (const std::string& s : services) {
       std::filesystem::create_directories(scratch / s);
@@ -177,12 +184,20 @@ int main(int argc, char** argv) {
       pids[s] = spawn(argv, (scratch / (s + ".log")).string());
     }
     dds::Participant p(o.common.domain, o.common.dds_config);
-    dds::Publisher<phm_PhaseCurrentWindow> windows(p);
+    // One DDS writer per writing thread: dds_write holds its writer's lock while it serialises and
+    // sends a 180 kB sample, so threads sharing one writer take turns (two threads on one writer gave
+    // no gain, docs/performance.md); with a writer each they write in parallel.
+    std::vector<std::unique_ptr<dds::Publisher<phm_PhaseCurrentWindow>>> writers;
+    for (std::size_t w = 0; w < o.writers; ++w) writers.push_back(std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p));
+    auto all_writers_matched = [&] {
+      for (const auto& w : writers) if (w->writer().matched_readers() < 1) return false;
+      return true;
+    };
     dds::Subscription<phm_FeatureSample> features(p);
     dds::Subscription<phm_AnomalyStatus> anomaly(p);
     dds::Subscription<phm_RulEstimate> rul(p);
     const auto match_deadline = Clock::now() + 30s;
-    while (windows.writer().matched_readers() < 1 || features.reader().matched_writers() < 1 ||
+    while (!all_writers_matched() || features.reader().matched_writers() < 1 ||
            (o.stage == "chain" && (anomaly.reader().matched_writers() < 1 || rul.reader().matched_writers() < 1))) {
       if (Clock::now() > match_deadline) throw std::runtime_error("the services did not match within 30 s");
       std::this_thread::sleep_for(20ms);
@@ -190,6 +205,7 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(500ms);
     std::map<std::string, ProcStat> cpu0;
     for (const auto& [s, pid] : pids) cpu0[s] = proc_stat(pid);
+    const ProcStat bench0 = proc_stat(getpid());  // the writers' CPU competes with the services'
 
     const std::size_t total = o.actuators * life.size();
     // Publication time per (actuator index, window index): test id = window index + 1.
@@ -206,6 +222,7 @@ int main(int argc, char** argv) {
     std::atomic<std::size_t> writers_done{0};
     t_start = Clock::now();
     auto write_share = [&](std::size_t w) {
+      dds::Publisher<phm_PhaseCurrentWindow>& windows = *writers[w];
       std::size_t n = 0;
       for (std::size_t k = 0; k < life.size(); ++k) {
         for (std::size_t a = 0; a < o.actuators; ++a, ++n) {
@@ -248,9 +265,9 @@ int main(int argc, char** argv) {
     if (o.stall_at_s > 0.0) {
       staller = std::thread([&] {
         std::this_thread::sleep_for(std::chrono::duration<double>(o.stall_at_s));
-        kill(pids.at("phm-feature"), SIGSTOP);
+        kill(pids.at(o.stall_service), SIGSTOP);
         std::this_thread::sleep_for(std::chrono::duration<double>(o.stall_for_s));
-        kill(pids.at("phm-feature"), SIGCONT);
+        kill(pids.at(o.stall_service), SIGCONT);
       });
     }
     struct Stage {
@@ -300,6 +317,7 @@ int main(int argc, char** argv) {
     if (staller.joinable()) staller.join();
     std::map<std::string, ProcStat> cpu1;
     for (const auto& [s, pid] : pids) cpu1[s] = proc_stat(pid);
+    const ProcStat bench1 = proc_stat(getpid());
     for (const auto& [s, pid] : pids) {
       kill(pid, SIGTERM);
       int st = 0;
@@ -321,7 +339,7 @@ int main(int argc, char** argv) {
     j["offered_rate"] = o.rate;
     j["writers"] = o.writers;
     if (!o.feature_config.empty()) j["feature_config"] = o.feature_config;
-    if (o.stall_at_s > 0.0) j["stall"] = {{"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
+    if (o.stall_at_s > 0.0) j["stall"] = {{"service", o.stall_service}, {"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
     // The whole chain: every window through every stage, from the first write to the last output.
     {
@@ -358,6 +376,9 @@ int main(int argc, char** argv) {
                           {"cpu_ms_per_window", 1e3 * (cpu1[s].cpu_s - cpu0[s].cpu_s) / static_cast<double>(total)},
                           {"vm_hwm_kb", cpu1[s].hwm_kb}};
     }
+    // The bench itself (its writer threads and its receiving loop), on the same 2 cores.
+    j["bench"] = {{"cpu_s", bench1.cpu_s - bench0.cpu_s},
+                  {"cpu_ms_per_window", 1e3 * (bench1.cpu_s - bench0.cpu_s) / static_cast<double>(total)}};
     std::cout << j.dump(2) << std::endl;
     if (!o.json_file.empty()) std::ofstream(o.json_file) << j.dump(2) << '\n';
     const bool complete = fs.count == total && (o.stage == "feature" || as.count == total);

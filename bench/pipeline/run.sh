@@ -35,8 +35,12 @@ echo "ddsperf round trip (ping-pong, $BYTES B):"
 grep ' mean ' "$OUT/ddsperf-ping.txt" | tail -2
 fi
 # The pipeline.
-$B --stage feature --actuators "$N" --json "$OUT/feature-max-$TAG.json" > /dev/null
+RUNS=""
+for W in ${WRITERS:-1}; do
+  $B --stage feature --actuators "$N" --writers "$W" --json "$OUT/feature-max-w$W-$TAG.json" > /dev/null
+  RUNS="$RUNS feature-max-w$W"
+done
 $B --stage chain --actuators "$N" --json "$OUT/chain-max-$TAG.json" > /dev/null
 $B --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100-$TAG.json" > /dev/null
-for f in feature-max chain-max chain-100; do echo "== $f-$TAG"; cat "$OUT/$f-$TAG.json"; done
+for f in $RUNS chain-max chain-100; do echo "== $f-$TAG"; cat "$OUT/$f-$TAG.json"; done
 echo "load after: $(cat /proc/loadavg)"

@@ -6,8 +6,7 @@
 // one transaction per batch: the SQLite commit and its WAL checkpoints stay off the loop. A restarted
 // service continues exactly where it stopped (what was published but not yet recorded is re-delivered
 // by the transient-local replay and republished identically) and a replayed feature is not counted
-// twice. The feature reader is bounded (max_queued_samples): a full reader withholds its
-// acknowledgement, the writer keeps the sample and sends it again, nothing is lost.
+// twice. The feature reader can be bounded (max_queued_samples, off by default: see the option).
 #pragma once
 
 #include "phm/anomaly/detector.hpp"
@@ -28,9 +27,11 @@ struct AnomalyNodeConfig {
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
-  // Resource limit of the phm_feature reader: samples received and not yet taken, at most; a full
-  // reliable reader does not acknowledge the next sample (back-pressure). 0: unlimited.
-  int32_t max_queued_samples = 1024;
+  // Resource limit of the phm_feature reader: samples received and not yet taken, at most; a full reliable
+  // reader does not acknowledge the next sample (back-pressure). 0: unlimited, the default: with a
+  // bound of 1024, the 200-actuator chain of bench/pipeline stopped for good part-way (Cyclone 0.10:
+  // phm-feature's writer held back for ever, the readers idle; docs/performance.md, "Pipeline").
+  int32_t max_queued_samples = 0;
   // Processed test ids handed to the state writer and not yet committed, at most (then the loop
   // waits): well below the feature topic's replay depth (1024 per actuator, topics.hpp).
   std::size_t max_uncommitted = 256;
