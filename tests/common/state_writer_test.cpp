@@ -1,0 +1,102 @@
+// state_writer_test.cpp: StateWriter (common/include/phm/common/state_writer.hpp) records what the loop
+// hands over, in order, as consistent cuts, and tells the loop about marks not yet committed.
+#include "phm/common/state_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+
+namespace phm::state {
+namespace {
+
+class StateWriterTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("phm-state-writer-" + std::to_string(getpid()) + "-" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path db() const { return dir_ / "s.db"; }
+  std::filesystem::path dir_;
+};
+
+TEST_F(StateWriterTest, FlushMakesEveryHandedBatchReadableFromAnotherConnection) {
+  StateStore reader(db());
+  StateWriter writer(db());
+  for (uint64_t k = 1; k <= 50; ++k) {
+    StateWriter::Batch b;
+    b.put("ns", "a", [k] { return "state after " + std::to_string(k); });
+    b.mark_processed("ns", "a", k);
+    writer.commit(std::move(b));
+  }
+  writer.flush();
+  EXPECT_EQ(reader.get("ns", "a"), "state after 50");
+  for (uint64_t k = 1; k <= 50; ++k) EXPECT_TRUE(reader.processed("ns", "a", k)) << k;
+  EXPECT_FALSE(writer.pending_processed("ns", "a", 50));
+  EXPECT_GE(writer.transactions(), 1u);
+  EXPECT_LE(writer.transactions(), 50u);
+}
+
+TEST_F(StateWriterTest, AMarkIsPendingOrCommittedNeverNeither) {
+  StateStore reader(db());
+  StateWriter writer(db());
+  for (uint64_t k = 1; k <= 200; ++k) {
+    StateWriter::Batch b;
+    b.put("ns", "a", [k] { return std::to_string(k); });
+    b.mark_processed("ns", "a", k);
+    writer.commit(std::move(b));
+    // The loop's check: pending first, then the store (as the nodes do).
+    EXPECT_TRUE(writer.pending_processed("ns", "a", k) || reader.processed("ns", "a", k)) << k;
+  }
+}
+
+TEST_F(StateWriterTest, TheStoreAlwaysHoldsTheStateOfOneWholeBatch) {
+  // Two keys written by every batch with the same number: a reader must never see them differ.
+  StateStore reader(db());
+  StateWriter writer(db());
+  for (uint64_t k = 1; k <= 300; ++k) {
+    StateWriter::Batch b;
+    b.put("ns", "x", [k] { return std::to_string(k); });
+    b.put("ns", "y", [k] { return std::to_string(k); });
+    writer.commit(std::move(b));
+    const auto rows = reader.list("ns");  // one statement: one snapshot of the store
+    if (rows.empty()) continue;
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[0].second, rows[1].second) << "a transaction split a batch";
+  }
+  writer.flush();
+  EXPECT_EQ(reader.get("ns", "x"), "300");
+}
+
+TEST_F(StateWriterTest, TheDestructorCommitsWhatIsPending) {
+  {
+    StateWriter writer(db());
+    StateWriter::Batch b;
+    b.put("ns", "a", [] { return std::string("last"); });
+    b.mark_processed("ns", "a", 7);
+    writer.commit(std::move(b));
+  }
+  StateStore reader(db());
+  EXPECT_EQ(reader.get("ns", "a"), "last");
+  EXPECT_TRUE(reader.processed("ns", "a", 7));
+}
+
+TEST_F(StateWriterTest, AFailureOfTheWriterThreadReachesTheLoop) {
+  StateWriter writer(db());
+  StateWriter::Batch b;
+  b.put("ns", "a", []() -> std::string { throw std::runtime_error("serialisation failed"); });
+  writer.commit(std::move(b));
+  EXPECT_THROW(writer.flush(), std::runtime_error);
+  StateWriter::Batch next;
+  next.mark_processed("ns", "a", 1);
+  EXPECT_THROW(writer.commit(std::move(next)), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace phm::state
