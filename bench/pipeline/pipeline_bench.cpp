@@ -184,9 +184,8 @@ int main(int argc, char** argv) {
       pids[s] = spawn(argv, (scratch / (s + ".log")).string());
     }
     dds::Participant p(o.common.domain, o.common.dds_config);
-    // One DDS writer per writing thread: dds_write holds its writer's lock while it serialises and
-    // sends a 180 kB sample, so threads sharing one writer take turns (two threads on one writer gave
-    // no gain, docs/performance.md); with a writer each they write in parallel.
+    // One DDS writer per writing thread: threads sharing one writer take its lock in turn (two threads
+    // on one writer gave no gain, docs/performance.md); with a writer each they can write in parallel.
     std::vector<std::unique_ptr<dds::Publisher<phm_PhaseCurrentWindow>>> writers;
     for (std::size_t w = 0; w < o.writers; ++w) writers.push_back(std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p));
     auto all_writers_matched = [&] {
