@@ -98,11 +98,11 @@ TEST(EvalSummary, PrognosisFiguresOnHandComputedPredictions) {
   const LifeMetrics m = life_metrics(lives[0], 0, SummaryOptions{});
   ASSERT_TRUE(m.scored);
   EXPECT_DOUBLE_EQ(m.t_detect_h, 20.0);
-  EXPECT_NEAR(m.mean_ra, (1.0 + 0.84 + 0.5) / 3.0, 1e-12);
+  EXPECT_NEAR(m.accuracy.mean_ra, (1.0 + 0.84 + 0.5) / 3.0, 1e-12);
   // Eq. 27, w = λ: (0·1 + 0.375·0.84 + 0.75·0.5) / 1.125.
-  EXPECT_NEAR(m.cra, (0.375 * 0.84 + 0.75 * 0.5) / 1.125, 1e-12);
-  EXPECT_EQ(m.in_scope, 3u);
-  EXPECT_EQ(m.inside_cone, 2u);  // |58 − 50| = 8 <= 10 inside; |10 − 20| = 10 > 4 outside
+  EXPECT_NEAR(m.accuracy.cra, (0.375 * 0.84 + 0.75 * 0.5) / 1.125, 1e-12);
+  EXPECT_EQ(m.accuracy.in_scope, 3u);
+  EXPECT_EQ(m.accuracy.inside_cone, 2u);  // |58 − 50| = 8 <= 10 inside; |10 − 20| = 10 > 4 outside
   EXPECT_TRUE(m.alpha_lambda_05);  // t_λ = 60 h: the latest prediction is the one at 50 h, inside
   EXPECT_FALSE(m.ph_cone_reached);  // the last prediction is outside the cone
   EXPECT_TRUE(m.ph_reached);        // Saxena band ±α·t_EOL = ±20 h holds from 20 h on
@@ -111,13 +111,13 @@ TEST(EvalSummary, PrognosisFiguresOnHandComputedPredictions) {
   EXPECT_EQ(m.covered_total, 3u);
   // RA at t_λ = 20 + 80 λ for λ = 0.1 … 0.9: the prediction at 20 h for λ ≤ 0.3 (RA 1), at 50 h for
   // 0.4 … 0.7 (0.84), at 80 h for 0.8 and 0.9 (0.5).
-  EXPECT_NEAR(m.mean_ra_lambda_grid, (3 * 1.0 + 4 * 0.84 + 2 * 0.5) / 9.0, 1e-12);
+  EXPECT_NEAR(m.accuracy.mean_ra_lambda_grid, (3 * 1.0 + 4 * 0.84 + 2 * 0.5) / 9.0, 1e-12);
 
   const ConfigSummary s = summarize(lives, 0, config_with_baseline(100), SummaryOptions{});
-  EXPECT_DOUBLE_EQ(s.mean_ra_lambda_grid, m.mean_ra_lambda_grid);
+  EXPECT_DOUBLE_EQ(s.mean_ra_lambda_grid, m.accuracy.mean_ra_lambda_grid);
   EXPECT_EQ(s.scored_lives, 1u);
-  EXPECT_DOUBLE_EQ(s.mean_ra, m.mean_ra);
-  EXPECT_DOUBLE_EQ(s.mean_cra, m.cra);
+  EXPECT_DOUBLE_EQ(s.mean_ra, m.accuracy.mean_ra);
+  EXPECT_DOUBLE_EQ(s.mean_cra, m.accuracy.cra);
   EXPECT_DOUBLE_EQ(s.alpha_lambda_fraction, 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(s.coverage, 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(s.mean_ph_h, 80.0);
@@ -204,9 +204,9 @@ TEST(EvalSummary, InvalidPredictionsAreCountedApartAndDoNotScore) {
   add_predictions(lives[0].outputs[0][0]);
   lives[0].outputs[0][0].rul.insert(lives[0].outputs[0][0].rul.begin() + 1, RulRecord{4, 30.0, false});
   const LifeMetrics m = life_metrics(lives[0], 0, SummaryOptions{});
-  EXPECT_EQ(m.invalid, 1u);
-  EXPECT_EQ(m.in_scope, 3u);
-  EXPECT_NEAR(m.mean_ra, (1.0 + 0.84 + 0.5) / 3.0, 1e-12);
+  EXPECT_EQ(m.accuracy.skipped_invalid, 1u);
+  EXPECT_EQ(m.accuracy.in_scope, 3u);
+  EXPECT_NEAR(m.accuracy.mean_ra, (1.0 + 0.84 + 0.5) / 3.0, 1e-12);
 }
 
 TEST(EvalSummary, CraAgainstLambdaUsesThePredictionsUpToEachLambda) {
@@ -216,7 +216,7 @@ TEST(EvalSummary, CraAgainstLambdaUsesThePredictionsUpToEachLambda) {
   const std::vector<double> cra = cra_versus_lambda(m, {0.2, 0.5, 1.0});
   EXPECT_TRUE(std::isnan(cra[0]));  // only λ = 0: Σw = 0
   EXPECT_NEAR(cra[1], 0.84, 1e-12);
-  EXPECT_NEAR(cra[2], m.cra, 1e-12);
+  EXPECT_NEAR(cra[2], m.accuracy.cra, 1e-12);
 }
 
 TEST(EvalSummary, PredictionsCsvHasTheDocumentedHeaderAndTruth) {

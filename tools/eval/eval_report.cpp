@@ -152,9 +152,9 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
     for (const LifeMetrics& m : s.per_life) {
       pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", json_number(m.wf_at_detection)},
                     {"t_detect_h", json_number(m.t_detect_h)}, {"t_eol_h", json_number(m.t_eol_h)}, {"scored", m.scored},
-                    {"predictions", m.predictions}, {"mean_ra", json_number(m.mean_ra)},
-                    {"mean_ra_lambda_grid", json_number(m.mean_ra_lambda_grid)}, {"cra", json_number(m.cra)},
-                    {"inside_cone", m.inside_cone}, {"in_scope", m.in_scope}, {"ph_h", m.ph_h}, {"ph_cone_h", m.ph_cone_h},
+                    {"predictions", m.predictions}, {"mean_ra", json_number(m.accuracy.mean_ra)},
+                    {"mean_ra_lambda_grid", json_number(m.accuracy.mean_ra_lambda_grid)}, {"cra", json_number(m.accuracy.cra)},
+                    {"inside_cone", m.accuracy.inside_cone}, {"in_scope", m.accuracy.in_scope}, {"ph_h", m.ph_h}, {"ph_cone_h", m.ph_cone_h},
                     {"covered", m.covered}, {"covered_total", m.covered_total},
                     {"reference", {{"mean_ra", json_number(m.reference.mean_ra)},
                                    {"mean_ra_lambda_grid", json_number(m.reference.mean_ra_lambda_grid)},
@@ -405,8 +405,8 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
           " '' using 2:3 with lines lw 2 dt 2 lc rgb 'black' title 'true RUL',"
           " '' using 2:5:4:6 with yerrorbars pt 7 ps 0.5 lc rgb '#203a80' title 'RUL 50 % (5–95 %)'\nset autoscale x\nset autoscale y\n";
     figs.push_back({stem + ".png", title, "α-λ accuracy of " + s0->per_life[i].dataset + ": " +
-                                              std::to_string(s0->per_life[i].inside_cone) + " of " +
-                                              std::to_string(s0->per_life[i].in_scope) + " predictions inside the cone."});
+                                              std::to_string(s0->per_life[i].accuracy.inside_cone) + " of " +
+                                              std::to_string(s0->per_life[i].accuracy.in_scope) + " predictions inside the cone."});
   };
   if (slow >= 0) alpha_lambda_fig(slow, "fig11_alpha_lambda_slow", "Fig. 11: α-λ, slow degradation");
   if (fast >= 0 && fast != slow) alpha_lambda_fig(fast, "fig12_alpha_lambda_fast", "Fig. 12: α-λ, fast degradation");
@@ -416,7 +416,7 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     std::ofstream d = open_out(pd / "fig13_ra_cra.dat");
     d << "dataset RA CRA RA_lambda exact_RA_lambda\n";
     for (const auto& m : s0->per_life) {
-      d << m.dataset << ' ' << num(100 * m.mean_ra) << ' ' << num(100 * m.cra) << ' ' << num(100 * m.mean_ra_lambda_grid)
+      d << m.dataset << ' ' << num(100 * m.accuracy.mean_ra) << ' ' << num(100 * m.accuracy.cra) << ' ' << num(100 * m.accuracy.mean_ra_lambda_grid)
         << ' ' << num(100 * m.reference.mean_ra_lambda_grid) << '\n';
     }
     gp << "set output 'fig13_ra_cra.png'\nset title 'Fig. 13: mean RA and CRA at end per data set (" << configs[c0].name()

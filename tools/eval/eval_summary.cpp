@@ -75,6 +75,7 @@ AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& 
                                  double alpha) {
   AccuracyFigures f;
   const prognostics::AccuracySeries acc = prognostics::accuracy_series(rul, truth);
+  f.skipped_invalid = acc.skipped_invalid;
   if (acc.points.empty()) return f;
   f.mean_ra = acc.mean_ra;
   f.cra = acc.cra;
@@ -112,16 +113,9 @@ LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOpt
   m.t_detect_h = m.rul.front().t_h;
   if (!std::isfinite(life.t_eol_h) || !(life.t_eol_h > m.t_detect_h)) return m;
   const prognostics::GroundTruth truth{m.t_detect_h, life.t_eol_h};
-  const prognostics::AccuracySeries acc = prognostics::accuracy_series(m.rul, truth);
-  m.invalid = acc.skipped_invalid;
-  if (acc.points.empty()) return m;
+  m.accuracy = accuracy_figures(m.rul, truth, o.alpha);
+  if (m.accuracy.in_scope == 0) return m;
   m.scored = true;
-  const AccuracyFigures fig = accuracy_figures(m.rul, truth, o.alpha);
-  m.mean_ra = fig.mean_ra;
-  m.cra = fig.cra;
-  m.in_scope = fig.in_scope;
-  m.inside_cone = fig.inside_cone;
-  m.mean_ra_lambda_grid = fig.mean_ra_lambda_grid;
   m.alpha_lambda_05 = prognostics::alpha_lambda(m.rul, truth, o.alpha, 0.5).inside;
   // The reference predicts at the system's own valid times, so both are scored at the same λ.
   std::vector<prognostics::RulPrediction> times;
@@ -148,8 +142,21 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   s.feature = config.feature;
   s.detector = config.detector;
   s.lives = lives.size();
-  std::vector<double> wf_det, h_det, ra, ra_grid, cra, ph, phc, phrel, ref_ra, ref_grid, ref_cra;
-  std::size_t cone_in = 0, cone_n = 0, al05 = 0, cov_in = 0, cov_n = 0, ref_in = 0, ref_n = 0;
+  // Per-life accuracy figures, averaged over the scored lives (the α-λ cone pooled over predictions).
+  struct Means {
+    std::vector<double> ra, grid, cra;
+    std::size_t cone_in = 0, cone_n = 0;
+    void add(const AccuracyFigures& f) {
+      ra.push_back(f.mean_ra);
+      grid.push_back(f.mean_ra_lambda_grid);
+      cra.push_back(f.cra);
+      cone_in += f.inside_cone;
+      cone_n += f.in_scope;
+    }
+    double cone() const { return cone_n > 0 ? static_cast<double>(cone_in) / static_cast<double>(cone_n) : kNaN; }
+  } ours, ref;
+  std::vector<double> wf_det, h_det, ph, phc, phrel;
+  std::size_t al05 = 0, cov_in = 0, cov_n = 0;
   const std::size_t baseline = config.anomaly.detector.baseline_size;
   const double level = config.anomaly.detector.confidence_level;
   for (const LifeResult& life : lives) {
@@ -182,25 +189,17 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
     LifeMetrics m = life_metrics(life, c, o);
     if (m.scored) {
       ++s.scored_lives;
-      ra.push_back(m.mean_ra);
-      ra_grid.push_back(m.mean_ra_lambda_grid);
-      cra.push_back(m.cra);
-      cone_in += m.inside_cone;
-      cone_n += m.in_scope;
+      ours.add(m.accuracy);
+      ref.add(m.reference);
       al05 += m.alpha_lambda_05 ? 1 : 0;
       ph.push_back(m.ph_h);
       phc.push_back(m.ph_cone_h);
       phrel.push_back(m.ph_cone_h / (m.t_eol_h - m.t_detect_h));
       cov_in += m.covered;
       cov_n += m.covered_total;
-      ref_ra.push_back(m.reference.mean_ra);
-      ref_grid.push_back(m.reference.mean_ra_lambda_grid);
-      ref_cra.push_back(m.reference.cra);
-      ref_in += m.reference.inside_cone;
-      ref_n += m.reference.in_scope;
     }
     s.predictions += m.predictions;
-    s.invalid_predictions += m.invalid;
+    s.invalid_predictions += m.accuracy.skipped_invalid;
     s.per_life.push_back(std::move(m));
   }
   const std::size_t series = s.faulty_series + s.healthy_series;
@@ -211,19 +210,19 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   }
   s.mean_wf_at_detection = finite_mean(wf_det);
   s.mean_hours_at_detection = finite_mean(h_det);
-  s.mean_ra = finite_mean(ra);
-  s.mean_ra_lambda_grid = finite_mean(ra_grid);
-  s.mean_cra = finite_mean(cra);
-  if (cone_n > 0) s.alpha_lambda_fraction = static_cast<double>(cone_in) / static_cast<double>(cone_n);
+  s.mean_ra = finite_mean(ours.ra);
+  s.mean_ra_lambda_grid = finite_mean(ours.grid);
+  s.mean_cra = finite_mean(ours.cra);
+  s.alpha_lambda_fraction = ours.cone();
   if (s.scored_lives > 0) s.alpha_lambda_05_fraction = static_cast<double>(al05) / static_cast<double>(s.scored_lives);
   s.mean_ph_h = finite_mean(ph);
   s.mean_ph_cone_h = finite_mean(phc);
   s.mean_ph_relative = finite_mean(phrel);
   if (cov_n > 0) s.coverage = static_cast<double>(cov_in) / static_cast<double>(cov_n);
-  s.reference_mean_ra = finite_mean(ref_ra);
-  s.reference_mean_ra_lambda_grid = finite_mean(ref_grid);
-  s.reference_mean_cra = finite_mean(ref_cra);
-  if (ref_n > 0) s.reference_alpha_lambda_fraction = static_cast<double>(ref_in) / static_cast<double>(ref_n);
+  s.reference_mean_ra = finite_mean(ref.ra);
+  s.reference_mean_ra_lambda_grid = finite_mean(ref.grid);
+  s.reference_mean_cra = finite_mean(ref.cra);
+  s.reference_alpha_lambda_fraction = ref.cone();
   return s;
 }
 

@@ -44,8 +44,12 @@ std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& 
 // The accuracy figures of one series of predictions against the truth.
 struct AccuracyFigures {
   double mean_ra = kNaN, cra = kNaN;
+  // Saxena's RA at t_λ: the mean over λ = 0.1, 0.2, …, 0.9 of Eq. 26 for the latest valid prediction at or
+  // before t_λ (the α-λ points). Unlike mean_ra (every prediction) it is not dominated by the last hours,
+  // where RUL* → 0 makes Eq. 26 unbounded below for any absolute error.
   double mean_ra_lambda_grid = kNaN;
-  std::size_t inside_cone = 0, in_scope = 0;
+  std::size_t inside_cone = 0, in_scope = 0;  // α-λ cone at every valid prediction's own λ
+  std::size_t skipped_invalid = 0;            // invalid predictions with t_D ≤ t < t_EOL, not scored
 };
 AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul, const prognostics::GroundTruth& truth,
                                  double alpha);
@@ -61,19 +65,14 @@ struct LifeMetrics {
   double wf_at_detection = kNaN;
   DetectionClass detection = DetectionClass::kNone;
   bool scored = false;  // prognosis metrics computed
-  std::size_t predictions = 0, invalid = 0;
-  double mean_ra = kNaN, cra = kNaN;
-  // Saxena's RA at t_λ: the mean over λ = 0.1, 0.2, …, 0.9 of Eq. 26 for the latest valid prediction at or
-  // before t_λ (the α-λ points). Unlike mean_ra (every prediction) it is not dominated by the last hours,
-  // where RUL* → 0 makes Eq. 26 unbounded below for any absolute error.
-  double mean_ra_lambda_grid = kNaN;
-  std::size_t inside_cone = 0, in_scope = 0;  // α-λ cone at every valid prediction's own λ
+  std::size_t predictions = 0;
+  AccuracyFigures accuracy;  // of `rul`
   bool alpha_lambda_05 = false;
   double ph_h = 0.0, ph_cone_h = 0.0;
   bool ph_reached = false, ph_cone_reached = false;
   std::size_t covered = 0, covered_total = 0;
   std::vector<prognostics::RulPrediction> rul;  // the faulty actuator's predictions
-  AccuracyFigures reference;                     // exact_state_reference at the times of `rul`
+  AccuracyFigures reference;                     // exact_state_reference at the valid times of `rul`
 };
 
 struct ConfigSummary {
