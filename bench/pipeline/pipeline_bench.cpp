@@ -122,6 +122,7 @@ struct Options {
   double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
   double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
   std::string stall_service = "phm-feature";
+  std::string latency_csv;  // one row per window: when it was written and each stage's latency
 };
 
 }  // namespace
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
   app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
   app.add_option("--stall-for", o.stall_for_s, "seconds the service stays stopped");
   app.add_option("--stall-service", o.stall_service, "the service stopped by --stall-at (default phm-feature)");
+  app.add_option("--latency-csv", o.latency_csv, "write each window's publication time and stage latencies (CSV)");
   PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-pipeline-bench", [&] {
     service::setup_logging("phm-pipeline-bench", o.common.log_level);
@@ -378,6 +380,20 @@ int main(int argc, char** argv) {
     // The bench itself (its writer threads and its receiving loop), on the same 2 cores.
     j["bench"] = {{"cpu_s", bench1.cpu_s - bench0.cpu_s},
                   {"cpu_ms_per_window", 1e3 * (bench1.cpu_s - bench0.cpu_s) / static_cast<double>(total)}};
+    if (!o.latency_csv.empty()) {
+      // Where in the run the slow windows were (periodic stalls, bursts): one row per window.
+      std::ofstream csv(o.latency_csv);
+      csv << "actuator,test_id,written_s,feature_ms,anomaly_ms,rul_ms\n";
+      auto cell = [](const Stage& st, std::size_t w) {
+        const auto it = st.by_window.find(w);
+        return it == st.by_window.end() ? std::string() : std::to_string(it->second);
+      };
+      for (std::size_t w = 0; w < total; ++w) {
+        csv << w / life.size() << ',' << w % life.size() + 1 << ','
+            << std::chrono::duration<double>(published[w] - t_start).count() << ',' << cell(fs, w) << ','
+            << cell(as, w) << ',' << cell(rs, w) << '\n';
+      }
+    }
     std::cout << j.dump(2) << std::endl;
     if (!o.json_file.empty()) std::ofstream(o.json_file) << j.dump(2) << '\n';
     const bool complete = fs.count == total && (o.stage == "feature" || as.count == total);

@@ -61,8 +61,8 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   if (auto err = out.prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
   phm_FeatureSample probe{};
   if (!idl::feature_field(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
-  if (out.history_size < out.prognoser.min_fit_points) {
-    throw service::ConfigError("history_size must be at least prognoser.min_fit_points");
+  if (out.history_size != 0 && out.history_size < out.prognoser.min_fit_points) {
+    throw service::ConfigError("history_size must be 0 (every feature) or at least prognoser.min_fit_points");
   }
   return out;
 }

@@ -14,12 +14,14 @@
 namespace phm::prognostics {
 namespace {
 
-TrackConfig config() {
+// history 0: the streaming mode (the default); 150: the history mode.
+TrackConfig config(std::size_t history = 150) {
   TrackConfig c;
   c.prognoser.with_threshold(24.0);
-  c.history_size = 150;
+  c.history_size = history;
   return c;
 }
+constexpr std::size_t kModes[] = {0, 150};
 
 struct Event {
   bool feature = true;  // else an anomaly status
@@ -75,8 +77,8 @@ std::string key(const TrackOutput& o) {
 }
 
 // Runs the events; restart_every > 0 serializes and restores the track every that many events.
-Published run(const std::vector<Event>& events, std::size_t restart_every = 0) {
-  ActuatorTrack t(config());
+Published run(const std::vector<Event>& events, std::size_t restart_every = 0, std::size_t history = 150) {
+  ActuatorTrack t(config(history));
   Published out;
   for (std::size_t k = 0; k < events.size(); ++k) {
     const Event& e = events[k];
@@ -87,7 +89,7 @@ Published run(const std::vector<Event>& events, std::size_t restart_every = 0) {
     if (restart_every > 0 && k % restart_every == restart_every - 1) {
       std::string error;
       const std::string saved = t.serialize();
-      auto restored = ActuatorTrack::deserialize(config(), saved, &error);
+      auto restored = ActuatorTrack::deserialize(config(history), saved, &error);
       EXPECT_TRUE(restored.has_value()) << error;
       if (!restored) return out;
       EXPECT_EQ(restored->serialize(), saved);
@@ -100,39 +102,107 @@ Published run(const std::vector<Event>& events, std::size_t restart_every = 0) {
 constexpr std::size_t kN = 560;
 
 TEST(ActuatorTrack, StartsAtTheDetectionAndPublishesAfterEveryLaterFeature) {
-  const Published p = run(interleave(1, 0, kN));
-  ASSERT_EQ(p.size(), kN - kDetection + 1);
-  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p[i].first, kDetection + i);
+  for (std::size_t history : kModes) {
+    SCOPED_TRACE(testing::Message() << "history_size " << history);
+    const Published p = run(interleave(1, 0, kN), 0, history);
+    ASSERT_EQ(p.size(), kN - kDetection + 1);
+    for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p[i].first, kDetection + i);
+  }
 }
 
 TEST(ActuatorTrack, OutputDoesNotDependOnHowTheStreamsInterleave) {
-  const Published reference = run(interleave(1, 0, kN));
-  // The anomaly service 0, 3 or 120 features behind, random interleavings; 120 behind with
-  // history_size 150 pushed the oldest features out of the old node's history before the detection
-  // arrived (the bug this class fixes).
-  for (std::size_t lag : {0u, 3u, 120u}) {
-    for (std::uint64_t seed : {2u, 3u}) {
-      SCOPED_TRACE(testing::Message() << "lag " << lag << " seed " << seed);
-      EXPECT_EQ(run(interleave(seed, lag, kN)), reference);
+  for (std::size_t history : kModes) {
+    SCOPED_TRACE(testing::Message() << "history_size " << history);
+    const Published reference = run(interleave(1, 0, kN), 0, history);
+    // The anomaly service 0, 3 or 120 features behind, random interleavings; 120 behind with
+    // history_size 150 pushed the oldest features out of the old node's history before the detection
+    // arrived (the bug this class fixes).
+    for (std::size_t lag : {0u, 3u, 120u}) {
+      for (std::uint64_t seed : {2u, 3u}) {
+        SCOPED_TRACE(testing::Message() << "lag " << lag << " seed " << seed);
+        EXPECT_EQ(run(interleave(seed, lag, kN), 0, history), reference);
+      }
     }
+    // Every status first (the features delayed instead).
+    std::vector<Event> statuses_first = statuses(kN);
+    for (const Event& e : features(kN)) statuses_first.push_back(e);
+    EXPECT_EQ(run(statuses_first, 0, history), reference);
   }
-  // Every status first (the features delayed instead).
-  std::vector<Event> statuses_first = statuses(kN);
-  for (const Event& e : features(kN)) statuses_first.push_back(e);
-  EXPECT_EQ(run(statuses_first), reference);
 }
 
 TEST(ActuatorTrack, RestartAtAnyPointContinuesTheSameSequence) {
-  const auto events = interleave(4, 7, kN);
-  const Published reference = run(events);
-  for (std::size_t every : {1u, 37u, 250u}) {
-    SCOPED_TRACE(testing::Message() << "restart every " << every << " events");
-    EXPECT_EQ(run(events, every), reference);
+  for (std::size_t history : kModes) {
+    const auto events = interleave(4, 7, kN);
+    const Published reference = run(events, 0, history);
+    for (std::size_t every : {1u, 37u, 250u}) {
+      SCOPED_TRACE(testing::Message() << "history_size " << history << ", restart every " << every << " events");
+      EXPECT_EQ(run(events, every, history), reference);
+    }
   }
 }
 
+// What each mode feeds the prognoser: the streaming mode every feature from the first, the history
+// mode the last history_size features up to the detection. Each equals a Prognoser fed just that.
+TEST(ActuatorTrack, EachModeEqualsAPrognoserFedItsFeatures) {
+  const auto f = features(kN);
+  for (std::size_t history : kModes) {
+    SCOPED_TRACE(testing::Message() << "history_size " << history);
+    Prognoser p(config(history).prognoser);
+    const std::size_t first = history == 0 ? 0 : kDetection - history;  // index of the first feature fed
+    Published expected;
+    for (std::size_t i = first; i < f.size(); ++i) {
+      ASSERT_TRUE(p.observe(f[i].flight_hours, f[i].value).accepted);
+      if (f[i].test_id >= kDetection) expected.emplace_back(f[i].test_id, key(TrackOutput{f[i].test_id, f[i].flight_hours, p.predict()}));
+    }
+    EXPECT_EQ(run(interleave(5, 2, kN), 0, history), expected);
+  }
+  // The two modes differ (what the prognoser saw before the detection differs).
+  EXPECT_NE(run(interleave(5, 2, kN), 0, 0), run(interleave(5, 2, kN), 0, 150));
+}
+
+TEST(ActuatorTrack, AStreamingTrackCostsOnePredictionAtTheStart) {
+  ActuatorTrack t(config(0));
+  for (const Event& e : features(kDetection)) {
+    t.on_feature(e.test_id, e.flight_hours, e.value);
+    t.on_anomaly(e.test_id, false);
+  }
+  ASSERT_TRUE(t.prognoser().has_value());  // before the detection: observed already
+  EXPECT_FALSE(t.started());
+  EXPECT_EQ(t.prognoser()->accepted_count(), kDetection);
+  const std::string before = t.prognoser()->serialize();
+  const TrackResult r = t.on_anomaly(kDetection, true);  // the detection's feature was processed
+  EXPECT_TRUE(r.started);
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].test_id, kDetection);
+  EXPECT_EQ(t.prognoser()->serialize(), before);  // no filter cycle at the start
+}
+
+// A history-mode track written before its start and read with history_size 0 streams from then on,
+// its prognoser fed the history it had (what its start would have done with it).
+TEST(ActuatorTrack, AHistoryTrackReadInStreamingModeObservesItsHistory) {
+  const auto f = features(kN);
+  ActuatorTrack old(config(150));
+  const std::size_t cut = 300;  // events before the restart: features and statuses 1..cut
+  for (std::size_t i = 0; i < cut; ++i) {
+    old.on_feature(f[i].test_id, f[i].flight_hours, f[i].value);
+    old.on_anomaly(f[i].test_id, false);
+  }
+  std::string error;
+  auto t = ActuatorTrack::deserialize(config(0), old.serialize(), &error);
+  ASSERT_TRUE(t.has_value()) << error;
+  EXPECT_TRUE(t->streaming());
+  Prognoser p(config(0).prognoser);
+  for (std::size_t i = cut - 150; i < cut; ++i) p.observe(f[i].flight_hours, f[i].value);
+  ASSERT_TRUE(t->prognoser().has_value());
+  EXPECT_EQ(t->prognoser()->serialize(), p.serialize());
+  // It stays a streaming track across a restart, whatever the configuration then.
+  auto again = ActuatorTrack::deserialize(config(150), t->serialize(), &error);
+  ASSERT_TRUE(again.has_value()) << error;
+  EXPECT_TRUE(again->streaming());
+}
+
 TEST(ActuatorTrack, AFeatureTheAnomalyServiceRejectedIsReleasedByTheNextStatus) {
-  ActuatorTrack t(config());
+  ActuatorTrack t(config(0));
   EXPECT_TRUE(t.on_feature(1, 0.0, 5.0).outputs.empty());
   EXPECT_TRUE(t.on_feature(2, 0.75, 5.0).outputs.empty());
   EXPECT_EQ(t.waiting(), 2u);
@@ -141,7 +211,9 @@ TEST(ActuatorTrack, AFeatureTheAnomalyServiceRejectedIsReleasedByTheNextStatus) 
 }
 
 TEST(ActuatorTrack, RejectsBadSamplesWithoutChangingTheState) {
-  ActuatorTrack t(config());
+  for (std::size_t history : kModes) {
+  SCOPED_TRACE(testing::Message() << "history_size " << history);
+  ActuatorTrack t(config(history));
   t.on_feature(5, 3.0, 5.0);
   const std::string before = t.serialize();
   EXPECT_EQ(t.on_feature(6, 3.5, std::nan("")).reject, TrackReject::kNonFiniteFeature);
@@ -154,6 +226,7 @@ TEST(ActuatorTrack, RejectsBadSamplesWithoutChangingTheState) {
   // Equal flight hours are a second measurement at the same time (§5.1: post-flight check of one
   // mission and pre-flight check of the next), not an error.
   EXPECT_EQ(t.on_feature(6, 3.0, 5.1).reject, TrackReject::kNone);
+  }
 }
 
 TEST(ActuatorTrack, ALongSilenceOfTheAnomalyServiceReleasesTheOldestFeatures) {
@@ -176,8 +249,42 @@ TEST(ActuatorTrack, ReadsTheStateOfTheServiceBeforeThisClass) {
   EXPECT_EQ(t->last_test_id(), 2u);
   EXPECT_EQ(t->on_feature(2, 1.5, 5.0).reject, TrackReject::kOutOfOrderTestId);
   EXPECT_EQ(t->on_feature(3, 0.5, 5.0).reject, TrackReject::kTimeWentBackwards);  // last at 0.75 h
+  // Read with history_size 0, the same state streams from then on: its history fed to a prognoser.
+  auto streaming = ActuatorTrack::deserialize(config(0), legacy, &error);
+  ASSERT_TRUE(streaming.has_value()) << error;
+  EXPECT_TRUE(streaming->streaming());
+  ASSERT_TRUE(streaming->prognoser().has_value());
+  EXPECT_EQ(streaming->prognoser()->accepted_count(), 2u);
   EXPECT_FALSE(ActuatorTrack::deserialize(config(), "{", &error).has_value());
   EXPECT_FALSE(ActuatorTrack::deserialize(config(), R"({"format":"other","prognoser":null,"detected_at_test":0})", &error));
+}
+
+TEST(ActuatorTrack, ReadsFormatOne) {
+  // Format /1 (no modes; the prognoser, once started, as the text of its own JSON): a history track.
+  ActuatorTrack t(config(150));
+  const auto f = features(kN);
+  const auto a = statuses(kN);
+  for (std::size_t i = 0; i < kN; ++i) {
+    t.on_feature(f[i].test_id, f[i].flight_hours, f[i].value);
+    t.on_anomaly(a[i].test_id, a[i].detected);
+  }
+  ASSERT_TRUE(t.started());
+  nlohmann::json j = nlohmann::json::parse(t.serialize());
+  j["format"] = ActuatorTrack::kFormatV1;
+  j.erase("streaming");
+  j.erase("started");
+  j["prognoser"] = j["prognoser"].dump();
+  std::string error;
+  auto v1 = ActuatorTrack::deserialize(config(150), j.dump(), &error);
+  ASSERT_TRUE(v1.has_value()) << error;
+  EXPECT_EQ(v1->serialize(), t.serialize());
+  // Inconsistent modes are refused.
+  j = nlohmann::json::parse(t.serialize());
+  j["started"] = false;
+  EXPECT_FALSE(ActuatorTrack::deserialize(config(150), j.dump(), &error).has_value());
+  j["streaming"] = true;
+  j["history"] = nlohmann::json::array({{1, "0x0p+0", "0x1p+0"}});
+  EXPECT_FALSE(ActuatorTrack::deserialize(config(0), j.dump(), &error).has_value());
 }
 
 }  // namespace

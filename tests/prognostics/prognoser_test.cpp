@@ -4,6 +4,9 @@
 // percentiles, kill-and-restart equivalence, rejection of bad samples, initialisation with a history.
 #include "phm/prognostics/metrics.hpp"
 #include "phm/prognostics/prognoser.hpp"
+
+#include "f64_base64.hpp"  // services/prognostics/core/src (internal)
+#include "hex_float.hpp"
 #include "synthetic_series.hpp"
 
 #include <gtest/gtest.h>
@@ -359,10 +362,17 @@ TEST(Prognoser, DeserializeRejectsCorruptState) {
   EXPECT_FALSE(Prognoser::deserialize("{", &error).has_value());
   EXPECT_FALSE(error.empty());
   std::string wrong_format = good;
-  wrong_format.replace(wrong_format.find("prognoser/1"), 11, "prognoser/9");
+  wrong_format.replace(wrong_format.find("prognoser/2"), 11, "prognoser/9");
   EXPECT_FALSE(Prognoser::deserialize(wrong_format).has_value());
   nlohmann::json j = nlohmann::json::parse(good);
-  j["particles"]["weight"].erase(0);
+  j["particles"]["weight"] = j["window_y"];  // decodable, of the wrong length
+  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  j = nlohmann::json::parse(good);
+  std::string w = j["particles"]["weight"];
+  j["particles"]["weight"] = w.substr(0, w.size() - 4);  // not whole doubles
+  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  w[10] = '*';  // outside the alphabet
+  j["particles"]["weight"] = w;
   EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
   j = nlohmann::json::parse(good);
   j["model"]["d"] = "-0x1p+0";
@@ -371,6 +381,45 @@ TEST(Prognoser, DeserializeRejectsCorruptState) {
   j["config"]["particle_count"] = 3;
   EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
   EXPECT_TRUE(Prognoser::deserialize(good).has_value());
+}
+
+// Format /1 wrote the arrays as hex-float strings: still read, to the same state.
+TEST(Prognoser, ReadsFormatOne) {
+  const test::TrueCurve curve;
+  Prognoser p(test_config());
+  for (const FeatureSample& x : test::make_series(curve, 2, 0.3, 100.0)) p.observe(x.flight_hours, x.feature);
+  nlohmann::json j = p.to_json();
+  auto to_hex = [](const nlohmann::json& b64) {
+    const auto v = detail::decode_f64(b64.get<std::string>());
+    nlohmann::json a = nlohmann::json::array();
+    for (double x : *v) a.push_back(detail::hex(x));
+    return a;
+  };
+  j["format"] = Prognoser::kFormatV1;
+  for (const char* k : {"window_t_h", "window_y"}) j[k] = to_hex(j[k]);
+  for (const char* k : {"level", "rate", "weight"}) j["particles"][k] = to_hex(j["particles"][k]);
+  std::string error;
+  const auto v1 = Prognoser::deserialize(j.dump(), &error);
+  ASSERT_TRUE(v1.has_value()) << error;
+  EXPECT_EQ(v1->serialize(), p.serialize());
+}
+
+TEST(F64Base64, RoundTripsEveryDoubleExactly) {
+  const double special[] = {0.0, -0.0, 1.0, -2.5, 1e-310, 1.7976931348623157e308, std::numeric_limits<double>::infinity(),
+                            -std::numeric_limits<double>::infinity(), std::nan(""), 0x1.fffffffffffffp-1};
+  for (std::size_t n = 0; n <= std::size(special); ++n) {
+    const std::string text = detail::encode_f64(special, n);
+    EXPECT_EQ(text.size(), (8 * n + 2) / 3 * 4);
+    const auto back = detail::decode_f64(text);
+    ASSERT_TRUE(back.has_value());
+    ASSERT_EQ(back->size(), n);
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>((*back)[i]), std::bit_cast<std::uint64_t>(special[i]));
+  }
+  EXPECT_EQ(detail::encode_f64(special + 2, 1), "AAAAAAAA8D8=");  // 1.0 = 0x3FF0000000000000, little-endian
+  EXPECT_FALSE(detail::decode_f64("AAAAAAAA8D8").has_value());      // not a multiple of 4
+  EXPECT_FALSE(detail::decode_f64("AAAA").has_value());             // 3 bytes: not whole doubles
+  EXPECT_FALSE(detail::decode_f64("AAAAAAAA8D8!").has_value());     // outside the alphabet
+  EXPECT_FALSE(detail::decode_f64("AA=AAAAA8D8=").has_value());     // padding inside
 }
 
 }  // namespace

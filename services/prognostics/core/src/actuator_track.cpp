@@ -26,7 +26,7 @@ std::string_view to_string(TrackReject r) noexcept {
   return "unknown";
 }
 
-ActuatorTrack::ActuatorTrack(TrackConfig config) : config_(std::move(config)) {}
+ActuatorTrack::ActuatorTrack(TrackConfig config) : config_(std::move(config)), streaming_(config_.history_size == 0) {}
 
 TrackResult ActuatorTrack::on_feature(std::uint64_t test_id, double flight_hours, double value) {
   TrackResult out;
@@ -54,7 +54,7 @@ TrackResult ActuatorTrack::on_feature(std::uint64_t test_id, double flight_hours
 TrackResult ActuatorTrack::on_anomaly(std::uint64_t test_id, bool detected) {
   TrackResult out;
   anomaly_seen_ = std::max(anomaly_seen_, test_id);
-  if (detected && !prognoser_ && !pending_detection_) {
+  if (detected && !started_ && !pending_detection_) {
     if (last_processed_id_ >= test_id) {
       start(test_id, out);  // its feature was released already (forced release, or statuses out of order)
     } else {
@@ -67,7 +67,7 @@ TrackResult ActuatorTrack::on_anomaly(std::uint64_t test_id, bool detected) {
 
 void ActuatorTrack::drain(TrackResult& out, bool force_all) {
   while (!waiting_.empty()) {
-    const bool due = prognoser_.has_value() || waiting_.front().test_id <= anomaly_seen_ || force_all;
+    const bool due = started_ || waiting_.front().test_id <= anomaly_seen_ || force_all;
     const bool overflow = waiting_.size() > config_.max_waiting;
     if (!due && !overflow) break;
     if (!due) ++out.forced_releases;
@@ -79,7 +79,19 @@ void ActuatorTrack::drain(TrackResult& out, bool force_all) {
 
 void ActuatorTrack::process(const Entry& e, TrackResult& out) {
   last_processed_id_ = e.test_id;
-  if (prognoser_) return observe(e, out);
+  if (started_) return observe(e, out, true);
+  if (streaming_) {
+    // The detection's own feature never came (the anomaly service released it with a later one): the
+    // estimate at k is the state before this feature, as with the history (features <= k).
+    if (pending_detection_ && e.test_id > *pending_detection_) {
+      start(*pending_detection_, out);
+      return observe(e, out, true);
+    }
+    if (!prognoser_) prognoser_.emplace(config_.prognoser);
+    observe(e, out, false);
+    if (pending_detection_ && e.test_id == *pending_detection_) start(e.test_id, out);
+    return;
+  }
   history_.push_back(e);
   while (history_.size() > config_.history_size) history_.pop_front();
   if (pending_detection_ && e.test_id >= *pending_detection_) {
@@ -90,9 +102,19 @@ void ActuatorTrack::process(const Entry& e, TrackResult& out) {
 }
 
 void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
-  prognoser_.emplace(config_.prognoser);
+  started_ = true;
+  pending_detection_.reset();
   detected_at_test_ = detection_test_id;
   out.started = true;
+  if (streaming_) {
+    // Everything up to k is observed already (k itself included when it came): one prediction.
+    if (!prognoser_) prognoser_.emplace(config_.prognoser);
+    const RulEstimate e = prognoser_->predict();
+    out.outputs.push_back(TrackOutput{detection_test_id, prognoser_->accepted_count() > 0 ? e.prediction_time_h : 0.0, e});
+    drain(out, false);
+    return;
+  }
+  prognoser_.emplace(config_.prognoser);
   std::vector<FeatureSample> before;
   for (const Entry& e : history_) {
     if (e.test_id <= detection_test_id) before.push_back(FeatureSample{e.flight_hours, e.value});
@@ -101,20 +123,31 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
   out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours,
                                     prognoser_->predict()});
   for (const Entry& e : history_) {
-    if (e.test_id > detection_test_id) observe(e, out);
+    if (e.test_id > detection_test_id) observe(e, out, true);
   }
   history_.clear();  // the Prognoser keeps its own window from here on
   drain(out, false);
 }
 
-void ActuatorTrack::observe(const Entry& e, TrackResult& out) {
+void ActuatorTrack::observe(const Entry& e, TrackResult& out, bool publish) {
   const StepResult r = prognoser_->observe(e.flight_hours, e.value);
   if (!r.accepted) {
     out.reject = TrackReject::kFilterRefused;
     out.detail = std::string(to_string(r.reason));
     return;
   }
-  out.outputs.push_back(TrackOutput{e.test_id, e.flight_hours, prognoser_->predict()});
+  if (publish) out.outputs.push_back(TrackOutput{e.test_id, e.flight_hours, prognoser_->predict()});
+}
+
+void ActuatorTrack::to_streaming_if_configured() {
+  if (streaming_ || started_ || config_.history_size != 0) return;
+  // A history-mode track before its start, restored under history_size 0: observing its history is
+  // what its start would have done; from here on it streams.
+  streaming_ = true;
+  if (history_.empty()) return;
+  prognoser_.emplace(config_.prognoser);
+  for (const Entry& e : history_) (void)prognoser_->observe(e.flight_hours, e.value);
+  history_.clear();
 }
 
 namespace {
@@ -127,6 +160,8 @@ nlohmann::json entries_to_json(const auto& entries) {
 
 std::string ActuatorTrack::serialize() const {
   nlohmann::json j{{"format", kFormat},
+                   {"streaming", streaming_},
+                   {"started", started_},
                    {"history", entries_to_json(history_)},
                    {"waiting", entries_to_json(waiting_)},
                    {"pending_detection", pending_detection_ ? nlohmann::json(*pending_detection_) : nlohmann::json()},
@@ -135,7 +170,7 @@ std::string ActuatorTrack::serialize() const {
                    {"last_arrived_id", last_arrived_id_},
                    {"last_processed_id", last_processed_id_},
                    {"last_arrived_h", hex(last_arrived_h_)},
-                   {"prognoser", prognoser_ ? nlohmann::json(prognoser_->serialize()) : nlohmann::json()}};
+                   {"prognoser", prognoser_ ? prognoser_->to_json() : nlohmann::json()}};
   return j.dump();
 }
 
@@ -150,7 +185,8 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
     ActuatorTrack t(config);
     if (!j.at("prognoser").is_null()) {
       std::string err;
-      t.prognoser_ = Prognoser::deserialize(j.at("prognoser").get<std::string>(), &err);
+      const nlohmann::json& p = j.at("prognoser");  // an object since /2, the text of one before
+      t.prognoser_ = p.is_string() ? Prognoser::deserialize(p.get<std::string>(), &err) : Prognoser::from_json(p, &err);
       if (!t.prognoser_) return fail("prognoser: " + err);
     }
     if (j.contains("pending_detection") && !j.at("pending_detection").is_null()) {
@@ -167,9 +203,14 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
       }
       t.last_arrived_id_ = t.last_processed_id_ = t.anomaly_seen_ = j.at("last_test_id").get<std::uint64_t>();
       if (t.prognoser_) t.last_arrived_h_ = std::max(t.last_arrived_h_, t.prognoser_->predict().prediction_time_h);
+      t.started_ = t.prognoser_.has_value();
+      t.streaming_ = false;
+      t.to_streaming_if_configured();
       return t;
     }
-    if (j.at("format").get<std::string>() != kFormat) return fail("unknown format " + j.at("format").dump());
+    const std::string format = j.at("format").get<std::string>();
+    if (format != kFormat && format != kFormatV1) return fail("unknown format " + j.at("format").dump());
+    const bool v1 = format == kFormatV1;
     const auto read_entries = [](const nlohmann::json& a, std::deque<Entry>& into) {
       for (const auto& e : a) into.push_back(Entry{e.at(0).get<std::uint64_t>(), unhex(e.at(1)), unhex(e.at(2))});
     };
@@ -179,8 +220,17 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
     t.last_arrived_id_ = j.at("last_arrived_id").get<std::uint64_t>();
     t.last_processed_id_ = j.at("last_processed_id").get<std::uint64_t>();
     t.last_arrived_h_ = unhex(j.at("last_arrived_h"));
+    // /1 had no modes: the history mode, started when the prognoser exists.
+    t.streaming_ = v1 ? false : j.at("streaming").get<bool>();
+    t.started_ = v1 ? t.prognoser_.has_value() : j.at("started").get<bool>();
+    if (t.started_ && !t.prognoser_) return fail("started without a prognoser");
+    if (!t.streaming_ && t.prognoser_ && !t.started_) return fail("history mode: a prognoser before the start");
+    if (t.streaming_ && !t.history_.empty()) return fail("streaming mode: a history");
+    if (t.started_ && t.pending_detection_) return fail("started with a pending detection");
     if (t.prognoser_ && !t.history_.empty()) return fail("history kept after the start");
-    if (t.history_.size() > config.history_size) return fail("history longer than history_size");
+    if (!t.streaming_ && config.history_size > 0 && t.history_.size() > config.history_size) {
+      return fail("history longer than history_size");
+    }
     std::uint64_t prev = 0;
     for (const Entry& e : t.history_) {
       if (e.test_id <= prev) return fail("history test ids not increasing");
@@ -192,6 +242,7 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
       prev = e.test_id;
     }
     if (prev > t.last_arrived_id_) return fail("waiting beyond the last arrival");
+    t.to_streaming_if_configured();
     return t;
   } catch (const std::exception& e) {
     return fail(std::string("malformed track state: ") + e.what());

@@ -1,6 +1,7 @@
 // Prognoser: window + model tuning + SIR filter + long-term prediction, and exact persistence of it all.
 #include "phm/prognostics/prognoser.hpp"
 
+#include "f64_base64.hpp"
 #include "hex_float.hpp"
 
 #include <nlohmann/json.hpp>
@@ -19,13 +20,18 @@ namespace {
 using detail::hex;
 using detail::unhex;
 
-nlohmann::json hex_array(const Eigen::ArrayXd& a, Eigen::Index n) {
-  nlohmann::json out = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < n; ++i) out.push_back(hex(a(i)));
-  return out;
+// Format /2: arrays as base64 of their binary64 bytes (f64_base64.hpp). Format /1 wrote them as JSON
+// arrays of hex-float strings; both are read.
+std::string encode_array(const Eigen::ArrayXd& a, Eigen::Index n) {
+  return detail::encode_f64(a.data(), static_cast<std::size_t>(n));
 }
 
-Eigen::ArrayXd unhex_array(const nlohmann::json& j) {
+Eigen::ArrayXd decode_array(const nlohmann::json& j) {
+  if (j.is_string()) {
+    const std::optional<std::vector<double>> v = detail::decode_f64(j.get_ref<const std::string&>());
+    if (!v) throw std::invalid_argument("bad base64 array");
+    return Eigen::Map<const Eigen::ArrayXd>(v->data(), static_cast<Eigen::Index>(v->size()));
+  }
   if (!j.is_array()) throw std::invalid_argument("expected an array");
   Eigen::ArrayXd out(static_cast<Eigen::Index>(j.size()));
   for (std::size_t i = 0; i < j.size(); ++i) out(static_cast<Eigen::Index>(i)) = unhex(j[i]);
@@ -217,7 +223,9 @@ RulEstimate Prognoser::predict() const {
   return out;
 }
 
-std::string Prognoser::serialize() const {
+std::string Prognoser::serialize() const { return to_json().dump(); }
+
+nlohmann::json Prognoser::to_json() const {
   const ModelParameters& m = model_.parameters();
   const Eigen::Index n = static_cast<Eigen::Index>(window_count_);
   nlohmann::json j{
@@ -226,8 +234,8 @@ std::string Prognoser::serialize() const {
       {"has_origin", has_origin_},
       {"origin_h", hex(origin_h_)},
       {"last_t_h", hex(last_t_h_)},
-      {"window_t_h", hex_array(window_t_h_, n)},
-      {"window_y", hex_array(window_y_, n)},
+      {"window_t_h", encode_array(window_t_h_, n)},
+      {"window_y", encode_array(window_y_, n)},
       {"started", started_},
       {"model", {{"a", hex(m.a)}, {"b", hex(m.b)}, {"c_ref", hex(m.c_ref)}, {"d", hex(m.d)},
                  {"tau_ref", hex(m.tau_ref)}}},
@@ -237,30 +245,39 @@ std::string Prognoser::serialize() const {
       {"fits_done", fits_done_},
       {"accepted_count", accepted_count_},
       {"particles",
-       {{"level", hex_array(filter_.level(), filter_.level().size())},
-        {"rate", hex_array(filter_.rate(), filter_.rate().size())},
-        {"weight", hex_array(filter_.weight(), filter_.weight().size())},
+       {{"level", encode_array(filter_.level(), filter_.level().size())},
+        {"rate", encode_array(filter_.rate(), filter_.rate().size())},
+        {"weight", encode_array(filter_.weight(), filter_.weight().size())},
         {"rng", filter_.rng_state()}}},
   };
-  return j.dump();
+  return j;
 }
 
 std::optional<Prognoser> Prognoser::deserialize(const std::string& text, std::string* error) {
+  try {
+    return from_json(nlohmann::json::parse(text), error);
+  } catch (const std::exception& e) {
+    if (error != nullptr) *error = std::string("malformed state: ") + e.what();
+    return std::nullopt;
+  }
+}
+
+std::optional<Prognoser> Prognoser::from_json(const nlohmann::json& j, std::string* error) {
   const auto fail = [error](const std::string& why) -> std::optional<Prognoser> {
     if (error != nullptr) *error = why;
     return std::nullopt;
   };
   try {
-    const nlohmann::json j = nlohmann::json::parse(text);
-    if (j.at("format").get<std::string>() != kFormat) return fail("unknown format " + j.at("format").dump());
+    const std::string format = j.at("format").get<std::string>();
+    if (format != kFormat && format != kFormatV1) return fail("unknown format " + j.at("format").dump());
     const ConfigParseResult cfg = parse_prognoser_config(j.at("config"));
     if (!cfg.config) return fail("config: " + cfg.error);
     Prognoser p(*cfg.config);
     p.has_origin_ = j.at("has_origin").get<bool>();
     p.origin_h_ = unhex(j.at("origin_h"));
     p.last_t_h_ = unhex(j.at("last_t_h"));
-    const Eigen::ArrayXd wt = unhex_array(j.at("window_t_h"));
-    const Eigen::ArrayXd wy = unhex_array(j.at("window_y"));
+    const Eigen::ArrayXd wt = decode_array(j.at("window_t_h"));
+    const Eigen::ArrayXd wy = decode_array(j.at("window_y"));
     if (wt.size() != wy.size() || wt.size() > p.window_t_h_.size()) return fail("window size mismatch");
     if (!wt.allFinite() || !wy.allFinite()) return fail("non-finite window");
     // Times increase; equal neighbours only where the policy takes a second measurement at a time.
@@ -293,8 +310,8 @@ std::optional<Prognoser> Prognoser::deserialize(const std::string& text, std::st
     p.fits_done_ = j.at("fits_done").get<std::size_t>();
     p.accepted_count_ = j.at("accepted_count").get<std::size_t>();
     const nlohmann::json& parts = j.at("particles");
-    if (!p.filter_.restore(unhex_array(parts.at("level")), unhex_array(parts.at("rate")),
-                           unhex_array(parts.at("weight")), parts.at("rng").get<std::string>()))
+    if (!p.filter_.restore(decode_array(parts.at("level")), decode_array(parts.at("rate")),
+                           decode_array(parts.at("weight")), parts.at("rng").get<std::string>()))
       return fail("particles: size mismatch, invalid values or unreadable RNG state");
     return p;
   } catch (const std::exception& e) {

@@ -2,9 +2,15 @@
 // so that the service and the evaluation (phm-eval) run the same code.
 //
 // Two input streams meet here: the feature series (one sample per monitored test) and the anomaly
-// service's status per test. The prognosis starts at the first test the anomaly service declares
-// faulty, k, on the feature history up to k (the last history_size features with test id <= k), and
-// from then on publishes an estimate after every feature (§6, Fig. 8).
+// service's status per test. The prognosis is published from the first test the anomaly service
+// declares faulty, k, on: an estimate at k and then after every feature (§6, Fig. 8). What the
+// prognoser has seen at k depends on history_size:
+//  - 0 (the default): every feature from the first. The prognoser observes each feature as it is
+//    processed, before the detection too, so the start at k costs one prediction.
+//  - N > 0: the last N features with test id <= k, kept in a history and observed at the detection
+//    (Prognoser::initialize: N filter cycles and model fits, ~4 ms for N = 200, at the start).
+// Both give the same sequence as a Prognoser fed those features; they differ in what it was fed. On
+// the six tuning lives (docs/performance.md, "Evaluation") the whole series did better than 200.
 //
 // Determinism. The two streams are independent on the bus, so a feature can overtake the status of
 // its own test or of earlier tests. If features were appended to the history as they arrive, the
@@ -31,7 +37,8 @@ namespace phm::prognostics {
 
 struct TrackConfig {
   PrognoserConfig prognoser;
-  std::size_t history_size = 200;  // features kept before the detection (at least min_fit_points)
+  std::size_t history_size = 0;    // 0: the prognoser follows every feature; N: the last N before the detection
+                                   // (then at least min_fit_points)
   std::size_t max_waiting = 1024;  // features waiting for their anomaly status (the replay depth)
 };
 
@@ -68,19 +75,24 @@ class ActuatorTrack {
   TrackResult on_feature(std::uint64_t test_id, double flight_hours, double value);
   TrackResult on_anomaly(std::uint64_t test_id, bool detected);
 
-  [[nodiscard]] bool started() const noexcept { return prognoser_.has_value(); }
+  [[nodiscard]] bool started() const noexcept { return started_; }  // the prognosis is published
+  [[nodiscard]] bool streaming() const noexcept { return streaming_; }
   [[nodiscard]] std::uint64_t detected_at_test() const noexcept { return detected_at_test_; }
   [[nodiscard]] std::uint64_t last_test_id() const noexcept { return last_arrived_id_; }
   [[nodiscard]] std::size_t waiting() const noexcept { return waiting_.size(); }
   [[nodiscard]] const std::optional<Prognoser>& prognoser() const noexcept { return prognoser_; }
 
-  // Exact persistence (doubles as hex floats). deserialize() also reads the state written by the
-  // service before this class existed (history, detected_at_test, pending_detection, last_test_id,
-  // prognoser). nullopt and *error on malformed or inconsistent text.
+  // Exact persistence (doubles as hex floats, the prognoser's arrays as base64 of their bytes).
+  // deserialize() also reads format /1 and the state written by the service before this class existed
+  // (history, detected_at_test, pending_detection, last_test_id, prognoser). A track keeps the mode it
+  // was written in (streaming or history); a /1 track before its start, read with history_size 0,
+  // becomes a streaming one by observing its history (what its start would have done). nullopt and
+  // *error on malformed or inconsistent text.
   [[nodiscard]] std::string serialize() const;
   [[nodiscard]] static std::optional<ActuatorTrack> deserialize(const TrackConfig& config, const std::string& text,
                                                                 std::string* error = nullptr);
-  static constexpr std::string_view kFormat = "phm.prognostics.track/1";
+  static constexpr std::string_view kFormat = "phm.prognostics.track/2";
+  static constexpr std::string_view kFormatV1 = "phm.prognostics.track/1";
 
  private:
   struct Entry {
@@ -91,12 +103,15 @@ class ActuatorTrack {
   void drain(TrackResult& out, bool force_all);
   void process(const Entry& e, TrackResult& out);
   void start(std::uint64_t detection_test_id, TrackResult& out);
-  void observe(const Entry& e, TrackResult& out);
+  void observe(const Entry& e, TrackResult& out, bool publish);
+  void to_streaming_if_configured();
 
   TrackConfig config_;
-  std::deque<Entry> history_;  // processed features before the start (the last history_size)
+  bool streaming_ = true;  // history_size 0 when created (kept across restarts)
+  bool started_ = false;   // the detection was processed: estimates are published
+  std::deque<Entry> history_;  // history mode: processed features before the start (the last history_size)
   std::deque<Entry> waiting_;  // received, waiting for the anomaly status of their test
-  std::optional<Prognoser> prognoser_;
+  std::optional<Prognoser> prognoser_;  // streaming: from the first processed feature; history: from the start
   std::optional<std::uint64_t> pending_detection_;  // detection seen, its feature not processed yet
   std::uint64_t detected_at_test_ = 0;
   std::uint64_t anomaly_seen_ = 0;     // highest test id of an anomaly status received

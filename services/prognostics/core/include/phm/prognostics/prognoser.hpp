@@ -107,10 +107,14 @@ class Prognoser {
   [[nodiscard]] RulEstimate predict() const;
   [[nodiscard]] StateEstimate estimate() const { return filter_.estimate(); }
 
+  // Exact persistence: kFormat, JSON with the arrays as base64 of their binary64 bytes; kFormatV1 (the
+  // arrays as hex-float strings) is read too.
   [[nodiscard]] std::string serialize() const;
+  [[nodiscard]] nlohmann::json to_json() const;
   // nullopt (and *error set when given) on malformed text, unknown format version or inconsistent state.
   [[nodiscard]] static std::optional<Prognoser> deserialize(const std::string& text,
                                                             std::string* error = nullptr);
+  [[nodiscard]] static std::optional<Prognoser> from_json(const nlohmann::json& j, std::string* error = nullptr);
 
   [[nodiscard]] const PrognoserConfig& config() const noexcept { return config_; }
   [[nodiscard]] const DegradationModel& model() const noexcept { return model_; }
@@ -119,7 +123,8 @@ class Prognoser {
   [[nodiscard]] std::size_t window_count() const noexcept { return window_count_; }
   [[nodiscard]] std::size_t accepted_count() const noexcept { return accepted_count_; }
 
-  static constexpr std::string_view kFormat = "phm.prognostics.prognoser/1";
+  static constexpr std::string_view kFormat = "phm.prognostics.prognoser/2";
+  static constexpr std::string_view kFormatV1 = "phm.prognostics.prognoser/1";
   static constexpr double kMaxFlightHours = 1e7;  // ~1100 years; keeps τ² and e^{Dτ} finite
 
  private:
