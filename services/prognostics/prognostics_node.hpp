@@ -30,7 +30,7 @@ struct PrognosticsNodeConfig {
   PrognoserConfig prognoser;
   TrackConfig track() const { return TrackConfig{prognoser, history_size}; }
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
-  std::size_t history_size = 0;  // 0: the prognoser follows every feature; N: the last N before detection (TrackConfig)
+  std::size_t history_size = 200;  // N: the last N features before detection; 0: every feature (TrackConfig)
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
   // Resource limit of each reader (phm_feature, phm_anomaly): samples received and not yet taken, at most; a full reliable

@@ -5,12 +5,15 @@
 // service's status per test. The prognosis is published from the first test the anomaly service
 // declares faulty, k, on: an estimate at k and then after every feature (§6, Fig. 8). What the
 // prognoser has seen at k depends on history_size:
-//  - 0 (the default): every feature from the first. The prognoser observes each feature as it is
-//    processed, before the detection too, so the start at k costs one prediction.
-//  - N > 0: the last N features with test id <= k, kept in a history and observed at the detection
-//    (Prognoser::initialize: N filter cycles and model fits, ~4 ms for N = 200, at the start).
-// Both give the same sequence as a Prognoser fed those features; they differ in what it was fed. On
-// the six tuning lives (docs/performance.md, "Evaluation") the whole series did better than 200.
+//  - N > 0 (default 200): the last N features with test id <= k, kept in a history and observed at
+//    the detection (Prognoser::initialize: N filter cycles and model fits, ~4 ms for N = 200, at the
+//    start, which sets the latency of the first estimate).
+//  - 0: every feature from the first. The prognoser observes each feature as it is processed, before
+//    the detection too, so the start at k costs one prediction (and every feature before it one
+//    filter cycle, ~27 us).
+// Each gives the same sequence as a Prognoser fed those features; they differ in what it was fed. On
+// the six tuning lives the whole series scored better than 200 features, on the 20 fleet lives worse
+// (docs/performance.md, "Evaluation"): 200 stays the default.
 //
 // Determinism. The two streams are independent on the bus, so a feature can overtake the status of
 // its own test or of earlier tests. If features were appended to the history as they arrive, the
@@ -37,8 +40,8 @@ namespace phm::prognostics {
 
 struct TrackConfig {
   PrognoserConfig prognoser;
-  std::size_t history_size = 0;    // 0: the prognoser follows every feature; N: the last N before the detection
-                                   // (then at least min_fit_points)
+  std::size_t history_size = 200;  // N: the last N features before the detection (at least min_fit_points);
+                                   // 0: the prognoser follows every feature
   std::size_t max_waiting = 1024;  // features waiting for their anomaly status (the replay depth)
 };
 
@@ -107,7 +110,7 @@ class ActuatorTrack {
   void to_streaming_if_configured();
 
   TrackConfig config_;
-  bool streaming_ = true;  // history_size 0 when created (kept across restarts)
+  bool streaming_ = false;  // history_size 0 when created (kept across restarts)
   bool started_ = false;   // the detection was processed: estimates are published
   std::deque<Entry> history_;  // history mode: processed features before the start (the last history_size)
   std::deque<Entry> waiting_;  // received, waiting for the anomaly status of their test
