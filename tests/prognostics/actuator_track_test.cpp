@@ -2,8 +2,7 @@
 // actuator. The output sequence must depend on the two series only, never on how their samples
 // interleave on the bus, and must survive serialize()/deserialize() at any point.
 #include "phm/prognostics/actuator_track.hpp"
-#include "f64_base64.hpp"  // services/prognostics/core/src (internal)
-#include "hex_float.hpp"
+#include "prognoser_v1.hpp"
 #include "synthetic_series.hpp"
 
 #include <gtest/gtest.h>
@@ -276,17 +275,7 @@ TEST(ActuatorTrack, ReadsFormatOne) {
   j.erase("streaming");
   j.erase("started");
   // The Prognoser of then: format /1, arrays of hex-float strings, embedded as a text.
-  nlohmann::json& p = j["prognoser"];
-  auto to_hex = [](const nlohmann::json& b64) {
-    const std::optional<std::vector<double>> v = detail::decode_f64(b64.get<std::string>());
-    nlohmann::json a = nlohmann::json::array();
-    for (double x : *v) a.push_back(detail::hex(x));
-    return a;
-  };
-  p["format"] = Prognoser::kFormatV1;
-  for (const char* k : {"window_t_h", "window_y"}) p[k] = to_hex(p[k]);
-  for (const char* k : {"level", "rate", "weight"}) p["particles"][k] = to_hex(p["particles"][k]);
-  j["prognoser"] = p.dump();
+  j["prognoser"] = test::as_prognoser_format_v1(j["prognoser"]).dump();
   std::string error;
   auto v1 = ActuatorTrack::deserialize(config(150), j.dump(), &error);
   ASSERT_TRUE(v1.has_value()) << error;

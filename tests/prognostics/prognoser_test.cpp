@@ -6,7 +6,7 @@
 #include "phm/prognostics/prognoser.hpp"
 
 #include "f64_base64.hpp"  // services/prognostics/core/src (internal)
-#include "hex_float.hpp"
+#include "prognoser_v1.hpp"
 #include "synthetic_series.hpp"
 
 #include <gtest/gtest.h>
@@ -388,16 +388,7 @@ TEST(Prognoser, ReadsFormatOne) {
   const test::TrueCurve curve;
   Prognoser p(test_config());
   for (const FeatureSample& x : test::make_series(curve, 2, 0.3, 100.0)) p.observe(x.flight_hours, x.feature);
-  nlohmann::json j = p.to_json();
-  auto to_hex = [](const nlohmann::json& b64) {
-    const auto v = detail::decode_f64(b64.get<std::string>());
-    nlohmann::json a = nlohmann::json::array();
-    for (double x : *v) a.push_back(detail::hex(x));
-    return a;
-  };
-  j["format"] = Prognoser::kFormatV1;
-  for (const char* k : {"window_t_h", "window_y"}) j[k] = to_hex(j[k]);
-  for (const char* k : {"level", "rate", "weight"}) j["particles"][k] = to_hex(j["particles"][k]);
+  const nlohmann::json j = test::as_prognoser_format_v1(p.to_json());
   std::string error;
   const auto v1 = Prognoser::deserialize(j.dump(), &error);
   ASSERT_TRUE(v1.has_value()) << error;

@@ -109,8 +109,8 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
   if (streaming_) {
     // Everything up to k is observed already (k itself included when it came): one prediction.
     if (!prognoser_) prognoser_.emplace(config_.prognoser);
-    const RulEstimate e = prognoser_->predict();
-    out.outputs.push_back(TrackOutput{detection_test_id, prognoser_->accepted_count() > 0 ? e.prediction_time_h : 0.0, e});
+    const RulEstimate e = prognoser_->predict();  // prediction_time_h: the last feature's hours (0 before any)
+    out.outputs.push_back(TrackOutput{detection_test_id, e.prediction_time_h, e});
     drain(out, false);
     return;
   }
@@ -145,8 +145,10 @@ void ActuatorTrack::to_streaming_if_configured() {
   // what its start would have done; from here on it streams.
   streaming_ = true;
   if (history_.empty()) return;
+  std::vector<FeatureSample> history;
+  for (const Entry& e : history_) history.push_back(FeatureSample{e.flight_hours, e.value});
   prognoser_.emplace(config_.prognoser);
-  for (const Entry& e : history_) (void)prognoser_->observe(e.flight_hours, e.value);
+  prognoser_->initialize(history);
   history_.clear();
 }
 
