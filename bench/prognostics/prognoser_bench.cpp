@@ -6,7 +6,11 @@
 #include "phm/prognostics/prognoser.hpp"
 
 #include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <fstream>
+#include <stdexcept>
 #include <vector>
 
 namespace {
@@ -15,6 +19,7 @@ using phm::prognostics::FeatureSample;
 using phm::prognostics::Prognoser;
 using phm::prognostics::PrognoserConfig;
 using phm::prognostics::RulEstimate;
+using phm::prognostics::parse_prognoser_config;
 namespace test = phm::prognostics::test;
 
 PrognoserConfig bench_config() {
@@ -89,5 +94,58 @@ void BM_DeserializeState(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(Prognoser::deserialize(text));
 }
 BENCHMARK(BM_DeserializeState)->Unit(benchmark::kMicrosecond);
+
+
+// The deployed configuration (deploy/config/prognostics.json: log feature scale, 50-point window, health
+// map) and a history of 200 features on its scale: the reference curve mapped onto fv's range (Eq. 24 in
+// the feature, log model scale), with seeded noise.
+PrognoserConfig deployed_config() {
+  std::ifstream in(PHM_DEPLOYED_PROGNOSTICS_CONFIG);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  phm::prognostics::ConfigParseResult r = parse_prognoser_config(j.at("prognoser"));
+  if (!r.config) throw std::runtime_error("deployed prognostics config: " + r.error);
+  r.config->with_threshold(j.at("threshold").get<double>());
+  return *r.config;
+}
+
+std::vector<FeatureSample> deployed_history(std::size_t n) {
+  const test::TrueCurve curve;
+  const double scale = 0.0234 / 24.0;  // the curve's threshold (24) onto fv's (0.0234)
+  std::vector<FeatureSample> out;
+  for (const FeatureSample& s : test::make_series(curve, 11, 0.3, 600.0)) {
+    if (s.flight_hours < 100.0) continue;
+    out.push_back(FeatureSample{s.flight_hours, std::max(scale * (s.feature - 4.8), 1e-5)});
+    if (out.size() == n) break;
+  }
+  return out;
+}
+
+// An actuator's first estimate in the default history mode (issue 9): Prognoser::initialize over the
+// last 200 features before the detection, then one prediction; with 1 and 2 threads (wall time: the
+// helper's processor time is not in the CPU column).
+void BM_FirstEstimateFromHistory(benchmark::State& state) {
+  const PrognoserConfig cfg = deployed_config();
+  const std::vector<FeatureSample> history = deployed_history(static_cast<std::size_t>(state.range(0)));
+  const auto threads = static_cast<unsigned>(state.range(1));
+  Prognoser p(cfg);
+  RulEstimate last;
+  for (auto _ : state) {
+    p.initialize(history, threads);
+    last = p.predict();
+    benchmark::DoNotOptimize(last);
+  }
+  state.counters["rul_p50_h"] = last.rul_p50_h;
+}
+BENCHMARK(BM_FirstEstimateFromHistory)->Args({200, 1})->Args({200, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// The history's filter cycles alone (no prediction).
+void BM_InitializeFromHistory(benchmark::State& state) {
+  const PrognoserConfig cfg = deployed_config();
+  const std::vector<FeatureSample> history = deployed_history(static_cast<std::size_t>(state.range(0)));
+  const auto threads = static_cast<unsigned>(state.range(1));
+  Prognoser p(cfg);
+  for (auto _ : state) benchmark::DoNotOptimize(p.initialize(history, threads));
+}
+BENCHMARK(BM_InitializeFromHistory)->Args({200, 1})->Args({200, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

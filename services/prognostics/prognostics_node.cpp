@@ -39,6 +39,8 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   PrognosticsNodeConfig out;
   out.feature = service::config_value<std::string>(c, "feature", out.feature);
   out.history_size = service::config_value<std::size_t>(c, "history_size", out.history_size);
+  out.history_threads = service::config_value<unsigned>(c, "history_threads", out.history_threads);
+  if (out.history_threads < 1 || out.history_threads > 2) throw service::ConfigError("history_threads must be 1 or 2");
   out.state_dir = service::config_value<std::string>(c, "state_dir", "");
   out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
   out.max_queued_samples = service::config_value<int32_t>(c, "max_queued_samples", out.max_queued_samples);

@@ -16,10 +16,11 @@ namespace phm::prognostics {
 namespace {
 
 // history 0: the streaming mode (the default); 150: the history mode.
-TrackConfig config(std::size_t history = 150) {
+TrackConfig config(std::size_t history = 150, unsigned threads = 1) {
   TrackConfig c;
   c.prognoser.with_threshold(24.0);
   c.history_size = history;
+  c.history_threads = threads;
   return c;
 }
 constexpr std::size_t kModes[] = {0, 150};
@@ -78,8 +79,9 @@ std::string key(const TrackOutput& o) {
 }
 
 // Runs the events; restart_every > 0 serializes and restores the track every that many events.
-Published run(const std::vector<Event>& events, std::size_t restart_every = 0, std::size_t history = 150) {
-  ActuatorTrack t(config(history));
+Published run(const std::vector<Event>& events, std::size_t restart_every = 0, std::size_t history = 150,
+              unsigned threads = 1) {
+  ActuatorTrack t(config(history, threads));
   Published out;
   for (std::size_t k = 0; k < events.size(); ++k) {
     const Event& e = events[k];
@@ -90,7 +92,7 @@ Published run(const std::vector<Event>& events, std::size_t restart_every = 0, s
     if (restart_every > 0 && k % restart_every == restart_every - 1) {
       std::string error;
       const std::string saved = t.serialize();
-      auto restored = ActuatorTrack::deserialize(config(history), saved, &error);
+      auto restored = ActuatorTrack::deserialize(config(history, threads), saved, &error);
       EXPECT_TRUE(restored.has_value()) << error;
       if (!restored) return out;
       EXPECT_EQ(restored->serialize(), saved);
@@ -159,6 +161,17 @@ TEST(ActuatorTrack, EachModeEqualsAPrognoserFedItsFeatures) {
   }
   // The two modes differ (what the prognoser saw before the detection differs).
   EXPECT_NE(run(interleave(5, 2, kN), 0, 0), run(interleave(5, 2, kN), 0, 150));
+}
+
+// history_threads 2 (the service's default): the start's pass over the history on two threads publishes
+// exactly what one thread does, restarts included.
+TEST(ActuatorTrack, AStartOnTwoThreadsPublishesWhatOneThreadDoes) {
+  for (const std::size_t restart_every : {std::size_t{0}, std::size_t{97}}) {
+    SCOPED_TRACE(testing::Message() << "restart every " << restart_every << " events");
+    const Published one = run(interleave(5, 2, kN), restart_every, 150, 1);
+    ASSERT_FALSE(one.empty());
+    EXPECT_EQ(run(interleave(5, 2, kN), restart_every, 150, 2), one);
+  }
 }
 
 TEST(ActuatorTrack, AStreamingTrackCostsOnePredictionAtTheStart) {

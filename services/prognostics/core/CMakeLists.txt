@@ -9,12 +9,14 @@ add_library(phm_prognostics_core STATIC
   src/predictor.cpp
   src/prognoser.cpp
   src/prognoser_config.cpp
-  src/uncertainty.cpp)
+  src/prognoser_history.cpp
+  src/uncertainty.cpp
+  src/variate_stream.cpp)
 add_library(phm::prognostics_core ALIAS phm_prognostics_core)
 target_include_directories(phm_prognostics_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(phm_prognostics_core PUBLIC cxx_std_20)
 # Eigen types appear in the public headers.
-target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE Threads::Threads)
 
 add_library(phm_prognostics_metrics STATIC src/metrics.cpp)
 add_library(phm::prognostics_metrics ALIAS phm_prognostics_metrics)

@@ -119,7 +119,7 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
   for (const Entry& e : history_) {
     if (e.test_id <= detection_test_id) before.push_back(FeatureSample{e.flight_hours, e.value});
   }
-  prognoser_->initialize(before);
+  prognoser_->initialize(before, config_.history_threads);
   out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours,
                                     prognoser_->predict()});
   for (const Entry& e : history_) {
@@ -148,7 +148,7 @@ void ActuatorTrack::to_streaming_if_configured() {
   std::vector<FeatureSample> history;
   for (const Entry& e : history_) history.push_back(FeatureSample{e.flight_hours, e.value});
   prognoser_.emplace(config_.prognoser);
-  prognoser_->initialize(history);
+  prognoser_->initialize(history, config_.history_threads);
   history_.clear();
 }
 

@@ -1,6 +1,8 @@
 // SIR particle filter (paper Eq. 20–22); model and noise choices are documented in particle_filter.hpp.
 #include "phm/prognostics/particle_filter.hpp"
 
+#include "variate_stream.hpp"
+
 #include <cassert>
 #include <cmath>
 #include <sstream>
@@ -22,20 +24,33 @@ ParticleFilter::ParticleFilter(const ParticleFilterOptions& options)
 }
 
 void ParticleFilter::initialize(double level, double level_std) {
-  normal_batch_.fill(rng_, noise_);
+  EngineVariates source{rng_};
+  initialize_from(source, level, level_std);
+}
+
+FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double y, double noise_std) {
+  EngineVariates source{rng_};
+  return step_from(source, model_increment, dt_h, y, noise_std);
+}
+
+template <class Source>
+void ParticleFilter::initialize_from(Source& source, double level, double level_std) {
+  normal_batch_.fill_from(source, noise_);
   level_ = level + level_std * noise_;
-  normal_batch_.fill(rng_, noise_);
+  normal_batch_.fill_from(source, noise_);
   rate_ = (options_.initial_rate_spread * noise_).exp();
   weight_.setConstant(1.0 / static_cast<double>(weight_.size()));
 }
 
-FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double y, double noise_std) {
+template <class Source>
+FilterStepStats ParticleFilter::step_from(Source& source, double model_increment, double dt_h, double y,
+                                          double noise_std) {
   // dt_h == 0: a second measurement at the same time; the prediction below leaves the particles
   // where they are (zero increment, zero process noise) and only the weights are updated.
   assert(noise_std > 0.0 && dt_h >= 0.0);
   const double sqrt_dt = std::sqrt(dt_h);
   // Prediction (Eq. 20): the tuned Eq. 24 increment scaled per particle, plus process noise.
-  normal_batch_.fill(rng_, noise_);
+  normal_batch_.fill_from(source, noise_);
   const double sigma_x = options_.level_noise_ratio * noise_std * sqrt_dt;
   if (options_.increment_noise_ratio > 0.0 && dt_h > 0.0) {
     // s_i² = σ_x² Δt + κ² (β_i Δf)² / Δt (particle_filter.hpp)
@@ -44,7 +59,7 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
   } else {
     level_ += rate_ * model_increment + sigma_x * noise_;
   }
-  normal_batch_.fill(rng_, noise_);
+  normal_batch_.fill_from(source, noise_);
   rate_ *= ((options_.rate_noise_per_sqrt_h * sqrt_dt) * noise_).exp();
 
   // Update (Eq. 22) with the Student-t likelihood L_i ∝ q_i^{−(ν+1)/2}, q_i = 1 + (y − x_i)²/(ν σ²) ≥ 1,
@@ -77,16 +92,23 @@ FilterStepStats ParticleFilter::step(double model_increment, double dt_h, double
   FilterStepStats stats;
   stats.effective_sample_size = effective_sample_size(weight_);
   if (stats.effective_sample_size < options_.ess_resample_fraction * static_cast<double>(weight_.size())) {
-    resample_systematic();
+    resample_systematic(source.uniform01());
     stats.resampled = true;
   }
   return stats;
 }
 
-void ParticleFilter::resample_systematic() {
+template void ParticleFilter::initialize_from<EngineVariates>(EngineVariates&, double, double);
+template void ParticleFilter::initialize_from<detail::VariateReader>(detail::VariateReader&, double, double);
+template FilterStepStats ParticleFilter::step_from<EngineVariates>(EngineVariates&, double, double, double,
+                                                                   double);
+template FilterStepStats ParticleFilter::step_from<detail::VariateReader>(detail::VariateReader&, double, double,
+                                                                          double, double);
+
+void ParticleFilter::resample_systematic(double u) {
   const Eigen::Index n = weight_.size();
   const double step = 1.0 / static_cast<double>(n);
-  const double u0 = uniform01(rng_) * step;
+  const double u0 = u * step;
   double cum = weight_(0);
   Eigen::Index i = 0;
   for (Eigen::Index j = 0; j < n; ++j) {

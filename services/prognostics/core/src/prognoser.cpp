@@ -83,7 +83,8 @@ Prognoser::Prognoser(const PrognoserConfig& config)
 
 void Prognoser::reset() { *this = Prognoser(config_); }
 
-HistoryResult Prognoser::initialize(std::span<const FeatureSample> history) {
+HistoryResult Prognoser::initialize(std::span<const FeatureSample> history, unsigned threads) {
+  if (threads >= 2) return initialize_two_threads(history);
   reset();
   HistoryResult out;
   for (const FeatureSample& s : history) {
@@ -97,7 +98,25 @@ HistoryResult Prognoser::initialize(std::span<const FeatureSample> history) {
 }
 
 StepResult Prognoser::observe(double flight_hours, double feature) {
+  FilterCall call;
+  StepResult out = advance_model(flight_hours, feature, call);
+  if (!out.accepted) return out;
+  if (call.kind == FilterCall::Kind::kStep) {
+    const FilterStepStats stats = filter_.step(call.p0, call.p1, call.p2, call.p3);
+    out.effective_sample_size = stats.effective_sample_size;
+    out.resampled = stats.resampled;
+  } else if (call.kind == FilterCall::Kind::kInitialize) {
+    filter_.initialize(call.p0, call.p1);
+    out.effective_sample_size = static_cast<double>(config_.filter.particle_count);
+  }
+  out.filter_active = started_;
+  if (started_) out.feature_estimate = config_.from_model(filter_.level_mean());
+  return out;
+}
+
+StepResult Prognoser::advance_model(double flight_hours, double feature, FilterCall& call) {
   StepResult out;
+  call = FilterCall{};
   // 1. Validation: a rejected sample never touches the state.
   if (!std::isfinite(flight_hours)) {
     out.reason = RejectReason::kNonFiniteTime;
@@ -124,9 +143,7 @@ StepResult Prognoser::observe(double flight_hours, double feature) {
   // 2. Filter cycle with the model tuned up to t_{k−1} (Eq. 20–22).
   if (started_) {
     const double increment = model_.value_at_h(flight_hours) - model_.value_at_h(last_t_h_);
-    const FilterStepStats stats = filter_.step(increment, flight_hours - last_t_h_, feature, noise_std_);
-    out.effective_sample_size = stats.effective_sample_size;
-    out.resampled = stats.resampled;
+    call = FilterCall{FilterCall::Kind::kStep, increment, flight_hours - last_t_h_, feature, noise_std_};
   }
 
   // 3. Window and model tuning (Eq. 24).
@@ -136,13 +153,10 @@ StepResult Prognoser::observe(double flight_hours, double feature) {
   if (window_count_ >= config_.min_fit_points) {
     refit();
     if (!started_) {
-      filter_.initialize(model_.value_at_h(flight_hours), noise_std_);
+      call = FilterCall{FilterCall::Kind::kInitialize, model_.value_at_h(flight_hours), noise_std_, 0.0, 0.0};
       started_ = true;
-      out.effective_sample_size = static_cast<double>(config_.filter.particle_count);
     }
   }
-  out.filter_active = started_;
-  if (started_) out.feature_estimate = config_.from_model(filter_.level_mean());
   return out;
 }
 

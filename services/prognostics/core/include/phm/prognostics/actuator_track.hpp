@@ -43,6 +43,7 @@ struct TrackConfig {
   std::size_t history_size = 200;  // N: the last N features before the detection (at least min_fit_points);
                                    // 0: the prognoser follows every feature
   std::size_t max_waiting = 1024;  // features waiting for their anomaly status (the replay depth)
+  unsigned history_threads = 1;    // Prognoser::initialize's threads at the start (the same result)
 };
 
 enum class TrackReject {

@@ -81,6 +81,16 @@ class ParticleFilter {
   // under noise scale noise_std (> 0), resample on low ESS. Does not allocate.
   FilterStepStats step(double model_increment, double dt_h, double y, double noise_std);
 
+  // The same, drawing from `source` (uniform01, polar_pair as EngineVariates) instead of the filter's own
+  // engine, which is left untouched; set_engine() then gives the filter the engine state after the draws.
+  // Instantiated for EngineVariates and detail::VariateReader (Prognoser::initialize with two threads).
+  template <class Source>
+  void initialize_from(Source& source, double level, double level_std);
+  template <class Source>
+  FilterStepStats step_from(Source& source, double model_increment, double dt_h, double y, double noise_std);
+  [[nodiscard]] const std::mt19937_64& engine() const noexcept { return rng_; }
+  void set_engine(const std::mt19937_64& engine) { rng_ = engine; }
+
   [[nodiscard]] StateEstimate estimate() const;
   [[nodiscard]] double level_mean() const { return (level_ * weight_).sum(); }
 
@@ -97,7 +107,7 @@ class ParticleFilter {
                const std::string& rng_text);
 
  private:
-  void resample_systematic();
+  void resample_systematic(double u);  // u ~ U[0, 1)
 
   ParticleFilterOptions options_;
   std::mt19937_64 rng_;

@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -101,7 +102,11 @@ class Prognoser {
   // Forgets all data; the next sample becomes the origin of the time axis.
   void reset();
   // reset() and observe() of every sample of the history (the feature series before detection).
-  HistoryResult initialize(std::span<const FeatureSample> history);
+  // threads >= 2: the same result, bit for bit, from two threads: a helper runs the validation, window and
+  // model tuning of every sample and produces the filter's random variates ahead (variate_stream.hpp),
+  // while the calling thread runs the filter cycles; either thread does the other's work when it finds
+  // none done, so a helper that gets no processor costs time, not correctness.
+  HistoryResult initialize(std::span<const FeatureSample> history, unsigned threads = 1);
   StepResult observe(double flight_hours, double feature);
 
   [[nodiscard]] RulEstimate predict() const;
@@ -128,6 +133,19 @@ class Prognoser {
   static constexpr double kMaxFlightHours = 1e7;  // ~1100 years; keeps τ² and e^{Dτ} finite
 
  private:
+  // What one accepted sample asks of the filter: kInitialize (level, level_std) or kStep (increment, dt_h,
+  // y, noise_std), as advance_model() computes it.
+  struct FilterCall {
+    enum class Kind : std::uint8_t { kNone, kInitialize, kStep };
+    Kind kind = Kind::kNone;
+    double p0 = 0.0;
+    double p1 = 0.0;
+    double p2 = 0.0;
+    double p3 = 0.0;
+  };
+  // observe() without the filter: validation, window, model tuning (Eq. 24); the filter's part in `call`.
+  StepResult advance_model(double flight_hours, double feature, FilterCall& call);
+  HistoryResult initialize_two_threads(std::span<const FeatureSample> history);
   void push_window(double t_h, double y);
   void refit();
 

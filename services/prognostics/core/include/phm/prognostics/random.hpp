@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <random>
 
@@ -24,6 +25,16 @@ inline void polar_pair(std::mt19937_64& rng, double& u, double& v, double& s) {
   } while (s >= 1.0 || s == 0.0);
 }
 
+// The engine as a source of variates: uniform01 and the polar method's accepted points, drawn from it
+// directly. ParticleFilter draws through a source so that Prognoser::initialize can hand it the same
+// engine output produced ahead by a second thread (variate_stream.hpp): the variates, and so the filter,
+// are the same.
+struct EngineVariates {
+  std::mt19937_64& rng;
+  double uniform01() { return phm::prognostics::uniform01(rng); }
+  void polar_pair(double& u, double& v, double& s) { phm::prognostics::polar_pair(rng, u, v, s); }
+};
+
 // Batches of N(0, 1) variates by the Marsaglia polar method: the rejection loop is serial, the transform
 // f = √(−2 ln s / s) is vectorised over the batch. Scratch is sized once; fill() does not allocate.
 class NormalBatch {
@@ -32,12 +43,24 @@ class NormalBatch {
       : u_((capacity + 1) / 2), v_((capacity + 1) / 2), s_((capacity + 1) / 2) {}
 
   void fill(std::mt19937_64& rng, Eigen::ArrayXd& out) {
+    EngineVariates source{rng};
+    fill_from(source, out);
+  }
+
+  // Source: uniform01() and polar_pair(u, v, s) as EngineVariates; polar_points(u, v, s, n), when it has it,
+  // is n polar_pair() calls.
+  template <class Source>
+  void fill_from(Source& source, Eigen::ArrayXd& out) {
     const Eigen::Index n = out.size();
     const Eigen::Index pairs = (n + 1) / 2;
     Eigen::ArrayXd::SegmentReturnType u = u_.head(pairs);
     Eigen::ArrayXd::SegmentReturnType v = v_.head(pairs);
     Eigen::ArrayXd::SegmentReturnType s = s_.head(pairs);
-    for (Eigen::Index i = 0; i < pairs; ++i) polar_pair(rng, u(i), v(i), s(i));
+    if constexpr (requires { source.polar_points(u.data(), v.data(), s.data(), std::size_t{1}); }) {
+      source.polar_points(u.data(), v.data(), s.data(), static_cast<std::size_t>(pairs));
+    } else {
+      for (Eigen::Index i = 0; i < pairs; ++i) source.polar_pair(u(i), v(i), s(i));
+    }
     s = (-2.0 * s.log() / s).sqrt();
     out.head(n / 2) = u.head(n / 2) * s.head(n / 2);
     out.segment(n / 2, pairs) = v * s;

@@ -1,0 +1,191 @@
+// Prognoser::initialize with two threads (prognoser.hpp): the model chain and the filter's variates on a
+// helper thread, the filter cycles on the caller; the result is the serial one bit for bit.
+//
+// Why the split is exact: advance_model() (validation, window, Eq. 24 tuning) never reads the filter, so
+// the chain of models, and with it every filter call's arguments, can run ahead of the filter; and the
+// filter's variates come from a VariateStream, which reads the engine's output as the engine itself would
+// be read (variate_stream.hpp). The caller does the chain's next sample itself when it finds it not done,
+// and produces its own variates when none are ready: a helper that never runs (or is busy with another
+// caller's history) makes this the serial loop.
+//
+// The helper is one thread per process, started on first use and kept, with its variate chunks, so that a
+// first estimate pays neither a thread's creation nor page faults.
+#include "phm/prognostics/prognoser.hpp"
+
+#include "variate_stream.hpp"
+
+#include <pthread.h>
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace phm::prognostics {
+
+namespace {
+
+constexpr std::size_t kModelBatch = 2;   // samples of the model chain per turn of the helper
+constexpr std::size_t kModelAhead = 8;   // the helper keeps the chain this many samples ahead of the filter
+constexpr std::size_t kChunksAhead = 8;  // variate chunks (2048 words, ~3 filter cycles each) made ahead
+
+// One helper thread running one job at a time.
+class HistoryHelper {
+ public:
+  static HistoryHelper& instance() {
+    static HistoryHelper helper;
+    return helper;
+  }
+  HistoryHelper(const HistoryHelper&) = delete;
+  HistoryHelper& operator=(const HistoryHelper&) = delete;
+  ~HistoryHelper() {
+    {
+      const std::lock_guard<std::mutex> lock(mu_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  // Reserves the helper and its stream for one job; false if another caller has them.
+  bool try_reserve() {
+    const std::lock_guard<std::mutex> lock(mu_);
+    if (reserved_ || stopping_) return false;
+    reserved_ = true;
+    return true;
+  }
+  [[nodiscard]] detail::VariateStream& stream() noexcept { return stream_; }
+  // Runs fn(ctx) on the helper thread (reserved first).
+  void start(void (*fn)(void*), void* ctx) {
+    {
+      const std::lock_guard<std::mutex> lock(mu_);
+      fn_ = fn;
+      ctx_ = ctx;
+    }
+    wake_.notify_one();
+  }
+  // Waits for the job to return and releases the reservation.
+  void finish() {
+    std::unique_lock<std::mutex> lock(mu_);
+    done_.wait(lock, [this] { return fn_ == nullptr && !running_; });
+    reserved_ = false;
+  }
+
+ private:
+  HistoryHelper() : stream_(kChunksAhead), thread_([this] { run(); }) {}
+
+  void run() {
+    pthread_setname_np(pthread_self(), "phm-history");
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      wake_.wait(lock, [this] { return stopping_ || fn_ != nullptr; });
+      if (stopping_) return;
+      void (*fn)(void*) = fn_;
+      void* ctx = ctx_;
+      fn_ = nullptr;
+      running_ = true;
+      lock.unlock();
+      fn(ctx);
+      lock.lock();
+      running_ = false;
+      done_.notify_all();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable wake_;
+  std::condition_variable done_;
+  void (*fn_)(void*) = nullptr;
+  void* ctx_ = nullptr;
+  bool reserved_ = false;
+  bool running_ = false;
+  bool stopping_ = false;
+  detail::VariateStream stream_;
+  std::thread thread_;  // last: starts once everything above exists
+};
+
+}  // namespace
+
+HistoryResult Prognoser::initialize_two_threads(std::span<const FeatureSample> history) {
+  reset();
+  const std::size_t n = history.size();
+  std::vector<FilterCall> calls(n);
+  std::vector<char> accepted(n, 0);
+  std::mutex model_mu;                       // owns the model chain (every member but filter_) and `done`
+  std::size_t done = 0;                      // samples through advance_model
+  std::atomic<std::size_t> ready{0};         // = done, published after calls[0, done) are written
+  std::atomic<std::size_t> filter_at{0};     // the sample the caller's filter is on
+  std::atomic<bool> filter_started{false};
+  std::atomic<bool> abandon{false};          // the caller left early (an exception)
+  const auto advance_to = [&](std::size_t upto) {
+    const std::lock_guard<std::mutex> lock(model_mu);
+    for (; done < upto; ++done) {
+      const StepResult r = advance_model(history[done].flight_hours, history[done].feature, calls[done]);
+      accepted[done] = r.accepted ? 1 : 0;
+    }
+    ready.store(done, std::memory_order_release);
+  };
+
+  HistoryHelper& helper = HistoryHelper::instance();
+  const bool with_helper = helper.try_reserve();
+  std::optional<detail::VariateStream> own_stream;  // without the helper: the caller produces everything
+  detail::VariateStream& stream = with_helper ? helper.stream() : own_stream.emplace(kChunksAhead);
+  stream.reset(filter_.engine());
+
+  // The helper: variates while the caller tunes the model up to the filter's start (nothing to overlap
+  // with before it); from the start on, the chain kept kModelAhead samples ahead of the filter and
+  // variates in between; once the chain is done, variates until the filter is.
+  auto helper_side = [&] {
+    for (;;) {
+      if (abandon.load(std::memory_order_relaxed)) break;
+      const std::size_t r = ready.load(std::memory_order_acquire);
+      if (r >= n) break;
+      const bool running = filter_started.load(std::memory_order_acquire);
+      if (running && r < filter_at.load(std::memory_order_relaxed) + kModelAhead) {
+        advance_to(std::min(n, r + kModelBatch));
+      } else if (!stream.produce_if_behind()) {
+        if (running) {
+          advance_to(std::min(n, r + kModelBatch));
+        } else {
+          std::this_thread::yield();
+        }
+      }
+    }
+    while (stream.wait_until_behind()) stream.produce_if_behind();
+  };
+  using HelperSide = decltype(helper_side);
+  struct Finish {  // on every exit, exceptions included: the helper stops before the locals it uses go
+    HistoryHelper& helper;
+    detail::VariateStream& stream;
+    std::atomic<bool>& abandon;
+    bool with_helper;
+    ~Finish() {
+      abandon.store(true, std::memory_order_relaxed);
+      stream.close();
+      if (with_helper) helper.finish();
+    }
+  } finish{helper, stream, abandon, with_helper};
+  if (with_helper) helper.start([](void* side) { (*static_cast<HelperSide*>(side))(); }, &helper_side);
+
+  detail::VariateReader& reader = stream.reader();
+  for (std::size_t i = 0; i < n; ++i) {
+    filter_at.store(i, std::memory_order_relaxed);
+    if (ready.load(std::memory_order_acquire) <= i) advance_to(i + 1);
+    const FilterCall& c = calls[i];
+    if (c.kind == FilterCall::Kind::kStep) {
+      filter_.step_from(reader, c.p0, c.p1, c.p2, c.p3);
+    } else if (c.kind == FilterCall::Kind::kInitialize) {
+      filter_.initialize_from(reader, c.p0, c.p1);
+      filter_started.store(true, std::memory_order_release);
+    }
+  }
+  filter_.set_engine(reader.engine());
+
+  HistoryResult out;
+  for (const char a : accepted) ++(a != 0 ? out.accepted : out.rejected);
+  return out;
+}
+
+}  // namespace phm::prognostics
