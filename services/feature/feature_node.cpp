@@ -57,13 +57,15 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
       features_(runtime.participant()),
       pool_(worker_threads(config_.workers)) {
   if (!config_.state_dir.empty()) {
-    store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) / "feature.db");
+    const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "feature.db";
+    store_ = std::make_unique<state::StateStore>(db);
     if (auto saved = store_->get(kNs, kTrackerKey)) {
       Result<TestIdTracker> restored = TestIdTracker::from_json(*saved);
       if (!restored) throw std::runtime_error("state store holds a corrupt test-id tracker: " + restored.error);
       tracker_ = std::move(*restored.value);
       spdlog::info("restored test-id history of {} actuators", tracker_.size());
     }
+    writer_ = std::make_unique<state::StateWriter>(db);
   }
   spdlog::info("{} feature threads, batches of up to {} windows, at most {} windows queued", pool_.threads(),
                config_.batch, config_.max_queued_windows);
@@ -89,8 +91,15 @@ void FeatureNode::reject(const std::string& actuator, const Rejection& r) {
   log_.warn(std::string(to_string(r.reason)), "rejected window of '" + actuator + "': " + reason);
 }
 
+// The tracker's text is made on the loop (a snapshot of this batch); the transaction, and SQLite's WAL
+// checkpoint with its fdatasync, run on the writer's thread, off the path to the next batch's features.
+// A crash before the commit re-publishes those features after the restart, identical (at-least-once on
+// the wire; the anomaly service drops them by test id), as a crash between publishing and recording did.
 void FeatureNode::persist() {
-  if (store_) store_->put(kNs, kTrackerKey, tracker_.to_json());
+  if (!writer_) return;
+  state::StateWriter::Batch batch;
+  batch.put(kNs, kTrackerKey, [text = tracker_.to_json()] { return text; });
+  writer_->commit(std::move(batch));
 }
 
 void FeatureNode::on_windows(const phm_PhaseCurrentWindow* const* samples, const dds_sample_info_t* infos,

@@ -15,6 +15,7 @@
 
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
+#include "phm/common/state_writer.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/feature/test_id_tracker.hpp"
 #include "worker_pool.hpp"
@@ -52,7 +53,8 @@ class FeatureNode {
 
   service::ServiceRuntime& rt_;
   FeatureNodeConfig config_;
-  std::unique_ptr<state::StateStore> store_;
+  std::unique_ptr<state::StateStore> store_;     // the restore at start-up
+  std::unique_ptr<state::StateWriter> writer_;  // the commits, on its own thread (after store_: goes first)
   TestIdTracker tracker_;
   dds_time_t started_;
   service::RateLimitedLog log_;

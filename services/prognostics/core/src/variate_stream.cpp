@@ -10,7 +10,9 @@
 namespace phm::prognostics::detail {
 
 namespace {
-constexpr int kSpins = 4000;  // pause instructions: 10-40 µs on current x86
+// Pause instructions the reader spins for while a helper produces (a pause is 10 to 140 cycles, by CPU:
+// 20 to 270 µs at 2 GHz). Only while the helper holds the engine, so the reader could not produce instead.
+constexpr int kSpins = 4000;
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
@@ -121,8 +123,8 @@ void VariateStream::close() {
 
 VariateChunk* VariateStream::next_for_reader(VariateChunk* current) {
   VariateChunk* next = current->next.load(std::memory_order_acquire);
-  // A helper producing it now is done within a chunk's time (~10 µs): wait that long without sleeping
-  // (a futex wake-up costs more), then produce it here.
+  // A helper producing it now is done within a chunk's time (about 10 µs here): wait for it without
+  // sleeping (a futex wake-up costs more), then lock and, if it is still not there, produce it here.
   for (int i = 0; next == nullptr && i < kSpins && produce_mu_busy_.load(std::memory_order_relaxed); ++i) {
     cpu_relax();
     next = current->next.load(std::memory_order_acquire);
