@@ -136,7 +136,7 @@ void BM_FirstEstimateFromHistory(benchmark::State& state) {
   }
   state.counters["rul_p50_h"] = last.rul_p50_h;
 }
-BENCHMARK(BM_FirstEstimateFromHistory)->Args({200, 1})->Args({200, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FirstEstimateFromHistory)->Args({150, 1})->Args({150, 2})->Args({200, 1})->Args({200, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // The history's filter cycles alone (no prediction).
 void BM_InitializeFromHistory(benchmark::State& state) {
