@@ -115,10 +115,7 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
     return;
   }
   prognoser_.emplace(config_.prognoser);
-  std::vector<FeatureSample> before;
-  for (const Entry& e : history_) {
-    if (e.test_id <= detection_test_id) before.push_back(FeatureSample{e.flight_hours, e.value});
-  }
+  const std::vector<FeatureSample> before = history_up_to(detection_test_id);
   prognoser_->initialize(before, config_.history_threads);
   out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours,
                                     prognoser_->predict()});
@@ -145,11 +142,17 @@ void ActuatorTrack::to_streaming_if_configured() {
   // what its start would have done; from here on it streams.
   streaming_ = true;
   if (history_.empty()) return;
-  std::vector<FeatureSample> history;
-  for (const Entry& e : history_) history.push_back(FeatureSample{e.flight_hours, e.value});
   prognoser_.emplace(config_.prognoser);
-  prognoser_->initialize(history, config_.history_threads);
+  prognoser_->initialize(history_up_to(history_.back().test_id), config_.history_threads);
   history_.clear();
+}
+
+std::vector<FeatureSample> ActuatorTrack::history_up_to(std::uint64_t test_id) const {
+  std::vector<FeatureSample> out;
+  for (const Entry& e : history_) {
+    if (e.test_id <= test_id) out.push_back(FeatureSample{e.flight_hours, e.value});
+  }
+  return out;
 }
 
 namespace {

@@ -52,20 +52,7 @@ class VariateReader {
     if (word_ == VariateChunk::kWords) next_chunk();
     return static_cast<double>(chunk_->words[word_++] >> 11) * 0x1.0p-53;
   }
-  void polar_pair(double& u, double& v, double& s) {
-    for (;;) {
-      while (point_ < chunk_->points && chunk_->point_word[point_] < word_) ++point_;
-      if (point_ < chunk_->points) {
-        const std::size_t k = point_++;
-        u = chunk_->u[k];
-        v = chunk_->v[k];
-        s = chunk_->s[k];
-        word_ = chunk_->point_word[k] + 1;
-        return;
-      }
-      next_chunk();  // the rest of this chunk is rejected words
-    }
-  }
+  void polar_pair(double& u, double& v, double& s) { polar_points(&u, &v, &s, 1); }
   // `count` polar_pair() calls at once: the accepted points are contiguous in a chunk, so after the first
   // one (which may follow a uniform01() word) they are copied by runs.
   void polar_points(double* u, double* v, double* s, std::size_t count) {

@@ -109,6 +109,7 @@ class ActuatorTrack {
   void start(std::uint64_t detection_test_id, TrackResult& out);
   void observe(const Entry& e, TrackResult& out, bool publish);
   void to_streaming_if_configured();
+  [[nodiscard]] std::vector<FeatureSample> history_up_to(std::uint64_t test_id) const;  // features of history_ with test id <= test_id
 
   TrackConfig config_;
   bool streaming_ = false;  // history_size 0 when created (kept across restarts)

@@ -36,16 +36,11 @@ struct EngineVariates {
 };
 
 // Batches of N(0, 1) variates by the Marsaglia polar method: the rejection loop is serial, the transform
-// f = √(−2 ln s / s) is vectorised over the batch. Scratch is sized once; fill() does not allocate.
+// f = √(−2 ln s / s) is vectorised over the batch. Scratch is sized once; fill_from() does not allocate.
 class NormalBatch {
  public:
   explicit NormalBatch(Eigen::Index capacity)
       : u_((capacity + 1) / 2), v_((capacity + 1) / 2), s_((capacity + 1) / 2) {}
-
-  void fill(std::mt19937_64& rng, Eigen::ArrayXd& out) {
-    EngineVariates source{rng};
-    fill_from(source, out);
-  }
 
   // Source: uniform01() and polar_pair(u, v, s) as EngineVariates; polar_points(u, v, s, n), when it has it,
   // is n polar_pair() calls.
