@@ -120,11 +120,25 @@ std::vector<FeatureSample> deployed_history(std::size_t n) {
   return out;
 }
 
+// The deployed configuration for a start on `threads` threads, with the start's variates made ahead
+// (Prognoser::prepare_history_start, what phm-prognostics does at start-up) or not: the tables are per
+// process and seed, so "not" is another seed, for which none is ever made (the same work).
+PrognoserConfig start_config(const benchmark::State& state) {
+  PrognoserConfig cfg = deployed_config();
+  if (state.range(2) != 0) {
+    Prognoser::prepare_history_start(cfg, static_cast<std::size_t>(state.range(0)));
+  } else {
+    cfg.filter.seed ^= 0x5eedULL;
+  }
+  return cfg;
+}
+
 // An actuator's first estimate in the default history mode (issue 9): Prognoser::initialize over the
 // last 200 features before the detection, then one prediction; with 1 and 2 threads (wall time: the
-// helper's processor time is not in the CPU column).
+// helper's processor time is not in the CPU column), the two-thread start with and without its variates
+// made ahead (the third argument).
 void BM_FirstEstimateFromHistory(benchmark::State& state) {
-  const PrognoserConfig cfg = deployed_config();
+  const PrognoserConfig cfg = start_config(state);
   const std::vector<FeatureSample> history = deployed_history(static_cast<std::size_t>(state.range(0)));
   const auto threads = static_cast<unsigned>(state.range(1));
   Prognoser p(cfg);
@@ -136,16 +150,19 @@ void BM_FirstEstimateFromHistory(benchmark::State& state) {
   }
   state.counters["rul_p50_h"] = last.rul_p50_h;
 }
-BENCHMARK(BM_FirstEstimateFromHistory)->Args({150, 1})->Args({150, 2})->Args({200, 1})->Args({200, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FirstEstimateFromHistory)
+    ->Args({150, 1, 0})->Args({150, 2, 0})->Args({150, 1, 1})->Args({150, 2, 1})
+    ->Args({200, 1, 0})->Args({200, 2, 0})->Args({200, 1, 1})->Args({200, 2, 1})
+    ->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // The history's filter cycles alone (no prediction).
 void BM_InitializeFromHistory(benchmark::State& state) {
-  const PrognoserConfig cfg = deployed_config();
+  const PrognoserConfig cfg = start_config(state);
   const std::vector<FeatureSample> history = deployed_history(static_cast<std::size_t>(state.range(0)));
   const auto threads = static_cast<unsigned>(state.range(1));
   Prognoser p(cfg);
   for (auto _ : state) benchmark::DoNotOptimize(p.initialize(history, threads));
 }
-BENCHMARK(BM_InitializeFromHistory)->Args({200, 1})->Args({200, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InitializeFromHistory)->Args({200, 1, 0})->Args({200, 2, 0})->Args({200, 1, 1})->Args({200, 2, 1})->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

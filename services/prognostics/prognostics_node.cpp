@@ -5,6 +5,7 @@
 #include "phm/common/idl_util.hpp"
 #include "phm/common/input_checks.hpp"
 
+#include <chrono>
 #include <cmath>
 
 namespace phm::prognostics {
@@ -41,6 +42,7 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   out.history_size = service::config_value<std::size_t>(c, "history_size", out.history_size);
   out.history_threads = service::config_value<unsigned>(c, "history_threads", out.history_threads);
   if (out.history_threads < 1 || out.history_threads > 2) throw service::ConfigError("history_threads must be 1 or 2");
+  out.history_table = service::config_value<bool>(c, "history_table", out.history_table);
   out.state_dir = service::config_value<std::string>(c, "state_dir", "");
   out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
   out.max_queued_samples = service::config_value<int32_t>(c, "max_queued_samples", out.max_queued_samples);
@@ -78,6 +80,17 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
       anomaly_(runtime.participant(),
                bounded_reader_qos(dds::TopicTraits<phm_AnomalyStatus>::reader_qos(), config_.max_queued_samples)),
       rul_(runtime.participant()) {
+  {
+    // The start's variates (Prognoser::prepare_history_start) before the first feature rather than at it.
+    const TrackConfig track = config_.track();
+    if (track.history_size > 0 && track.history_table) {
+      const auto t0 = std::chrono::steady_clock::now();
+      Prognoser::prepare_history_start(track.prognoser, track.history_size);
+      spdlog::info("history start: {} variate chunks made in {:.1f} ms",
+                   Prognoser::history_start_chunks(track.prognoser, track.history_size),
+                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
   if (!config_.state_dir.empty()) {
     const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "prognostics.db";
     store_ = std::make_unique<state::StateStore>(db);

@@ -31,11 +31,13 @@ struct PrognosticsNodeConfig {
   TrackConfig track() const {
     TrackConfig t{prognoser, history_size};
     t.history_threads = history_threads;
+    t.history_table = history_table;
     return t;
   }
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::size_t history_size = 200;  // N: the last N features before detection; 0: every feature (TrackConfig)
   unsigned history_threads = 2;    // threads of a start's pass over the history: 1 or 2 (TrackConfig)
+  bool history_table = true;       // the two-thread start's variates made at start-up (TrackConfig)
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
   // Resource limit of each reader (phm_feature, phm_anomaly): samples received and not yet taken, at most; a full reliable

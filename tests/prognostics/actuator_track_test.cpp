@@ -164,7 +164,8 @@ TEST(ActuatorTrack, EachModeEqualsAPrognoserFedItsFeatures) {
 }
 
 // history_threads 2 (the service's default): the start's pass over the history on two threads publishes
-// exactly what one thread does, restarts included.
+// exactly what one thread does, restarts included (both read the start's variates the tracks made;
+// EachModeEqualsAPrognoserFedItsFeatures holds them to a Prognoser fed by observe()).
 TEST(ActuatorTrack, AStartOnTwoThreadsPublishesWhatOneThreadDoes) {
   for (const std::size_t restart_every : {std::size_t{0}, std::size_t{97}}) {
     SCOPED_TRACE(testing::Message() << "restart every " << restart_every << " events");

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <string>
 #include <thread>
@@ -83,6 +84,70 @@ TEST(VariateStream, ResetStartsOverFromTheGivenEngine) {
   EXPECT_TRUE(stream.reader().engine() == engine);
 }
 
+TEST(VariateStream, NormalsAreNormalBatchsBitForBit) {
+  // Every batch size to 1000, each after a different number of uniforms (so from a different word of a
+  // chunk, across chunk ends), against NormalBatch drawing from the engine itself: Eigen's packet path for
+  // the batch's whole packets and its scalar path for the rest (variate_stream.hpp).
+  std::mt19937_64 engine(11);
+  EngineVariates direct{engine};
+  detail::VariateStream stream(std::mt19937_64(11), 3);
+  detail::VariateReader& reader = stream.reader();
+  NormalBatch batch(1000);
+  std::vector<double> got(1000);
+  std::size_t compared = 0;
+  for (std::size_t n = 1; n <= 1000; ++n) {
+    for (std::size_t k = 0; k < (n * 131) % 17; ++k) ASSERT_EQ(reader.uniform01(), direct.uniform01());
+    Eigen::ArrayXd want(static_cast<Eigen::Index>(n));
+    batch.fill_from(direct, want);
+    reader.normals(got.data(), n);
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(got[i], want(static_cast<Eigen::Index>(i))) << n << " " << i;
+    compared += n;
+  }
+  EXPECT_EQ(compared, 500500U);
+  EXPECT_TRUE(reader.engine() == engine);
+}
+
+TEST(VariateStream, ReadsATableThenProducesFromItsEnd) {
+  // A table of three chunks, read through and past its end, by a reader alone and with a helper; the same
+  // stream reset without it and with another engine's table (ignored) reads the engine too.
+  const auto table = std::make_shared<const detail::VariateTable>(std::mt19937_64(21), 3);
+  const auto other = std::make_shared<const detail::VariateTable>(std::mt19937_64(22), 2);
+  std::mt19937_64 engine(21);
+  EngineVariates direct{engine};
+  const std::vector<double> expected = draw_mix(direct, 9, 600);
+  for (const bool helper : {false, true}) {
+    SCOPED_TRACE(helper ? "with a producing helper" : "reader alone");
+    detail::VariateStream stream(4);
+    for (const auto& t : {table, other, std::shared_ptr<const detail::VariateTable>{}, table}) {
+      stream.reset(std::mt19937_64(21), t);
+      std::thread producer;
+      if (helper) {
+        producer = std::thread([&stream] {
+          while (stream.wait_until_behind()) stream.produce_if_behind();
+        });
+      }
+      const std::vector<double> got = draw_mix(stream.reader(), 9, 600);
+      const std::mt19937_64 after = stream.reader().engine();
+      stream.close();
+      if (producer.joinable()) producer.join();
+      ASSERT_EQ(got.size(), expected.size());
+      for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "draw " << i;
+      EXPECT_TRUE(after == engine);
+    }
+  }
+  // The draws went past the table (about 1600 words per chunk of polar points).
+  EXPECT_GT(expected.size(), 3U * detail::VariateChunk::kWords);
+}
+
+// The serial pass, by definition: reset() and observe() of every sample (initialize(history, 1) reads the
+// table instead when there is one).
+Prognoser serial_pass(const PrognoserConfig& config, const std::vector<FeatureSample>& history, HistoryResult& r) {
+  Prognoser p(config);
+  r = HistoryResult{};
+  for (const FeatureSample& s : history) ++(p.observe(s.flight_hours, s.feature).accepted ? r.accepted : r.rejected);
+  return p;
+}
+
 PrognoserConfig config_with(int particles, double ess_fraction) {
   PrognoserConfig cfg;
   cfg.with_threshold(24.0);
@@ -120,16 +185,24 @@ std::vector<Case> cases() {
 }
 
 TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
-  for (const Case& c : cases()) {
-    SCOPED_TRACE(c.name);
-    Prognoser serial(c.config);
-    const HistoryResult hs = serial.initialize(c.history, 1);
+  std::uint64_t seed = 1000;  // one per run below: the tables are per process and seed
+  for (const Case& base : cases()) {
+   for (const int table : {0, 1, 2}) {  // no table; one for a third of the history; one for all of it
+    Case c = base;
+    c.config.filter.seed = ++seed;
+    SCOPED_TRACE(c.name + (table == 0 ? ", no table" : table == 1 ? ", a short table" : ", a full table"));
+    if (table == 1) Prognoser::prepare_history_start(c.config, c.history.size() / 3);
+    if (table == 2) Prognoser::prepare_history_start(c.config, c.history.size());
+    HistoryResult hs;
+    const Prognoser serial = serial_pass(c.config, c.history, hs);
     const std::string expected = serial.serialize();
     const RulEstimate rs = serial.predict();
-    for (int run = 0; run < 5; ++run) {  // the threads interleave differently from run to run
+    for (int run = 0; run < 6; ++run) {  // the threads interleave differently from run to run
+      const unsigned threads = run % 2 == 0 ? 2 : 1;  // one thread: the table's reader, when there is one
+      SCOPED_TRACE(testing::Message() << threads << " thread(s)");
       Prognoser parallel(c.config);
       parallel.observe(1.0, 2.0);  // discarded by initialize, as in the serial pass
-      const HistoryResult hp = parallel.initialize(c.history, 2);
+      const HistoryResult hp = parallel.initialize(c.history, threads);
       EXPECT_EQ(hp.accepted, hs.accepted);
       EXPECT_EQ(hp.rejected, hs.rejected);
       ASSERT_EQ(parallel.serialize(), expected) << "run " << run;
@@ -145,23 +218,26 @@ TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
       }
       EXPECT_EQ(a.serialize(), parallel.serialize());
     }
+   }
   }
 }
 
 TEST(PrognoserTwoThreads, TwoCallersAtOnceBothGetTheSerialResult) {
-  // One caller gets the process's helper thread, the other runs its pass alone: both exact.
+  // One caller gets the process's helper thread, the others run their pass alone (one of them asking for
+  // one thread): all exact, all reading the one table at once.
   const std::vector<Case> all = cases();
-  const Case& c = all[0];
-  Prognoser serial(c.config);
-  serial.initialize(c.history, 1);
-  const std::string expected = serial.serialize();
+  Case c = all[0];
+  c.config.filter.seed = 999;
+  Prognoser::prepare_history_start(c.config, c.history.size());
+  HistoryResult r;
+  const std::string expected = serial_pass(c.config, c.history, r).serialize();
   std::atomic<int> mismatches{0};
   std::vector<std::thread> callers;
   for (int t = 0; t < 3; ++t) {
-    callers.emplace_back([&] {
+    callers.emplace_back([&, t] {
       for (int run = 0; run < 4; ++run) {
         Prognoser p(c.config);
-        p.initialize(c.history, 2);
+        p.initialize(c.history, t == 2 ? 1 : 2);
         if (p.serialize() != expected) ++mismatches;
       }
     });

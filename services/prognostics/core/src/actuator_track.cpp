@@ -26,7 +26,12 @@ std::string_view to_string(TrackReject r) noexcept {
   return "unknown";
 }
 
-ActuatorTrack::ActuatorTrack(TrackConfig config) : config_(std::move(config)), streaming_(config_.history_size == 0) {}
+ActuatorTrack::ActuatorTrack(TrackConfig config) : config_(std::move(config)), streaming_(config_.history_size == 0) {
+  // The start's variates, once per process (a lookup after the first track).
+  if (!streaming_ && config_.history_table) {
+    Prognoser::prepare_history_start(config_.prognoser, config_.history_size);
+  }
+}
 
 TrackResult ActuatorTrack::on_feature(std::uint64_t test_id, double flight_hours, double value) {
   TrackResult out;

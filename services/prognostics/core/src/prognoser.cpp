@@ -84,7 +84,7 @@ Prognoser::Prognoser(const PrognoserConfig& config)
 void Prognoser::reset() { *this = Prognoser(config_); }
 
 HistoryResult Prognoser::initialize(std::span<const FeatureSample> history, unsigned threads) {
-  if (threads >= 2) return initialize_two_threads(history);
+  if (threads >= 2 || has_history_table(config_)) return initialize_from_stream(history, threads >= 2);
   reset();
   HistoryResult out;
   for (const FeatureSample& s : history) {

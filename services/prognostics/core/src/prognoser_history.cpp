@@ -1,5 +1,6 @@
-// Prognoser::initialize with two threads (prognoser.hpp): the model chain and the filter's variates on a
-// helper thread, the filter cycles on the caller; the result is the serial one bit for bit.
+// Prognoser::initialize from a VariateStream (prognoser.hpp): on two threads, the model chain on a helper and the
+// filter cycles on the caller, and on one or two, the variates read from a table made ahead; the result is
+// the serial one bit for bit.
 //
 // Why the split is exact: advance_model() (validation, window, Eq. 24 tuning) never reads the filter, so
 // the chain of models, and with it every filter call's arguments, can run ahead of the filter; and the
@@ -10,6 +11,11 @@
 //
 // The helper is one thread per process, started on first use and kept, with its variate chunks, so that a
 // first estimate pays neither a thread's creation nor page faults.
+//
+// The variates themselves are made before any history comes: every start resets the filter to its seed's
+// engine, so every start reads the same first words. prepare_history_start() makes them once per process
+// and seed, as a VariateTable (variate_stream.hpp) long enough for a history of the given size, and every
+// later start reads it, from any thread, with the polar method's test and transform already done.
 #include "phm/prognostics/prognoser.hpp"
 
 #include "variate_stream.hpp"
@@ -18,8 +24,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
+#include <map>
+#include <memory>
 #include <mutex>
+#include <numbers>
 #include <thread>
 #include <vector>
 
@@ -30,6 +40,33 @@ namespace {
 constexpr std::size_t kModelBatch = 2;   // samples of the model chain per turn of the helper
 constexpr std::size_t kModelAhead = 8;   // the helper keeps the chain this many samples ahead of the filter
 constexpr std::size_t kChunksAhead = 8;  // variate chunks (2048 words, ~3 filter cycles each) made ahead
+
+// The VariateTables made so far, by seed: one per filter seed in use (the services use one).
+class TableCache {
+ public:
+  static TableCache& instance() {
+    static TableCache cache;
+    return cache;
+  }
+  [[nodiscard]] std::shared_ptr<const detail::VariateTable> find(std::uint64_t seed) {
+    const std::lock_guard<std::mutex> lock(mu_);
+    const auto it = tables_.find(seed);
+    return it == tables_.end() ? nullptr : it->second;
+  }
+  // Makes (outside the lock) a table of `chunks` unless one that long is there already.
+  void prepare(std::uint64_t seed, std::size_t chunks) {
+    const std::shared_ptr<const detail::VariateTable> have = find(seed);
+    if (have != nullptr && have->size() >= chunks) return;
+    auto made = std::make_shared<const detail::VariateTable>(std::mt19937_64(seed), chunks);
+    const std::lock_guard<std::mutex> lock(mu_);
+    std::shared_ptr<const detail::VariateTable>& slot = tables_[seed];
+    if (slot == nullptr || slot->size() < made->size()) slot = std::move(made);
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<std::uint64_t, std::shared_ptr<const detail::VariateTable>> tables_;
+};
 
 // One helper thread running one job at a time.
 class HistoryHelper {
@@ -108,7 +145,24 @@ class HistoryHelper {
 
 }  // namespace
 
-HistoryResult Prognoser::initialize_two_threads(std::span<const FeatureSample> history) {
+std::size_t Prognoser::history_start_chunks(const PrognoserConfig& config, std::size_t history_size) {
+  // Per accepted sample at most one filter call: two batches of N normals ((N + 1) / 2 polar points each,
+  // an accepted point per π/4 words on average) and a resampling uniform; 3 % over the mean, plus a chunk.
+  const double points = static_cast<double>(history_size + 1) * 2.0 *
+                        static_cast<double>((config.filter.particle_count + 1) / 2);
+  const double words = (points / (std::numbers::pi / 4.0) + static_cast<double>(history_size)) * 1.03;
+  return static_cast<std::size_t>(std::ceil(words / static_cast<double>(detail::VariateChunk::kWords))) + 1;
+}
+
+void Prognoser::prepare_history_start(const PrognoserConfig& config, std::size_t history_size) {
+  TableCache::instance().prepare(config.filter.seed, history_start_chunks(config, history_size));
+}
+
+bool Prognoser::has_history_table(const PrognoserConfig& config) {
+  return TableCache::instance().find(config.filter.seed) != nullptr;
+}
+
+HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> history, bool helper_wanted) {
   reset();
   const std::size_t n = history.size();
   std::vector<FilterCall> calls(n);
@@ -128,11 +182,11 @@ HistoryResult Prognoser::initialize_two_threads(std::span<const FeatureSample> h
     ready.store(done, std::memory_order_release);
   };
 
-  HistoryHelper& helper = HistoryHelper::instance();
-  const bool with_helper = helper.try_reserve();
+  HistoryHelper* const helper = helper_wanted ? &HistoryHelper::instance() : nullptr;
+  const bool with_helper = helper != nullptr && helper->try_reserve();
   std::optional<detail::VariateStream> own_stream;  // without the helper: the caller produces everything
-  detail::VariateStream& stream = with_helper ? helper.stream() : own_stream.emplace(kChunksAhead);
-  stream.reset(filter_.engine());
+  detail::VariateStream& stream = with_helper ? helper->stream() : own_stream.emplace(kChunksAhead);
+  stream.reset(filter_.engine(), TableCache::instance().find(config_.filter.seed));
 
   // The helper: variates while the caller tunes the model up to the filter's start (nothing to overlap
   // with before it); from the start on, the chain kept kModelAhead samples ahead of the filter and
@@ -157,17 +211,16 @@ HistoryResult Prognoser::initialize_two_threads(std::span<const FeatureSample> h
   };
   using HelperSide = decltype(helper_side);
   struct Finish {  // on every exit, exceptions included: the helper stops before the locals it uses go
-    HistoryHelper& helper;
+    HistoryHelper* helper;  // null without it
     detail::VariateStream& stream;
     std::atomic<bool>& abandon;
-    bool with_helper;
     ~Finish() {
       abandon.store(true, std::memory_order_relaxed);
       stream.close();
-      if (with_helper) helper.finish();
+      if (helper != nullptr) helper->finish();
     }
-  } finish{helper, stream, abandon, with_helper};
-  if (with_helper) helper.start([](void* side) { (*static_cast<HelperSide*>(side))(); }, &helper_side);
+  } finish{with_helper ? helper : nullptr, stream, abandon};
+  if (with_helper) helper->start([](void* side) { (*static_cast<HelperSide*>(side))(); }, &helper_side);
 
   detail::VariateReader& reader = stream.reader();
   for (std::size_t i = 0; i < n; ++i) {

@@ -44,6 +44,9 @@ struct TrackConfig {
                                    // 0: the prognoser follows every feature
   std::size_t max_waiting = 1024;  // features waiting for their anomaly status (the replay depth)
   unsigned history_threads = 1;    // Prognoser::initialize's threads at the start (the same result)
+  bool history_table = true;       // Prognoser::prepare_history_start on construction (the same result;
+                                   // 6 MB per process for the default 200 and 500 particles). false makes
+                                   // none, but a start reads one made by anything else in the process
 };
 
 enum class TrackReject {

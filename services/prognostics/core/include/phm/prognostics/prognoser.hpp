@@ -105,8 +105,17 @@ class Prognoser {
   // threads >= 2: the same result, bit for bit, from two threads: a helper runs the validation, window and
   // model tuning of every sample and produces the filter's random variates ahead (variate_stream.hpp),
   // while the calling thread runs the filter cycles; either thread does the other's work when it finds
-  // none done, so a helper that gets no processor costs time, not correctness.
+  // none done, so a helper that gets no processor costs time, not correctness. With either number of
+  // threads, when prepare_history_start() has made this seed's variates the filter reads them (the same
+  // result again).
   HistoryResult initialize(std::span<const FeatureSample> history, unsigned threads = 1);
+  // Makes, once per process and filter seed, the filter's variates that initialize(history) reads for a
+  // history of up to history_size samples (a VariateTable, variate_stream.hpp; about 90 kB per 2048 engine
+  // words: 6 MB for 200 samples of 500 particles), so that a start does no variate work; it reads past the
+  // end of them as without them. Thread-safe; the same results with or without.
+  static void prepare_history_start(const PrognoserConfig& config, std::size_t history_size);
+  // The 2048-word chunks prepare_history_start() makes.
+  [[nodiscard]] static std::size_t history_start_chunks(const PrognoserConfig& config, std::size_t history_size);
   StepResult observe(double flight_hours, double feature);
 
   [[nodiscard]] RulEstimate predict() const;
@@ -145,7 +154,10 @@ class Prognoser {
   };
   // observe() without the filter: validation, window, model tuning (Eq. 24); the filter's part in `call`.
   StepResult advance_model(double flight_hours, double feature, FilterCall& call);
-  HistoryResult initialize_two_threads(std::span<const FeatureSample> history);
+  // initialize() with the filter's variates from a VariateStream (the table's first, when there is one):
+  // with the process's helper thread when `helper`, else on the caller alone.
+  HistoryResult initialize_from_stream(std::span<const FeatureSample> history, bool helper);
+  [[nodiscard]] static bool has_history_table(const PrognoserConfig& config);
   void push_window(double t_h, double y);
   void refit();
 

@@ -25,6 +25,10 @@ inline void polar_pair(std::mt19937_64& rng, double& u, double& v, double& s) {
   } while (s >= 1.0 || s == 0.0);
 }
 
+// The polar method's factor f = √(−2 ln s / s) of one point, computed as Eigen computes it one coefficient at
+// a time (NormalBatch's batches end so; variate_stream.hpp).
+inline double polar_factor(double s) { return std::sqrt(-2.0 * std::log(s) / s); }
+
 // The engine as a source of variates: uniform01 and the polar method's accepted points, drawn from it
 // directly. ParticleFilter draws through a source so that Prognoser::initialize can hand it the same
 // engine output produced ahead by a second thread (variate_stream.hpp): the variates, and so the filter,
@@ -43,10 +47,14 @@ class NormalBatch {
       : u_((capacity + 1) / 2), v_((capacity + 1) / 2), s_((capacity + 1) / 2) {}
 
   // Source: uniform01() and polar_pair(u, v, s) as EngineVariates; polar_points(u, v, s, n), when it has it,
-  // is n polar_pair() calls.
+  // is n polar_pair() calls; normals(out, n), when it has it, is this whole function (variate_stream.hpp).
   template <class Source>
   void fill_from(Source& source, Eigen::ArrayXd& out) {
     const Eigen::Index n = out.size();
+    if constexpr (requires { source.normals(out.data(), std::size_t{1}); }) {
+      source.normals(out.data(), static_cast<std::size_t>(n));
+      return;
+    }
     const Eigen::Index pairs = (n + 1) / 2;
     Eigen::ArrayXd::SegmentReturnType u = u_.head(pairs);
     Eigen::ArrayXd::SegmentReturnType v = v_.head(pairs);
@@ -80,7 +88,7 @@ class NormalStream {
     double v = 0.0;
     double s = 0.0;
     polar_pair(rng_, u, v, s);
-    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    const double f = polar_factor(s);
     spare_ = v * f;
     has_spare_ = true;
     return u * f;
