@@ -7,8 +7,11 @@
 //    end_to_end_windows_per_s: all windows over the time from the first write to the last output of
 //    the last stage (the whole chain, every prediction to end of life included);
 //  - the latency from a window's publication to its feature, anomaly status and RUL estimate (p50, p99),
-//    on this host's one clock (the bench publishes and receives); the first RUL estimate of each
-//    actuator (the particle filter's initialisation) is reported apart from the later ones;
+//    on this host's one clock, two ways: to the bench's reception of the output (latency_*), and to the
+//    output's publication, its DDS source timestamp (published_latency_*, the issue's "publication to
+//    publication": without the time the output waits for the bench's receiving loop). The first RUL
+//    estimate of each actuator (the particle filter's initialisation) is reported apart from the later
+//    ones;
 //  - each service's CPU time per window (/proc/PID/stat utime+stime) and peak memory (VmHWM).
 // The windows are one degrading life of the plant model (W_f of phase a from 0 to 0.6 over the life,
 // seeded §4.1 variations), recorded once with plant::run_pair_test into --record (a file in the build
@@ -219,6 +222,7 @@ int main(int argc, char** argv) {
     const std::size_t total = o.actuators * life.size();
     // Publication time per (actuator index, window index): test id = window index + 1.
     std::vector<Clock::time_point> published(total);
+    std::vector<dds_time_t> published_ts(total);  // the same moment on the DDS clock (source timestamps)
     std::vector<std::string> ids;
     for (std::size_t a = 0; a < o.actuators; ++a) ids.push_back("bench_" + std::to_string(a));
     std::map<std::string, std::size_t> index;
@@ -250,6 +254,7 @@ int main(int argc, char** argv) {
           dds_sequence_float* seqs[9] = {&s.i_a, &s.i_b, &s.i_c, &s.v_a, &s.v_b, &s.v_c, &s.ihat_a, &s.ihat_b, &s.ihat_c};
           for (int c = 0; c < 9; ++c) idl::borrow_sequence(*seqs[c], life[k].ch[c]);
           published[a * life.size() + k] = Clock::now();
+          published_ts[a * life.size() + k] = dds_time();
           for (;;) {
             try {
               windows.write(s);
@@ -282,6 +287,8 @@ int main(int argc, char** argv) {
     struct Stage {
       std::vector<double> latency_ms;
       std::map<std::size_t, double> by_window;  // window index -> latency of its first arrival
+      std::vector<double> pub_latency_ms;       // to the output's publication (its source timestamp)
+      std::map<std::size_t, double> pub_by_window;
       Clock::time_point last{};
       std::size_t count = 0;
     };
@@ -290,19 +297,24 @@ int main(int argc, char** argv) {
     // The first estimate of an actuator initialises its particle filter on the whole history: its
     // latency is reported apart from the others'.
     std::vector<bool> had_rul(o.actuators, false);
-    std::vector<double> rul_first_ms, rul_later_ms;
-    auto arrive = [&](Stage& st, const char* actuator, uint64_t test_id) {
+    std::vector<double> rul_first_ms, rul_later_ms, rul_first_pub_ms, rul_later_pub_ms;
+    auto arrive = [&](Stage& st, const char* actuator, uint64_t test_id, dds_time_t source_ts) {
       const auto now = Clock::now();
       const auto it = index.find(actuator);
       if (it == index.end() || test_id == 0 || test_id > life.size()) return;
       if (&st == &rs && rul_first_test == 0) rul_first_test = test_id;
-      const double ms = std::chrono::duration<double, std::milli>(now - published[it->second * life.size() + test_id - 1]).count();
+      const std::size_t w = it->second * life.size() + test_id - 1;
+      const double ms = std::chrono::duration<double, std::milli>(now - published[w]).count();
+      const double pub_ms = static_cast<double>(source_ts - published_ts[w]) * 1e-6;
       if (&st == &rs) {
         (had_rul[it->second] ? rul_later_ms : rul_first_ms).push_back(ms);
+        (had_rul[it->second] ? rul_later_pub_ms : rul_first_pub_ms).push_back(pub_ms);
         had_rul[it->second] = true;
       }
       st.latency_ms.push_back(ms);
-      st.by_window.emplace(it->second * life.size() + test_id - 1, ms);
+      st.by_window.emplace(w, ms);
+      st.pub_latency_ms.push_back(pub_ms);
+      st.pub_by_window.emplace(w, pub_ms);
       st.last = now;
       ++st.count;
     };
@@ -315,9 +327,9 @@ int main(int argc, char** argv) {
     while (Clock::now() < deadline && !signals.received()) {
       ws.wait(100ms);
       const std::size_t before = fs.count + as.count + rs.count;
-      features.reader().take_each([&](const phm_FeatureSample& s, const dds_sample_info_t&) { arrive(fs, s.actuator_id, s.test_id); });
-      anomaly.reader().take_each([&](const phm_AnomalyStatus& s, const dds_sample_info_t&) { arrive(as, s.actuator_id, s.test_id); });
-      rul.reader().take_each([&](const phm_RulEstimate& s, const dds_sample_info_t&) { arrive(rs, s.actuator_id, s.test_id); });
+      features.reader().take_each([&](const phm_FeatureSample& s, const dds_sample_info_t& i) { arrive(fs, s.actuator_id, s.test_id, i.source_timestamp); });
+      anomaly.reader().take_each([&](const phm_AnomalyStatus& s, const dds_sample_info_t& i) { arrive(as, s.actuator_id, s.test_id, i.source_timestamp); });
+      rul.reader().take_each([&](const phm_RulEstimate& s, const dds_sample_info_t& i) { arrive(rs, s.actuator_id, s.test_id, i.source_timestamp); });
       if (fs.count + as.count + rs.count != before) quiet_since = Clock::now();
       const bool outputs_done = fs.count >= total && (o.stage == "feature" || as.count >= total);
       if (done_publishing && outputs_done && Clock::now() - quiet_since > 2s) break;
@@ -362,24 +374,33 @@ int main(int argc, char** argv) {
     for (auto [name, st] : {std::pair<const char*, Stage*>{"feature", &fs}, {"anomaly", &as}, {"rul", &rs}}) {
       if (o.stage == "feature" && std::string(name) != "feature") continue;
       j[name] = {{"count", st->count}, {"per_s", rate_of(*st)}, {"latency_p50_ms", percentile(st->latency_ms, 0.50)},
-                 {"latency_p99_ms", percentile(st->latency_ms, 0.99)}};
+                 {"latency_p99_ms", percentile(st->latency_ms, 0.99)},
+                 {"published_latency_p50_ms", percentile(st->pub_latency_ms, 0.50)},
+                 {"published_latency_p99_ms", percentile(st->pub_latency_ms, 0.99)}};
     }
     if (o.stage == "chain") {
       // Where the time goes, per window: from its feature to its status (phm-anomaly's hop) and from
       // its status to its estimate (phm-prognostics' hop), on the bench's one clock.
-      auto hop = [&](const Stage& from, const Stage& to) {
+      auto hop = [&](const std::map<std::size_t, double>& from, const std::map<std::size_t, double>& to) {
         std::vector<double> d;
-        for (const auto& [w, ms] : to.by_window) {
-          const auto f = from.by_window.find(w);
-          if (f != from.by_window.end()) d.push_back(ms - f->second);
+        for (const auto& [w, ms] : to) {
+          const auto f = from.find(w);
+          if (f != from.end()) d.push_back(ms - f->second);
         }
         return nlohmann::json{{"p50_ms", percentile(d, 0.50)}, {"p99_ms", percentile(d, 0.99)}, {"max_ms", percentile(d, 1.0)}};
       };
-      j["hops"]["feature_to_anomaly"] = hop(fs, as);
-      j["hops"]["anomaly_to_rul"] = hop(as, rs);
+      j["hops"]["feature_to_anomaly"] = hop(fs.by_window, as.by_window);
+      j["hops"]["anomaly_to_rul"] = hop(as.by_window, rs.by_window);
+      // The same between publications (source timestamps): each service's own hop, from its input's
+      // publication to its output's.
+      j["published_hops"]["feature_to_anomaly"] = hop(fs.pub_by_window, as.pub_by_window);
+      j["published_hops"]["anomaly_to_rul"] = hop(as.pub_by_window, rs.pub_by_window);
       j["rul"]["first_estimate_latency_p50_ms"] = percentile(rul_first_ms, 0.50);
       j["rul"]["first_estimate_latency_max_ms"] = percentile(rul_first_ms, 1.0);
       j["rul"]["later_estimates_latency_p99_ms"] = percentile(rul_later_ms, 0.99);
+      j["rul"]["first_estimate_published_latency_p50_ms"] = percentile(rul_first_pub_ms, 0.50);
+      j["rul"]["first_estimate_published_latency_max_ms"] = percentile(rul_first_pub_ms, 1.0);
+      j["rul"]["later_estimates_published_latency_p99_ms"] = percentile(rul_later_pub_ms, 0.99);
     }
     for (const auto& [s, pid] : pids) {
       j["services"][s] = {{"cpu_s", cpu1[s].cpu_s - cpu0[s].cpu_s},
@@ -392,15 +413,17 @@ int main(int argc, char** argv) {
     if (!o.latency_csv.empty()) {
       // Where in the run the slow windows were (periodic stalls, bursts): one row per window.
       std::ofstream csv(o.latency_csv);
-      csv << "actuator,test_id,written_s,feature_ms,anomaly_ms,rul_ms\n";
-      auto cell = [](const Stage& st, std::size_t w) {
-        const auto it = st.by_window.find(w);
-        return it == st.by_window.end() ? std::string() : std::to_string(it->second);
+      // *_ms: to the bench's reception; *_pub_ms: to the output's publication (source timestamp).
+      csv << "actuator,test_id,written_s,feature_ms,anomaly_ms,rul_ms,feature_pub_ms,anomaly_pub_ms,rul_pub_ms\n";
+      auto cell = [](const std::map<std::size_t, double>& m, std::size_t w) {
+        const auto it = m.find(w);
+        return it == m.end() ? std::string() : std::to_string(it->second);
       };
       for (std::size_t w = 0; w < total; ++w) {
         csv << w / life.size() << ',' << w % life.size() + 1 << ','
-            << std::chrono::duration<double>(published[w] - t_start).count() << ',' << cell(fs, w) << ','
-            << cell(as, w) << ',' << cell(rs, w) << '\n';
+            << std::chrono::duration<double>(published[w] - t_start).count() << ',' << cell(fs.by_window, w) << ','
+            << cell(as.by_window, w) << ',' << cell(rs.by_window, w) << ',' << cell(fs.pub_by_window, w) << ','
+            << cell(as.pub_by_window, w) << ',' << cell(rs.pub_by_window, w) << '\n';
       }
     }
     std::cout << j.dump(2) << std::endl;
