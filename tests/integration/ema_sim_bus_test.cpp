@@ -124,7 +124,12 @@ TEST(EmaSimBus, KilledPartnerAbortsTheTestCleanly) {
   EXPECT_NE(got[0].at("abort_reason").get<std::string>().find("ema_b"), std::string::npos);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10)) << "the abort took too long";
   EXPECT_TRUE(bus.children()[0].running());
-  EXPECT_EQ(bus.children()[0].stop(SIGTERM, std::chrono::milliseconds(1000)), std::optional<int>(0));
+  // A clean exit on SIGTERM, within ChildProcess's default 3 s. It takes about 1 s here, not less: the
+  // survivor's coupling writer holds data the killed partner never acknowledged, and Cyclone holds the
+  // deletion of such a writer for its WriterLingerDuration (1 s by default) while the partner's lease
+  // (2 s) has not expired (measured: 0.98-1.00 s; 0.11 s with the linger set to 100 ms). A 1 s limit
+  // here failed once in a loaded clean-clone run.
+  EXPECT_EQ(bus.children()[0].stop(SIGTERM), std::optional<int>(0));
 }
 
 TEST(EmaSimBus, PairAndSequencerRunFourTestsPerMission) {
