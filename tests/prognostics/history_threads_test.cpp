@@ -47,6 +47,23 @@ std::vector<double> draw_mix(Source& source, std::uint64_t mix_seed, int draws) 
   return out;
 }
 
+// draw_mix from a stream's reader, with a thread producing chunks for it when `helper`; `after` is the
+// reader's engine once done. The stream is closed on return.
+std::vector<double> draw_from_stream(detail::VariateStream& stream, bool helper, std::uint64_t mix_seed, int draws,
+                                     std::mt19937_64& after) {
+  std::thread producer;
+  if (helper) {
+    producer = std::thread([&stream] {
+      while (stream.wait_until_behind()) stream.produce_if_behind();
+    });
+  }
+  std::vector<double> got = draw_mix(stream.reader(), mix_seed, draws);
+  after = stream.reader().engine();
+  stream.close();
+  if (producer.joinable()) producer.join();
+  return got;
+}
+
 TEST(VariateStream, DrawsWhatTheEngineDrawsAndEndsInTheEngineState) {
   for (const std::uint64_t seed : {1ULL, 42ULL, 0x9e3779b97f4a7c15ULL}) {
     SCOPED_TRACE(testing::Message() << "seed " << seed);
@@ -57,16 +74,8 @@ TEST(VariateStream, DrawsWhatTheEngineDrawsAndEndsInTheEngineState) {
     for (const bool helper : {false, true}) {
       SCOPED_TRACE(helper ? "with a producing helper" : "reader alone");
       detail::VariateStream stream(std::mt19937_64(seed), 3);
-      std::thread producer;
-      if (helper) {
-        producer = std::thread([&stream] {
-          while (stream.wait_until_behind()) stream.produce_if_behind();
-        });
-      }
-      const std::vector<double> got = draw_mix(stream.reader(), seed + 7, 400);
-      const std::mt19937_64 after = stream.reader().engine();
-      stream.close();
-      if (producer.joinable()) producer.join();
+      std::mt19937_64 after;
+      const std::vector<double> got = draw_from_stream(stream, helper, seed + 7, 400, after);
       ASSERT_EQ(got.size(), expected.size());
       for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "draw " << i;
       EXPECT_TRUE(after == engine);
@@ -120,16 +129,8 @@ TEST(VariateStream, ReadsATableThenProducesFromItsEnd) {
     detail::VariateStream stream(4);
     for (const auto& t : {table, other, std::shared_ptr<const detail::VariateTable>{}, table}) {
       stream.reset(std::mt19937_64(21), t);
-      std::thread producer;
-      if (helper) {
-        producer = std::thread([&stream] {
-          while (stream.wait_until_behind()) stream.produce_if_behind();
-        });
-      }
-      const std::vector<double> got = draw_mix(stream.reader(), 9, 600);
-      const std::mt19937_64 after = stream.reader().engine();
-      stream.close();
-      if (producer.joinable()) producer.join();
+      std::mt19937_64 after;
+      const std::vector<double> got = draw_from_stream(stream, helper, 9, 600, after);
       ASSERT_EQ(got.size(), expected.size());
       for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expected[i]) << "draw " << i;
       EXPECT_TRUE(after == engine);
