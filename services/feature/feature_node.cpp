@@ -5,13 +5,41 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <thread>
 
 namespace phm::feature {
 
 namespace {
+// The last accepted test id of each actuator, one row each (decimal text): a batch rewrites the rows of
+// the actuators it touched, whatever the number of actuators tracked.
+constexpr const char* kIdsNs = "feature/last_test_id";
+// The stored form before: every actuator's id in one JSON document, rewritten by every batch (its cost
+// grew with the fleet). Read at start-up and moved to rows, in one transaction.
 constexpr const char* kNs = "feature";
 constexpr const char* kTrackerKey = "test_id_tracker";
+
+// Moves a state directory's single tracker document to one row per actuator, in one transaction (a
+// crash leaves either form whole). Where a row exists as well (the document was written again by an
+// older build after the move), the larger id is kept: a window is then rejected rather than counted
+// twice.
+void move_document_to_rows(state::StateStore& store) {
+  const std::optional<std::string> saved = store.get(kNs, kTrackerKey);
+  if (!saved) return;
+  Result<TestIdTracker> old = TestIdTracker::from_json(*saved);
+  if (!old) throw std::runtime_error("state store holds a corrupt test-id tracker: " + old.error);
+  std::map<std::string, std::string> rows;
+  for (auto& [actuator, text] : store.list(kIdsNs)) rows.emplace(std::move(actuator), std::move(text));
+  store.transaction([&] {
+    for (const auto& [actuator, test_id] : old.value->entries()) {
+      const auto row = rows.find(actuator);
+      const std::optional<std::uint64_t> stored = row == rows.end() ? std::nullopt : decode_test_id(row->second);
+      store.put(kIdsNs, actuator, encode_test_id(stored ? std::max(*stored, test_id) : test_id));
+    }
+    store.erase(kNs, kTrackerKey);
+  });
+  spdlog::info("state: the test ids of {} actuators moved from one document to one row each", old.value->size());
+}
 
 std::size_t worker_threads(std::size_t configured) {
   if (configured > 0) return configured;
@@ -59,11 +87,16 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
   if (!config_.state_dir.empty()) {
     const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "feature.db";
     store_ = std::make_unique<state::StateStore>(db);
-    if (auto saved = store_->get(kNs, kTrackerKey)) {
-      Result<TestIdTracker> restored = TestIdTracker::from_json(*saved);
-      if (!restored) throw std::runtime_error("state store holds a corrupt test-id tracker: " + restored.error);
-      tracker_ = std::move(*restored.value);
-      spdlog::info("restored test-id history of {} actuators", tracker_.size());
+    move_document_to_rows(*store_);
+    for (const auto& [actuator, text] : store_->list(kIdsNs)) {
+      const std::optional<std::uint64_t> id = decode_test_id(text);
+      if (!id) throw std::runtime_error("state store: corrupt last test id of '" + actuator + "': '" + text + "'");
+      tracker_.restore(actuator, *id);
+    }
+    if (tracker_.size() > 0) spdlog::info("restored the last test ids of {} actuators", tracker_.size());
+    if (tracker_.size() > tracker_.max_actuators()) {
+      spdlog::warn("the state tracks {} actuators, above max_tracked_actuators {}: all are kept, new ones are rejected",
+                   tracker_.size(), tracker_.max_actuators());
     }
     writer_ = std::make_unique<state::StateWriter>(db);
   }
@@ -91,20 +124,24 @@ void FeatureNode::reject(const std::string& actuator, const Rejection& r) {
   log_.warn(std::string(to_string(r.reason)), "rejected window of '" + actuator + "': " + reason);
 }
 
-// The tracker's text is made on the loop (a snapshot of this batch); the transaction, and SQLite's WAL
-// checkpoint with its fdatasync, run on the writer's thread, off the path to the next batch's features.
+// The rows of the actuators this batch touched, with their ids after it (a snapshot, taken on the loop);
+// the transaction, and SQLite's WAL checkpoint with its fdatasync, run on the writer's thread, off the
+// path to the next batch's features.
 // A crash before the commit re-publishes those features after the restart, identical (at-least-once on
 // the wire; the anomaly service drops them by test id), as a crash between publishing and recording did.
 void FeatureNode::persist() {
   if (!writer_) return;
   state::StateWriter::Batch batch;
-  batch.put(kNs, kTrackerKey, [text = tracker_.to_json()] { return text; });
+  for (const std::string& actuator : touched_) {
+    batch.put(kIdsNs, actuator, [id = *tracker_.last_test_id(actuator)] { return encode_test_id(id); });
+  }
   writer_->commit(std::move(batch));
 }
 
 void FeatureNode::on_windows(const phm_PhaseCurrentWindow* const* samples, const dds_sample_info_t* infos,
                              std::size_t count) {
   accepted_.clear();
+  touched_.clear();
   std::vector<const phm_PhaseCurrentWindow*> sources;
   for (std::size_t i = 0; i < count; ++i) {
     const phm_PhaseCurrentWindow& s = *samples[i];
@@ -139,6 +176,7 @@ void FeatureNode::on_windows(const phm_PhaseCurrentWindow* const* samples, const
     }
     accepted_.push_back(w);
     sources.push_back(&s);
+    touched_.emplace(w.actuator_id);
   }
   if (accepted_.empty()) return;
   computed_.resize(accepted_.size());

@@ -8,7 +8,8 @@
 // One wake-up of the loop takes a batch of windows (up to `batch` of them). Validation and the test-id
 // bookkeeping run in the batch's order on the loop thread; the features of the accepted windows are
 // computed in parallel on a WorkerPool; they are then published in the batch's order (so per
-// actuator in test-id order), and the tracker is stored once for the batch, after its publications
+// actuator in test-id order), and the test ids of the actuators it touched are stored once for the
+// batch (one row per actuator), after its publications
 // (publish, then record: a crash in between re-publishes at most that batch after the restart, and
 // the anomaly service drops the duplicates by test id).
 #pragma once
@@ -21,6 +22,8 @@
 #include "worker_pool.hpp"
 
 #include <memory>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace phm::feature {
@@ -64,6 +67,7 @@ class FeatureNode {
   // Per batch, reused: the accepted windows and their features, in the batch's order.
   std::vector<WindowView> accepted_;
   std::vector<Features> computed_;
+  std::set<std::string, std::less<>> touched_;  // the batch's accepted actuators
 };
 
 }  // namespace phm::feature

@@ -1,4 +1,5 @@
-// test_id_tracker_test.cpp: strictly increasing test ids per actuator, JSON state round trip.
+// test_id_tracker_test.cpp: strictly increasing test ids per actuator, the stored rows, the older JSON
+// document's round trip.
 #include "phm/feature/test_id_tracker.hpp"
 
 #include <gtest/gtest.h>
@@ -67,6 +68,33 @@ TEST(TestIdTracker, MalformedJsonIsAReasonNotAnException) {
     const auto r = TestIdTracker::from_json(bad);
     EXPECT_FALSE(r.ok()) << bad;
     EXPECT_FALSE(r.error.empty()) << bad;
+  }
+}
+
+TEST(TestIdTracker, RestoreKeepsAStateAboveTheBoundAndTheBoundAppliesToNewActuators) {
+  TestIdTracker t(2);
+  t.restore("a", 4);
+  t.restore("b", 7);
+  t.restore("c", 1);  // a state built under a higher bound: kept whole
+  t.restore("a", 5);  // a later row of the same actuator replaces the earlier one
+  EXPECT_EQ(t.size(), 3u);
+  EXPECT_EQ(t.last_test_id("a"), std::optional<std::uint64_t>(5));
+  EXPECT_EQ(t.check("a", 5)->reason, RejectionReason::kRepeatedTestId);
+  EXPECT_EQ(t.check("c", 0)->reason, RejectionReason::kOutOfOrderTestId);
+  EXPECT_FALSE(t.check_and_accept("c", 2).has_value());
+  EXPECT_EQ(t.check("d", 1)->reason, RejectionReason::kTooManyActuators);
+  EXPECT_EQ(t.entries().size(), 3u);
+  EXPECT_EQ(t.entries().at("c"), 2u);
+}
+
+TEST(TestIdTracker, StoredIdsAreDecimalTextAndAnythingElseIsRefused) {
+  for (std::uint64_t v : {std::uint64_t{0}, std::uint64_t{1}, std::uint64_t{150}, UINT64_MAX - 1, UINT64_MAX}) {
+    EXPECT_EQ(decode_test_id(encode_test_id(v)), std::optional<std::uint64_t>(v)) << v;
+  }
+  EXPECT_EQ(encode_test_id(150), "150");
+  EXPECT_EQ(decode_test_id("007"), std::optional<std::uint64_t>(7));
+  for (const char* bad : {"", "-1", "+1", " 1", "1 ", "1.5", "1e3", "0x10", "abc", "18446744073709551616"}) {
+    EXPECT_FALSE(decode_test_id(bad).has_value()) << "'" << bad << "'";
   }
 }
 

@@ -2,10 +2,12 @@
 // process with every class of malformed window of docs/services/feature.md interleaved with valid
 // monitored and opposing windows. Afterwards the service still answers, the ServiceStatus counts match
 // (received = every window sent, rejected = every malformed one), and features appear exactly for the
-// valid monitored windows. Assertions are on DDS samples only.
+// valid monitored windows. Assertions are on DDS samples only. A second test restarts it on its state:
+// the test ids survive, and an older state directory (one JSON document) is moved to one row per actuator.
 #include "../integration/harness.hpp"
 
 #include "phm/common/idl_util.hpp"
+#include "phm/common/state_store.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -215,6 +217,110 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
   EXPECT_EQ(last.at("rejected").get<uint64_t>(), malformed) << last.dump();
   EXPECT_EQ(last.at("published").get<uint64_t>(), expected_features.size()) << last.dump();
   EXPECT_EQ(malformed, 11u);
+}
+
+// The (actuator, test id) of every feature arriving within `timeout` after `expected` have all arrived.
+std::set<std::pair<std::string, uint64_t>> features_after(dds::Subscription<phm_FeatureSample>& sub, const TestBus& bus,
+                                                          const std::set<std::pair<std::string, uint64_t>>& expected) {
+  std::set<std::pair<std::string, uint64_t>> seen;
+  auto add = [&](const std::vector<nlohmann::json>& v) {
+    for (const auto& j : v) seen.emplace(j.at("actuator_id").get<std::string>(), j.at("test_id").get<uint64_t>());
+  };
+  add(collect<phm_FeatureSample>(sub, 15s, [&](const std::vector<nlohmann::json>& v) {
+    std::size_t found = 0;
+    for (const auto& j : v) found += expected.count({j.at("actuator_id").get<std::string>(), j.at("test_id").get<uint64_t>()});
+    return found >= expected.size();
+  }, bus.participant()));
+  add(collect<phm_FeatureSample>(sub, 500ms, [](const auto&) { return false; }, bus.participant()));
+  return seen;
+}
+
+// The last test id of every actuator survives a restart, and a state directory of an older build, with
+// the ids in one JSON document, is moved to one row per actuator: repeated and older ids stay rejected
+// across the move and across the restart. A corrupt row stops the service at start-up (exit 1) rather
+// than let it forget ids.
+TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
+  TestBus bus;
+  const std::filesystem::path dir = bus.dir() / "state";
+  std::filesystem::create_directories(dir);
+  {
+    state::StateStore store(dir / "feature.db");
+    store.put("feature", "test_id_tracker",
+              R"({"version":1,"max_actuators":1024,"last_test_id":{"ema_it1":5,"ema_it3":9}})");
+  }
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  dds::Subscription<phm_FeatureSample> features(bus.participant());
+  dds::Publisher<phm_PhaseCurrentWindow> windows(bus.participant());
+  auto window = [](const std::string& actuator, uint64_t test_id) {
+    Window w = valid_window(test_id);
+    w.actuator = actuator;
+    return w;
+  };
+  // Starts phm-feature and waits until this process (its pid) is active and matched by the writer.
+  auto start = [&]() -> ChildProcess& {
+    ChildProcess& c = bus.start("phm-feature", {"--instance", "rst", "--heartbeat", "0.1", "--state-dir", dir.string(),
+                                                "--log-level", "info"});
+    const auto pid = static_cast<uint64_t>(c.pid());
+    EXPECT_TRUE(wait_status(status, bus, "rst", 15s, [&](const nlohmann::json& j) {
+      return j.at("pid").get<uint64_t>() == pid && j.at("state") == static_cast<int>(phm_ACTIVE);
+    })) << "phm-feature never became active";
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (windows.writer().matched_readers() < 1 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(10ms);
+    }
+    EXPECT_GE(windows.writer().matched_readers(), 1u);
+    return c;
+  };
+  auto rejected_by = [&](const ChildProcess& c, uint64_t n) {
+    nlohmann::json last;
+    const auto pid = static_cast<uint64_t>(c.pid());
+    const bool ok = wait_status(status, bus, "rst", 10s, [&](const nlohmann::json& j) {
+      return j.at("pid").get<uint64_t>() == pid && j.at("rejected").get<uint64_t>() >= n;
+    }, &last);
+    EXPECT_TRUE(ok) << "last status: " << last.dump();
+    return last.at("rejected").get<uint64_t>();
+  };
+
+  // 1. On the older state: its ids hold (5 and 9 repeated, 4 older), new ones continue from them.
+  ChildProcess& first = start();
+  for (const Window& w : {window("ema_it1", 5), window("ema_it1", 4), window("ema_it1", 6), window("ema_it3", 9),
+                          window("ema_it3", 10), window("ema_it4", 1)}) {
+    windows.write(w.to_sample());
+  }
+  const std::set<std::pair<std::string, uint64_t>> expected1{{"ema_it1", 6}, {"ema_it3", 10}, {"ema_it4", 1}};
+  EXPECT_EQ(features_after(features, bus, expected1), expected1);
+  EXPECT_EQ(rejected_by(first, 3), 3u);
+  ASSERT_EQ(first.stop(), std::optional<int>(0)) << first.log();
+  {
+    state::StateStore store(dir / "feature.db");
+    EXPECT_FALSE(store.get("feature", "test_id_tracker").has_value()) << "the older document is still there";
+    using Rows = std::set<std::pair<std::string, std::string>>;
+    const auto list = store.list("feature/last_test_id");
+    const Rows rows(list.begin(), list.end());
+    const Rows expected{{"ema_it1", "6"}, {"ema_it3", "10"}, {"ema_it4", "1"}};
+    EXPECT_EQ(rows, expected);
+  }
+
+  // 2. After a restart on the rows: the ids of the first run hold (its windows, replayed to the new
+  // reader, are skipped as already accounted for, and their repeats written now are rejected).
+  ChildProcess& second = start();
+  for (const Window& w : {window("ema_it1", 6), window("ema_it3", 10), window("ema_it4", 1), window("ema_it1", 7)}) {
+    windows.write(w.to_sample());
+  }
+  const std::set<std::pair<std::string, uint64_t>> expected2{{"ema_it1", 7}};
+  EXPECT_EQ(features_after(features, bus, expected2), expected2);
+  EXPECT_EQ(rejected_by(second, 3), 3u);
+  ASSERT_EQ(second.stop(), std::optional<int>(0)) << second.log();
+
+  // 3. A corrupt row: the service refuses to start and says which.
+  {
+    state::StateStore store(dir / "feature.db");
+    EXPECT_EQ(store.get("feature/last_test_id", "ema_it1"), std::optional<std::string>("7"));
+    store.put("feature/last_test_id", "ema_it3", "1O");
+  }
+  ChildProcess& third = bus.start("phm-feature", {"--instance", "rst", "--state-dir", dir.string(), "--log-level", "info"});
+  EXPECT_EQ(third.wait(10s), std::optional<int>(1));
+  EXPECT_NE(third.log().find("corrupt last test id of 'ema_it3'"), std::string::npos) << third.log();
 }
 
 }  // namespace

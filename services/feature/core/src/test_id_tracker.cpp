@@ -2,6 +2,7 @@
 #include "phm/feature/test_id_tracker.hpp"
 
 #include <cassert>
+#include <charconv>
 #include <nlohmann/json.hpp>
 
 namespace phm::feature {
@@ -44,6 +45,25 @@ std::optional<Rejection> TestIdTracker::check_and_accept(std::string_view actuat
   if (auto r = check(actuator_id, test_id)) return r;
   accept(actuator_id, test_id);
   return std::nullopt;
+}
+
+void TestIdTracker::restore(std::string_view actuator_id, std::uint64_t test_id) {
+  const auto it = last_.find(actuator_id);
+  if (it == last_.end()) {
+    last_.emplace(std::string(actuator_id), test_id);
+  } else {
+    it->second = test_id;
+  }
+}
+
+std::string encode_test_id(std::uint64_t test_id) { return std::to_string(test_id); }
+
+std::optional<std::uint64_t> decode_test_id(std::string_view text) {
+  if (text.empty() || text.front() < '0' || text.front() > '9') return std::nullopt;
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc{} || end != text.data() + text.size()) return std::nullopt;
+  return v;
 }
 
 std::optional<std::uint64_t> TestIdTracker::last_test_id(std::string_view actuator_id) const {

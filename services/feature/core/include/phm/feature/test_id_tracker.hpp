@@ -1,6 +1,8 @@
 // test_id_tracker.hpp: remembers the last accepted test id per actuator, so that a repeated or out-of-
 // order window (a DDS re-delivery, a replay, a restarted publisher) is rejected and never counted twice.
-// Its state is a small JSON document so a restarted service continues where it stopped.
+// phm-feature stores it as one row per actuator (encode_test_id / decode_test_id), so that a batch
+// writes only the actuators it touched; the single JSON document (to_json / from_json) was the stored
+// form before, and is still read once, to move an older state directory to rows.
 #pragma once
 
 #include <cstddef>
@@ -29,6 +31,12 @@ class TestIdTracker {
   std::optional<std::uint64_t> last_test_id(std::string_view actuator_id) const;
   std::size_t size() const { return last_.size(); }
   std::size_t max_actuators() const { return max_actuators_; }
+  const std::map<std::string, std::uint64_t, std::less<>>& entries() const { return last_; }
+
+  // Sets an actuator's last test id from the stored state, without the max_actuators bound: a state
+  // built under a higher bound is kept whole (no test id forgotten); the bound then applies to new
+  // actuators only (check() rejects a new one while size() >= max_actuators()).
+  void restore(std::string_view actuator_id, std::uint64_t test_id);
 
   // {"version":1,"max_actuators":N,"last_test_id":{"<actuator>":<uint64>,...}}
   std::string to_json() const;
@@ -40,6 +48,11 @@ class TestIdTracker {
   std::size_t max_actuators_;
   std::map<std::string, std::uint64_t, std::less<>> last_;
 };
+
+// A stored test id: its decimal digits. decode_test_id() accepts exactly that (no sign, space or other
+// character, no value above 2^64 - 1) and returns nothing otherwise.
+std::string encode_test_id(std::uint64_t test_id);
+std::optional<std::uint64_t> decode_test_id(std::string_view text);
 
 // validate_window(), then the test-id check; the id is recorded only when the whole window is accepted,
 // so a malformed window does not use up its test id.
