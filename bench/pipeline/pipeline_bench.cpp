@@ -125,6 +125,7 @@ struct Options {
   std::size_t writers = 1;
   std::string feature_config;  // --config of phm-feature (e.g. {"workers": 1})
   std::string prognostics_config;  // --config of phm-prognostics (e.g. {"history_size": 0})
+  std::string anomaly_config;      // --config of phm-anomaly (e.g. {"max_queued_samples": 1024})
   double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
   double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
   std::string stall_service = "phm-feature";
@@ -153,6 +154,7 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", o.timeout_s, "seconds to wait for the outputs");
   app.add_option("--feature-config", o.feature_config, "JSON configuration file given to phm-feature");
   app.add_option("--prognostics-config", o.prognostics_config, "JSON configuration file given to phm-prognostics");
+  app.add_option("--anomaly-config", o.anomaly_config, "JSON configuration file given to phm-anomaly");
   app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators, its own DDS writer)")->check(CLI::Range(1, 8));
   app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
   app.add_option("--stall-for", o.stall_for_s, "seconds the service stays stopped");
@@ -189,6 +191,10 @@ int main(int argc, char** argv) {
       if (s == "phm-feature" && !o.feature_config.empty()) {
         argv.push_back("--config");
         argv.push_back(o.feature_config);
+      }
+      if (s == "phm-anomaly" && !o.anomaly_config.empty()) {
+        argv.push_back("--config");
+        argv.push_back(o.anomaly_config);
       }
       if (s == "phm-prognostics" && !o.prognostics_config.empty()) {
         argv.push_back("--config");
@@ -361,6 +367,7 @@ int main(int argc, char** argv) {
     j["writers"] = o.writers;
     if (!o.feature_config.empty()) j["feature_config"] = o.feature_config;
     if (!o.prognostics_config.empty()) j["prognostics_config"] = o.prognostics_config;
+    if (!o.anomaly_config.empty()) j["anomaly_config"] = o.anomaly_config;
     if (o.stall_at_s > 0.0) j["stall"] = {{"service", o.stall_service}, {"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
     // The whole chain: every window through every stage, from the first write to the last output.
