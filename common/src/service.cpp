@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 
 namespace phm::service {
@@ -23,6 +24,19 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
   app.add_option("--instance", options.instance, "instance name on the bus (default: host name)");
   app.add_option("--heartbeat", options.heartbeat_period_s, "ServiceStatus period, s")
       ->check(CLI::Range(0.05, 60.0));
+  app.add_option("--max-held-back", options.max_held_back_s,
+                 "seconds an output may stay held back by a reader before the service exits 75 to be restarted (0: never)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+void exit_held_back(const char* topic, double held_s, double limit_s) {
+  spdlog::critical("{}: a reader has held the writer back for {:.1f} s (--max-held-back {:.1f} s): exiting {} to be "
+                   "restarted. A full bounded reader of this process stops Cyclone's receive thread, and with it the "
+                   "acknowledgements this writer waits for (docs/reliability.md)",
+                   topic, held_s, limit_s, kExitHeldBack);
+  spdlog::shutdown();
+  std::fflush(nullptr);
+  _exit(kExitHeldBack);
 }
 
 nlohmann::json load_config(CommonOptions& options) {

@@ -3,6 +3,7 @@
 #include "phm/common/dds.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/json_io.hpp"
+#include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/common/topic_registry.hpp"
 
@@ -157,6 +158,37 @@ TEST(StateStore, KeepsValuesAcrossReopenAndRollsBackOnError) {
   EXPECT_FALSE(s.get("ns", "k").has_value());
   EXPECT_THROW(state::StateStore(dir / "no/such/dir/t.db"), state::StateStoreError);
   std::filesystem::remove_all(dir);
+}
+
+// publish_output: an output held back longer than --max-held-back ends the process with kExitHeldBack
+// (75) for its supervisor to restart it, instead of waiting for ever (docs/reliability.md, "What stays
+// unbounded"). What holds it back here is a full bounded reader of the same participant, which makes
+// Cyclone's write wait for room and time out after the writer's max_blocking_time (2 s).
+TEST(PublishOutputDeathTest, AnOutputHeldBackLongerThanTheLimitExitsForARestart) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        service::setup_logging("phm-test", "warn");
+        service::CommonOptions o;
+        o.domain = 228;  // this test's own domain: the child's traffic stays in the child
+        o.dds_config = loopback();
+        o.instance = "held";
+        o.max_held_back_s = 1.0;
+        service::ShutdownSignals signals;
+        service::ServiceRuntime rt("phm-test", o, signals);
+        dds::Qos full_qos = dds::TopicTraits<phm_FeatureSample>::reader_qos();
+        full_qos.resource_limits(1, DDS_LENGTH_UNLIMITED, 1);
+        dds::Subscription<phm_FeatureSample> full(rt.participant(), full_qos);  // never taken
+        dds::Publisher<phm_FeatureSample> pub(rt.participant());
+        phm_FeatureSample s{};
+        idl::set_string(s.actuator_id, "ema_held");
+        for (uint64_t k = 1; k <= 1000; ++k) {
+          s.test_id = k;
+          service::publish_output(rt, pub, s);
+        }
+        std::exit(0);  // never held back: the expectation fails
+      },
+      ::testing::ExitedWithCode(service::kExitHeldBack), "held the writer back for [0-9.]+ s");
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ namespace phm::service {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitConfig = 78;  // EX_CONFIG; systemd units set RestartPreventExitStatus=78
+inline constexpr int kExitHeldBack = 75;  // EX_TEMPFAIL: an output held back too long; restart (publish_output)
 
 // A configuration the service cannot run with (bad file, bad value): exit 78, no restart.
 class ConfigError : public std::runtime_error {
@@ -48,6 +49,9 @@ struct CommonOptions {
   std::string log_level = "info";
   std::string instance;        // instance name on the bus; default: hostname
   double heartbeat_period_s = 1.0;
+  // How long an output may stay held back by a reader before the service exits kExitHeldBack so that
+  // its supervisor restarts it (publish_output); 0: wait for ever.
+  double max_held_back_s = 120.0;
 };
 
 void add_common_options(CLI::App& app, CommonOptions& options);
@@ -159,6 +163,7 @@ class ServiceRuntime {
   // Ends the loop from the loop thread (or any thread) with this exit code.
   void request_stop(int exit_code = kExitOk);
   bool stopping() const noexcept { return stop_requested_.load(); }
+  double max_held_back_s() const noexcept { return options_.max_held_back_s; }
 
   void publish_status();
   // WATCHDOG=1 to systemd now (for a handler that legitimately waits longer than the loop would).
@@ -189,19 +194,33 @@ class ServiceRuntime {
   uint64_t watchdog_usec_ = 0;
 };
 
+// Logs why and ends the process with kExitHeldBack at once (_exit: no destructors, which could wait for
+// the very Cyclone thread that is stuck). What was published and not yet recorded comes back after the
+// restart, as after a SIGKILL (publish, then record).
+[[noreturn]] void exit_held_back(const char* topic, double held_s, double limit_s);
+
 // Writes one output sample of a processing service. A reliable KEEP_ALL write blocks while the
 // writer's history of unacknowledged samples is full (a reader that cannot keep up or cannot be
 // reached, e.g. a link down) and gives up after the writer's max_blocking_time with a time-out. The output must not be lost and the service must not die
 // of a slow consumer, so a time-out is retried until the reader makes room (or goes away), with the
 // heartbeat and the systemd watchdog kept up meanwhile; only a stopping service gives up (rethrows).
+// A hold-back longer than max_held_back_s (--max-held-back) ends the process for a restart: with
+// Cyclone 0.10 a full bounded reader of this same process stops its receive thread, and with it the
+// acknowledgements this write waits for, so that wait would never end (docs/reliability.md, "What stays
+// unbounded"). A restart recovers: the inputs are re-delivered, the outputs republished identically.
 template <typename T>
 void publish_output(ServiceRuntime& rt, dds::Publisher<T>& pub, const T& sample) {
+  const auto first = std::chrono::steady_clock::now();
   for (unsigned attempt = 1;; ++attempt) {
     try {
       pub.write(sample);
       return;
     } catch (const dds::DdsError& e) {
       if (e.code() != DDS_RETCODE_TIMEOUT || rt.stopping()) throw;
+      const double held_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
+      if (rt.max_held_back_s() > 0.0 && held_s >= rt.max_held_back_s()) {
+        exit_held_back(dds::TopicTraits<T>::kName, held_s, rt.max_held_back_s());
+      }
       if (attempt == 1 || attempt % 16 == 0) {
         spdlog::warn("{}: a reader holds the writer back (attempt {}), retrying", dds::TopicTraits<T>::kName, attempt);
       }
