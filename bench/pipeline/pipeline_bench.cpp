@@ -182,23 +182,18 @@ int main(int argc, char** argv) {
     if (o.stall_at_s > 0.0 && std::find(services.begin(), services.end(), o.stall_service) == services.end()) {
       throw service::ConfigError("--stall-service: '" + o.stall_service + "' is not run by this stage");
     }
+    // --feature-config, --anomaly-config, --prognostics-config: each service's --config, when given.
+    const std::map<std::string, std::string> service_configs{
+        {"phm-feature", o.feature_config}, {"phm-anomaly", o.anomaly_config}, {"phm-prognostics", o.prognostics_config}};
     std::map<std::string, pid_t> pids;
     for (const std::string& s : services) {
       std::filesystem::create_directories(scratch / s);
       std::vector<std::string> argv{o.bin + "/" + s, "--domain", std::to_string(o.common.domain), "--dds-config",
                                     o.common.dds_config, "--instance", "bench", "--state-dir", (scratch / s).string(),
                                     "--log-level", "warn"};
-      if (s == "phm-feature" && !o.feature_config.empty()) {
+      if (const std::string& c = service_configs.at(s); !c.empty()) {
         argv.push_back("--config");
-        argv.push_back(o.feature_config);
-      }
-      if (s == "phm-anomaly" && !o.anomaly_config.empty()) {
-        argv.push_back("--config");
-        argv.push_back(o.anomaly_config);
-      }
-      if (s == "phm-prognostics" && !o.prognostics_config.empty()) {
-        argv.push_back("--config");
-        argv.push_back(o.prognostics_config);
+        argv.push_back(c);
       }
       pids[s] = spawn(argv, (scratch / (s + ".log")).string());
     }
@@ -365,9 +360,9 @@ int main(int argc, char** argv) {
     j["window_bytes"] = 9 * samples * sizeof(float);
     j["offered_rate"] = o.rate;
     j["writers"] = o.writers;
-    if (!o.feature_config.empty()) j["feature_config"] = o.feature_config;
-    if (!o.prognostics_config.empty()) j["prognostics_config"] = o.prognostics_config;
-    if (!o.anomaly_config.empty()) j["anomaly_config"] = o.anomaly_config;
+    for (const auto& [s, c] : service_configs) {
+      if (!c.empty()) j[s.substr(4) + "_config"] = c;  // feature_config, anomaly_config, prognostics_config
+    }
     if (o.stall_at_s > 0.0) j["stall"] = {{"service", o.stall_service}, {"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
     // The whole chain: every window through every stage, from the first write to the last output.

@@ -84,7 +84,8 @@ Prognoser::Prognoser(const PrognoserConfig& config)
 void Prognoser::reset() { *this = Prognoser(config_); }
 
 HistoryResult Prognoser::initialize(std::span<const FeatureSample> history, unsigned threads) {
-  if (threads >= 2 || has_history_table(config_)) return initialize_from_stream(history, threads >= 2);
+  std::shared_ptr<const detail::VariateTable> table = history_table(config_);
+  if (threads >= 2 || table != nullptr) return initialize_from_stream(history, threads >= 2, std::move(table));
   reset();
   HistoryResult out;
   for (const FeatureSample& s : history) {

@@ -158,11 +158,12 @@ void Prognoser::prepare_history_start(const PrognoserConfig& config, std::size_t
   TableCache::instance().prepare(config.filter.seed, history_start_chunks(config, history_size));
 }
 
-bool Prognoser::has_history_table(const PrognoserConfig& config) {
-  return TableCache::instance().find(config.filter.seed) != nullptr;
+std::shared_ptr<const detail::VariateTable> Prognoser::history_table(const PrognoserConfig& config) {
+  return TableCache::instance().find(config.filter.seed);
 }
 
-HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> history, bool helper_wanted) {
+HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> history, bool helper_wanted,
+                                                std::shared_ptr<const detail::VariateTable> table) {
   reset();
   const std::size_t n = history.size();
   std::vector<FilterCall> calls(n);
@@ -186,7 +187,7 @@ HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> h
   const bool with_helper = helper != nullptr && helper->try_reserve();
   std::optional<detail::VariateStream> own_stream;  // without the helper: the caller produces everything
   detail::VariateStream& stream = with_helper ? helper->stream() : own_stream.emplace(kChunksAhead);
-  stream.reset(filter_.engine(), TableCache::instance().find(config_.filter.seed));
+  stream.reset(filter_.engine(), std::move(table));
 
   // The helper: variates while the caller tunes the model up to the filter's start (nothing to overlap
   // with before it); from the start on, the chain kept kModelAhead samples ahead of the filter and

@@ -25,12 +25,17 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 
 namespace phm::prognostics {
+
+namespace detail {
+class VariateTable;  // variate_stream.hpp (internal)
+}  // namespace detail
 
 enum class RejectReason {
   kNone,
@@ -154,10 +159,12 @@ class Prognoser {
   };
   // observe() without the filter: validation, window, model tuning (Eq. 24); the filter's part in `call`.
   StepResult advance_model(double flight_hours, double feature, FilterCall& call);
-  // initialize() with the filter's variates from a VariateStream (the table's first, when there is one):
+  // initialize() with the filter's variates from a VariateStream (`table`'s first, when there is one):
   // with the process's helper thread when `helper`, else on the caller alone.
-  HistoryResult initialize_from_stream(std::span<const FeatureSample> history, bool helper);
-  [[nodiscard]] static bool has_history_table(const PrognoserConfig& config);
+  HistoryResult initialize_from_stream(std::span<const FeatureSample> history, bool helper,
+                                       std::shared_ptr<const detail::VariateTable> table);
+  // The table prepare_history_start() made for this seed, or null.
+  [[nodiscard]] static std::shared_ptr<const detail::VariateTable> history_table(const PrognoserConfig& config);
   void push_window(double t_h, double y);
   void refit();
 
