@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 namespace phm::service {
@@ -27,11 +28,27 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
   app.add_option("--max-held-back", options.max_held_back_s,
                  "seconds an output may stay held back by a reader before the service exits 75 to be restarted (0: never)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-unacked-kib", options.max_unacked_kib,
+                 "KiB of unacknowledged samples a writer may hold before a write waits (0: Cyclone's adaptive default)")
+      ->check(CLI::Range(0u, 4194304u));
+}
+
+std::string service_dds_config(const CommonOptions& options) {
+  std::string base = options.dds_config;
+  if (base.empty()) {
+    if (const char* env = std::getenv("CYCLONEDDS_URI")) base = env;
+  }
+  if (options.max_unacked_kib == 0) return base;
+  const std::string kib = std::to_string(options.max_unacked_kib) + "KiB";
+  const std::string fragment = "<Internal><Watermarks><WhcHigh>" + kib + "</WhcHigh><WhcHighInit>" + kib +
+                               "</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>";
+  return base.empty() ? fragment : base + "," + fragment;
 }
 
 void exit_held_back(const char* topic, double held_s, double limit_s) {
   spdlog::critical("{}: a reader has held the writer back for {:.1f} s (--max-held-back {:.1f} s): exiting {} to be "
-                   "restarted. A full bounded reader of this process stops Cyclone's receive thread, and with it the "
+                   "restarted. A consumer lags by more than the writer's history (--max-unacked-kib), and a full "
+                   "bounded reader of this process stops Cyclone's receive thread, and with it the "
                    "acknowledgements this writer waits for (docs/reliability.md)",
                    topic, held_s, limit_s, kExitHeldBack);
   spdlog::shutdown();
@@ -145,7 +162,7 @@ ServiceRuntime::ServiceRuntime(std::string service, const CommonOptions& options
       instance_(options.instance.empty() ? host_name() : options.instance),
       options_(options),
       signals_(signals),
-      participant_(options.domain, options.dds_config),
+      participant_(options.domain, service_dds_config(options)),
       status_topic_(participant_),
       status_writer_(participant_, status_topic_),
       stop_guard_(participant_),

@@ -6,7 +6,7 @@
 // one transaction per batch: the SQLite commit and its WAL checkpoints stay off the loop. A restarted
 // service continues exactly where it stopped (what was published but not yet recorded is re-delivered
 // by the transient-local replay and republished identically) and a replayed feature is not counted
-// twice. The feature reader can be bounded (max_queued_samples, off by default: see the option).
+// twice. The feature reader is bounded (max_queued_samples, 1024).
 #pragma once
 
 #include "phm/anomaly/detector.hpp"
@@ -28,10 +28,11 @@ struct AnomalyNodeConfig {
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
   // Resource limit of the phm_feature reader: samples received and not yet taken, at most; a full reliable
-  // reader does not acknowledge the next sample (back-pressure). 0: unlimited, the default: with a
-  // bound of 1024, the 200-actuator chain of bench/pipeline stopped for good part-way (Cyclone 0.10:
-  // phm-feature's writer held back for ever, the readers idle; docs/performance.md, "Pipeline").
-  int32_t max_queued_samples = 0;
+  // reader does not acknowledge the next sample (back-pressure, up to the writers upstream). 0:
+  // unlimited. Safe with Cyclone 0.10 only because no writer of the chain waits for acknowledgements
+  // while its consumers are merely slow (service_dds_config, --max-unacked-kib; docs/reliability.md,
+  // "Bounded readers"): before that, this bound made the 200-actuator chain of bench/pipeline stop.
+  int32_t max_queued_samples = 1024;
   // Processed test ids handed to the state writer and not yet committed, at most (then the loop
   // waits): well below the feature topic's replay depth (1024 per actuator, topics.hpp).
   std::size_t max_uncommitted = 256;

@@ -9,7 +9,7 @@
 // SQLite commit and its periodic WAL checkpoint (fdatasync) stay off the path from a status to its
 // estimate. A restarted service continues the same output sequence: what was published but not yet
 // recorded is re-delivered by the inputs' transient-local replay and republished identically.
-// Both readers can be bounded (max_queued_samples, off by default: see the option).
+// Both readers are bounded (max_queued_samples, 1024).
 #pragma once
 
 #include "phm/common/service.hpp"
@@ -41,10 +41,11 @@ struct PrognosticsNodeConfig {
   std::string state_dir;
   std::vector<std::string> allowed_actuators;  // empty: any printable id
   // Resource limit of each reader (phm_feature, phm_anomaly): samples received and not yet taken, at most; a full reliable
-  // reader does not acknowledge the next sample (back-pressure). 0: unlimited, the default: with a
-  // bound of 1024, the 200-actuator chain of bench/pipeline stopped for good part-way (Cyclone 0.10:
-  // phm-feature's writer held back for ever, the readers idle; docs/performance.md, "Pipeline").
-  int32_t max_queued_samples = 0;
+  // reader does not acknowledge the next sample (back-pressure, up to the writers upstream). 0:
+  // unlimited. Safe with Cyclone 0.10 only because no writer of the chain waits for acknowledgements
+  // while its consumers are merely slow (service_dds_config, --max-unacked-kib; docs/reliability.md,
+  // "Bounded readers"): before that, this bound made the 200-actuator chain of bench/pipeline stop.
+  int32_t max_queued_samples = 1024;
   // Processed test ids handed to the state writer and not yet committed, at most (then the loop
   // waits): bounded well below the inputs' replay depth (1024 per actuator, topics.hpp).
   std::size_t max_uncommitted = 256;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
 
@@ -123,6 +124,37 @@ TEST(DdsLayer, ErrorPathsThrowAndLeakNothing) {
   const auto fired = ws.wait(std::chrono::seconds(5));
   ASSERT_EQ(fired.size(), 1u);
   EXPECT_EQ(fired[0], 42);
+}
+
+TEST(ServiceDdsConfig, AppendsAFixedWriterHistoryThatCycloneAccepts) {
+  const std::string fragment16 =
+      "<Internal><Watermarks><WhcHigh>16384KiB</WhcHigh><WhcHighInit>16384KiB</WhcHighInit>"
+      "<WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>";
+  service::CommonOptions o;
+  o.dds_config = loopback();
+  const std::string c = service::service_dds_config(o);
+  EXPECT_EQ(c, loopback() + "," + fragment16);
+  // Cyclone parses the whole (an unknown element or a bad size would refuse the domain).
+  const dds_entity_t d = dds_create_domain(kDomain - 2, c.c_str());
+  EXPECT_GT(d, 0) << dds_strretcode(d);
+  if (d > 0) dds_delete(d);
+  o.max_unacked_kib = 0;  // Cyclone's default: the configuration as given
+  EXPECT_EQ(service::service_dds_config(o), loopback());
+  // Without --dds-config, CYCLONEDDS_URI is the base.
+  o.dds_config.clear();
+  o.max_unacked_kib = 64;
+  const char* saved = std::getenv("CYCLONEDDS_URI");
+  const std::string saved_value = saved ? saved : "";
+  ::setenv("CYCLONEDDS_URI", "file://elsewhere.xml", 1);
+  EXPECT_EQ(service::service_dds_config(o),
+            "file://elsewhere.xml,<Internal><Watermarks><WhcHigh>64KiB</WhcHigh><WhcHighInit>64KiB</WhcHighInit>"
+            "<WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>");
+  ::unsetenv("CYCLONEDDS_URI");
+  o.max_unacked_kib = 16384;
+  EXPECT_EQ(service::service_dds_config(o), fragment16);
+  o.max_unacked_kib = 0;
+  EXPECT_EQ(service::service_dds_config(o), "");
+  if (saved) ::setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
 }
 
 TEST(IdlUtil, BoundedStringsRefuseWhatDoesNotFit) {

@@ -12,7 +12,6 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <numbers>
 #include <set>
 #include <thread>
 
@@ -21,55 +20,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// The owned data of one window; to_sample() lends it to a phm_PhaseCurrentWindow for one write.
-struct Window {
-  std::string actuator = "ema_it1";
-  uint64_t test_id = 0;
-  double flight_hours = 0.0;
-  double sample_rate_hz = 10000.0;
-  phm_ActuatorRole role = phm_ROLE_MONITORED;
-  std::vector<float> i[3], v[3], ihat[3];
-
-  phm_PhaseCurrentWindow to_sample() const {
-    phm_PhaseCurrentWindow s{};
-    idl::set_string(s.actuator_id, actuator);
-    idl::set_string(s.surface_id, "aileron_it");
-    s.test_id = test_id;
-    s.flight_hours = flight_hours;
-    s.sample_rate_hz = sample_rate_hz;
-    s.role = role;
-    idl::borrow_sequence(s.i_a, i[0]);
-    idl::borrow_sequence(s.i_b, i[1]);
-    idl::borrow_sequence(s.i_c, i[2]);
-    idl::borrow_sequence(s.v_a, v[0]);
-    idl::borrow_sequence(s.v_b, v[1]);
-    idl::borrow_sequence(s.v_c, v[2]);
-    idl::borrow_sequence(s.ihat_a, ihat[0]);
-    idl::borrow_sequence(s.ihat_b, ihat[1]);
-    idl::borrow_sequence(s.ihat_c, ihat[2]);
-    return s;
-  }
-};
-
-// A balanced three-phase window at 200 Hz (5 cycles in 250 samples at 10 kHz), phase a scaled by
-// `imbalance`, with voltages and theoretical currents of the same length.
-Window valid_window(uint64_t test_id, std::size_t n = 250, double imbalance = 1.02) {
-  Window w;
-  w.test_id = test_id;
-  w.flight_hours = 1.5 * static_cast<double>(test_id);
-  for (std::size_t p = 0; p < 3; ++p) {
-    const double phase = -2.0 * std::numbers::pi * static_cast<double>(p) / 3.0;
-    const double amp = p == 0 ? 8.0 * imbalance : 8.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double t = static_cast<double>(k) / w.sample_rate_hz;
-      const double arg = 2.0 * std::numbers::pi * 200.0 * t + phase;
-      w.i[p].push_back(static_cast<float>(amp * std::cos(arg)));
-      w.v[p].push_back(static_cast<float>(40.0 * std::cos(arg + 0.3)));
-      w.ihat[p].push_back(static_cast<float>(8.0 * std::cos(arg)));
-    }
-  }
-  return w;
-}
+using Window = TestWindow;
 
 // The newest ServiceStatus of phm-feature/<instance> seen so far that satisfies `pred`.
 bool wait_status(dds::Subscription<phm_ServiceStatus>& sub, const TestBus& bus, const std::string& instance,

@@ -1,12 +1,16 @@
 // harness.cpp: see harness.hpp.
 #include "harness.hpp"
 
+#include "phm/common/idl_util.hpp"
+
 #include <signal.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 #include <sstream>
 #include <thread>
 
@@ -47,6 +51,44 @@ ChildProcess& TestBus::start(const std::string& executable, std::vector<std::str
   argv.insert(argv.end(), args.begin(), args.end());
   children_.emplace_back(executable, std::move(argv), dir_);
   return children_.back();
+}
+
+phm_PhaseCurrentWindow TestWindow::to_sample() const {
+  phm_PhaseCurrentWindow s{};
+  idl::set_string(s.actuator_id, actuator);
+  idl::set_string(s.surface_id, "aileron_it");
+  s.test_id = test_id;
+  s.flight_hours = flight_hours;
+  s.sample_rate_hz = sample_rate_hz;
+  s.role = role;
+  idl::borrow_sequence(s.i_a, i[0]);
+  idl::borrow_sequence(s.i_b, i[1]);
+  idl::borrow_sequence(s.i_c, i[2]);
+  idl::borrow_sequence(s.v_a, v[0]);
+  idl::borrow_sequence(s.v_b, v[1]);
+  idl::borrow_sequence(s.v_c, v[2]);
+  idl::borrow_sequence(s.ihat_a, ihat[0]);
+  idl::borrow_sequence(s.ihat_b, ihat[1]);
+  idl::borrow_sequence(s.ihat_c, ihat[2]);
+  return s;
+}
+
+TestWindow valid_window(uint64_t test_id, std::size_t n, double imbalance) {
+  TestWindow w;
+  w.test_id = test_id;
+  w.flight_hours = 1.5 * static_cast<double>(test_id);
+  for (std::size_t p = 0; p < 3; ++p) {
+    const double phase = -2.0 * std::numbers::pi * static_cast<double>(p) / 3.0;
+    const double amp = p == 0 ? 8.0 * imbalance : 8.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = static_cast<double>(k) / w.sample_rate_hz;
+      const double arg = 2.0 * std::numbers::pi * 200.0 * t + phase;
+      w.i[p].push_back(static_cast<float>(amp * std::cos(arg)));
+      w.v[p].push_back(static_cast<float>(40.0 * std::cos(arg + 0.3)));
+      w.ihat[p].push_back(static_cast<float>(8.0 * std::cos(arg)));
+    }
+  }
+  return w;
 }
 
 void dump_logs_on_failure(TestBus& bus) {

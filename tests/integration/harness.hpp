@@ -99,6 +99,23 @@ std::map<std::string, uint64_t> newest_per_key(dds::Subscription<T>& sub, const 
   return newest;
 }
 
+// The owned data of one acquisition window; to_sample() lends it to a phm_PhaseCurrentWindow for one
+// write.
+struct TestWindow {
+  std::string actuator = "ema_it1";
+  uint64_t test_id = 0;
+  double flight_hours = 0.0;
+  double sample_rate_hz = 10000.0;
+  phm_ActuatorRole role = phm_ROLE_MONITORED;
+  std::vector<float> i[3], v[3], ihat[3];
+
+  phm_PhaseCurrentWindow to_sample() const;
+};
+
+// A balanced three-phase window at 200 Hz (5 cycles in 250 samples at 10 kHz), phase a scaled by
+// `imbalance`, with voltages and theoretical currents of the same length.
+TestWindow valid_window(uint64_t test_id, std::size_t n = 250, double imbalance = 1.02);
+
 // Prints every child's log when the current test has failed.
 void dump_logs_on_failure(TestBus& bus);
 

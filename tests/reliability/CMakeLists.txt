@@ -2,6 +2,7 @@
 # tests/integration/ (phm_it_harness). DDS domains 70-79 are this folder's.
 #   it_bad_input  phm-inject against phm-feature, phm-anomaly and phm-prognostics on loopback
 #   it_two_hosts  simulators and services in two network namespaces, link down mid-run (root only)
+#   it_held_back  a consumer stopped mid-stream: phm-feature's writer does not wait for it
 function(phm_add_reliability_test name domain timeout)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE phm_it_harness GTest::gtest_main)
@@ -14,3 +15,5 @@ phm_add_reliability_test(it_bad_input 70 180 bad_input_test.cpp)
 add_dependencies(it_bad_input phm-feature phm-anomaly phm-prognostics phm-inject)
 phm_add_reliability_test(it_two_hosts 71 180 two_hosts_test.cpp)
 add_dependencies(it_two_hosts phm-feature phm-anomaly phm-prognostics phm-ema-sim phm-sequencer phm-probe)
+phm_add_reliability_test(it_held_back 72 180 held_back_test.cpp)
+add_dependencies(it_held_back phm-feature phm-anomaly)

@@ -7,7 +7,8 @@
 //    rejected exactly the malformed samples the class holds for it (table below), published exactly
 //    what the good samples give, and is still ACTIVE;
 //  - the over-long strings never reach a service (the IDL bound discards them in the reader);
-//  - a 10 s flood of windows at full rate: everything is processed, memory within the stated bound;
+//  - a 10 s flood of every input topic at full rate: everything is processed, memory within a bound
+//    that does not depend on how much was sent;
 //  - afterwards a good window, feature and detection are still processed (a feature, statuses, RULs).
 #include "../integration/harness.hpp"
 
@@ -176,27 +177,33 @@ TEST_F(BadInput, EveryClassIsCountedAndTheServicesStayUpWithBoundedMemory) {
     ASSERT_TRUE(p->running()) << name << " died";
     before[name] = memory_of(p->pid());
   }
-  // The flood: acquisition windows (5000 samples a channel, 180 kB) at full rate for 10 s.
+  // The flood: acquisition windows (5000 samples a channel, 180 kB), features and statuses, each topic
+  // from its own thread at full rate for 10 s.
   const nlohmann::json flood =
-      inject({"--classes", "flood,good_after", "--flood-s", "10", "--flood-topics", "phm_phase_currents",
-              "--first-test-id", "100"},
+      inject({"--classes", "flood,good_after", "--flood-s", "10", "--flood-topics",
+              "phm_phase_currents,phm_feature,phm_anomaly", "--first-test-id", "100"},
              "flood");
   check(flood);
   ASSERT_EQ(flood.at("classes").size(), 2u);
-  const uint64_t windows = flood.at("classes").at(0).at("sent").at("phm_phase_currents").at("good").get<uint64_t>();
-  EXPECT_GT(windows, 100u) << "the flood did not flood";
-  // The bound: a service holds each queued sample once, so its peak can exceed the peak before the
-  // flood by at most every flood sample it received held at once (a 180 kB window; a feature or status
-  // in phm-anomaly and phm-prognostics with Cyclone's per-sample overhead, < 1 kB), plus 64 MB of
-  // allocator and transport slack. A copy kept per sample, or a sample kept after processing, breaks it.
-  constexpr uint64_t kWindowKb = 180, kSmallKb = 1, kSlackKb = 64 * 1024;
+  const auto& fsent = flood.at("classes").at(0).at("sent");
+  EXPECT_GT(fsent.at("phm_phase_currents").at("good").get<uint64_t>(), 100u) << "the flood did not flood";
+  EXPECT_GT(fsent.at("phm_feature").at("good").get<uint64_t>(), 1000u) << "the flood did not flood";
+  EXPECT_GT(fsent.at("phm_anomaly").at("good").get<uint64_t>(), 1000u) << "the flood did not flood";
+  // The bound does not grow with what the flood sent: every reader is bounded (phm-feature's windows
+  // 64 x 180 kB; phm-anomaly's features and phm-prognostics' features and statuses 1024 each, < 1 kB a
+  // sample with Cyclone's overhead), so a service's peak can exceed its peak before the flood by its
+  // full readers, its writers' history of unacknowledged samples (16 MiB, --max-unacked-kib) and 64 MB
+  // of allocator and transport slack. An unbounded reader breaks it: phm-prognostics then held the
+  // backlog, 238 MB after such a flood (docs/reliability.md).
+  constexpr uint64_t kWriterKb = 16 * 1024, kSlackKb = 64 * 1024;
+  const std::map<std::string, uint64_t> readers_kb{
+      {"phm-feature", 64 * 180}, {"phm-anomaly", 1024}, {"phm-prognostics", 2 * 1024}};
   const auto& fobs = flood.at("classes").at(0).at("observed");
   for (const auto& [name, p] : services) {
     ASSERT_TRUE(p->running()) << name << " died in the flood";
     const Mem after = memory_of(p->pid());
     const uint64_t received = fobs.at(name).at("received").get<uint64_t>();
-    const uint64_t per = name == "phm-feature" ? kWindowKb : kSmallKb;
-    const uint64_t bound = before[name].hwm_kb + received * per + kSlackKb;
+    const uint64_t bound = before[name].hwm_kb + readers_kb.at(name) + kWriterKb + kSlackKb;
     std::cout << name << ": VmHWM " << before[name].hwm_kb << " kB before the flood, " << after.hwm_kb
               << " kB after (bound " << bound << " kB, " << received << " samples received); VmRSS "
               << after.rss_kb << " kB\n";

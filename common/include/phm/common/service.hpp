@@ -52,6 +52,10 @@ struct CommonOptions {
   // How long an output may stay held back by a reader before the service exits kExitHeldBack so that
   // its supervisor restarts it (publish_output); 0: wait for ever.
   double max_held_back_s = 120.0;
+  // KiB of unacknowledged samples each DDS writer of the process may hold before a write waits
+  // (Cyclone's Internal/Watermarks/WhcHigh, fixed, not adaptive); 0: Cyclone's own adaptive default
+  // (30 kB, grown by each wait up to 500 kB). See service_dds_config.
+  uint32_t max_unacked_kib = 16384;
 };
 
 void add_common_options(CLI::App& app, CommonOptions& options);
@@ -65,6 +69,17 @@ void add_common_options(CLI::App& app, CommonOptions& options);
     const int cli_rc = (app).exit(e);                                    \
     return cli_rc == 0 ? 0 : ::phm::service::kExitConfig;                \
   }
+
+// The Cyclone configuration the process's domain is created with: --dds-config (or CYCLONEDDS_URI)
+// followed by a fragment that sets every writer's history of unacknowledged samples to
+// max_unacked_kib, fixed. With Cyclone 0.10 a write that waits for acknowledgements while a bounded
+// reader of the same process is full never ends: that reader stops the receive thread, which is the
+// thread that would process the acknowledgements (docs/reliability.md, "Bounded readers"). Cyclone's
+// default high-water mark starts at 30 kB (about 300 features) and grows only by waiting, up to 500 kB;
+// a writer that may hold 16 MiB does not wait while its consumers are merely slower than it for a
+// while, so the loop keeps taking its input and the receive thread keeps running. Memory stays bounded
+// by that figure. Empty when there is nothing to set (no configuration and max_unacked_kib 0).
+std::string service_dds_config(const CommonOptions& options);
 
 // Reads the JSON configuration file named by --config (an empty object when none). The key
 // "dds_config" in it is honoured when --dds-config was not given. Throws ConfigError.
@@ -204,10 +219,12 @@ class ServiceRuntime {
 // reached, e.g. a link down) and gives up after the writer's max_blocking_time with a time-out. The output must not be lost and the service must not die
 // of a slow consumer, so a time-out is retried until the reader makes room (or goes away), with the
 // heartbeat and the systemd watchdog kept up meanwhile; only a stopping service gives up (rethrows).
+// The writer waits only once a consumer lags by more than --max-unacked-kib (service_dds_config).
 // A hold-back longer than max_held_back_s (--max-held-back) ends the process for a restart: with
 // Cyclone 0.10 a full bounded reader of this same process stops its receive thread, and with it the
-// acknowledgements this write waits for, so that wait would never end (docs/reliability.md, "What stays
-// unbounded"). A restart recovers: the inputs are re-delivered, the outputs republished identically.
+// acknowledgements this write waits for, so that wait would never end (docs/reliability.md, "Bounded
+// readers, and why the writers do not wait"). A restart recovers: the inputs are re-delivered, the
+// outputs republished identically.
 template <typename T>
 void publish_output(ServiceRuntime& rt, dds::Publisher<T>& pub, const T& sample) {
   const auto first = std::chrono::steady_clock::now();
