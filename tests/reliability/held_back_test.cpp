@@ -10,8 +10,9 @@
 //    write waits for phm-anomaly, its window reader fills, and Cyclone 0.10's receive thread stops
 //    inside the delivery to that full reader, so the acknowledgements phm-anomaly sends once continued
 //    are never processed. phm-feature stays held back until --max-held-back and exits 75 for a restart
-//    (docs/reliability.md, "Bounded readers"). Cyclone's own adaptive default (30 kB, grown by each
-//    2 s wait towards 500 kB) ends the same way once grown; the flood of all inputs reached it.
+//    (docs/reliability.md, "Bounded readers"). Cyclone's own adaptive default (30 kB, grown towards
+//    500 kB when a write finds it reached) ends the same way once grown; the flood of all inputs
+//    reached it.
 //    This second test fails if that deadlock ever stops happening (a Cyclone that handles
 //    acknowledgements apart from delivery): then the first test's setting is no longer needed.
 #include "../integration/harness.hpp"

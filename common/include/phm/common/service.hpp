@@ -54,7 +54,7 @@ struct CommonOptions {
   double max_held_back_s = 120.0;
   // KiB of unacknowledged samples each DDS writer of the process may hold before a write waits
   // (Cyclone's Internal/Watermarks/WhcHigh, fixed, not adaptive); 0: Cyclone's own adaptive default
-  // (30 kB, grown by each wait up to 500 kB). See service_dds_config.
+  // (30 kB, grown when a write finds it reached, up to 500 kB). See service_dds_config.
   uint32_t max_unacked_kib = 16384;
 };
 
@@ -75,7 +75,8 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 // max_unacked_kib, fixed. With Cyclone 0.10 a write that waits for acknowledgements while a bounded
 // reader of the same process is full never ends: that reader stops the receive thread, which is the
 // thread that would process the acknowledgements (docs/reliability.md, "Bounded readers"). Cyclone's
-// default high-water mark starts at 30 kB (about 300 features) and grows only by waiting, up to 500 kB;
+// default high-water mark starts at 30 kB (about 300 features) and grows only when a write finds it
+// reached (a write that still finds it reached waits), up to 500 kB;
 // a writer that may hold 16 MiB does not wait while its consumers are merely slower than it for a
 // while, so the loop keeps taking its input and the receive thread keeps running. Memory stays bounded
 // by that figure. Empty when there is nothing to set (no configuration and max_unacked_kib 0).
