@@ -35,8 +35,11 @@ std::filesystem::path make_scratch_dir() {
 }
 }  // namespace
 
-TestBus::TestBus()
-    : domain_(test_domain()), dir_(make_scratch_dir()), participant_(domain_, dds_config_uri()) {}
+TestBus::TestBus(std::string dds_config)
+    : domain_(test_domain()),
+      dds_config_(std::move(dds_config)),
+      dir_(make_scratch_dir()),
+      participant_(domain_, dds_config_) {}
 
 TestBus::~TestBus() {
   dump_logs_on_failure(*this);
@@ -47,10 +50,23 @@ TestBus::~TestBus() {
 
 ChildProcess& TestBus::start(const std::string& executable, std::vector<std::string> args) {
   std::vector<std::string> argv{(bin_dir() / executable).string(), "--domain", std::to_string(domain_),
-                                "--dds-config", dds_config_uri()};
+                                "--dds-config", dds_config_};
   argv.insert(argv.end(), args.begin(), args.end());
   children_.emplace_back(executable, std::move(argv), dir_);
   return children_.back();
+}
+
+std::set<std::string> active_services(dds::Subscription<phm_ServiceStatus>& sub, const std::string& instance,
+                                      std::size_t count, std::chrono::milliseconds timeout,
+                                      const dds::Participant& participant) {
+  std::set<std::string> active;
+  collect<phm_ServiceStatus>(sub, timeout, [&](const std::vector<nlohmann::json>& got) {
+    for (const auto& j : got) {
+      if (j.at("instance") == instance && j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("service"));
+    }
+    return active.size() >= count;
+  }, participant);
+  return active;
 }
 
 phm_PhaseCurrentWindow TestWindow::to_sample() const {

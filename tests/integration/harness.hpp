@@ -23,6 +23,7 @@
 #include <map>
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,9 @@ using ChildProcess = process::ChildProcess;
 
 class TestBus {
  public:
-  TestBus();
+  // `dds_config`: the Cyclone configuration of this process's participant and of every child started
+  // here (the loopback one, or it with a fragment appended).
+  explicit TestBus(std::string dds_config = dds_config_uri());
   ~TestBus();
   uint32_t domain() const { return domain_; }
   const dds::Participant& participant() const { return participant_; }
@@ -51,6 +54,7 @@ class TestBus {
 
  private:
   uint32_t domain_;
+  std::string dds_config_;
   std::filesystem::path dir_;
   dds::Participant participant_;
   std::deque<ChildProcess> children_;  // deque: references from start() stay valid
@@ -80,6 +84,12 @@ std::vector<nlohmann::json> collect_n(dds::Subscription<T>& sub, std::size_t n, 
                                       const dds::Participant& participant) {
   return collect<T>(sub, timeout, [n](const auto& v) { return v.size() >= n; }, participant);
 }
+
+// Reads ServiceStatus until `count` services of `instance` are ACTIVE or the timeout passes; returns
+// the names of those seen ACTIVE.
+std::set<std::string> active_services(dds::Subscription<phm_ServiceStatus>& sub, const std::string& instance,
+                                      std::size_t count, std::chrono::milliseconds timeout,
+                                      const dds::Participant& participant);
 
 // A late joiner's view: reads (as a dashboard with KEEP_LAST 1 does) until every key in `keys` has
 // reached `last_test_id` or the timeout passes; returns the newest test id seen per key.

@@ -77,14 +77,7 @@ class BadInput : public ::testing::Test {
       services[exe] = &bus.start(exe, {"--instance", "bad", "--config", config.string(), "--heartbeat", "0.1",
                                        "--state-dir", state.string(), "--log-level", "warn"});
     }
-    std::set<std::string> active;
-    collect<phm_ServiceStatus>(status, 20s, [&](const std::vector<nlohmann::json>& got) {
-      for (const auto& j : got) {
-        if (j.at("instance") == "bad" && j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("service"));
-      }
-      return active.size() == 3;
-    }, bus.participant());
-    ASSERT_EQ(active.size(), 3u) << "not every service became active";
+    ASSERT_EQ(active_services(status, "bad", 3, 20s, bus.participant()).size(), 3u) << "not every service became active";
   }
 
   // Runs phm-inject to the end; returns its report.

@@ -1,8 +1,8 @@
 // held_back_test.cpp: issue 9, a consumer that stops acknowledging for a while. phm-feature (its window
 // reader bounded, as by default) and phm-anomaly run as real processes on loopback DDS. phm-anomaly is
-// stopped with SIGSTOP (its participant lease is 60 s here, so it stays matched, as a consumer starved
-// of CPU or paused would) while this process publishes kWindows small windows as fast as phm-feature
-// takes them; then it is continued.
+// stopped with SIGSTOP while this process publishes kWindows small windows as fast as phm-feature takes
+// them, then continued. Every participant's lease is 60 s here, so everyone stays matched, as with a
+// consumer starved of CPU for a while.
 //  - As shipped (--max-unacked-kib 16384): phm-feature publishes every feature while phm-anomaly is
 //    stopped (this process's own reader gets them all), and once continued phm-anomaly publishes a
 //    status for every one of them. Nothing waits, nothing is lost, nobody exits.
@@ -45,23 +45,9 @@ class HeldBack : public ::testing::Test {
                                 "--state-dir", (bus.dir() / "f").string(), "--log-level", "warn"};
     fa.insert(fa.end(), feature_args.begin(), feature_args.end());
     feature = &bus.start("phm-feature", fa);
-    // phm-anomaly on its own configuration: the bus's, with a lease that outlasts the stop.
-    bus.children().emplace_back(
-        "phm-anomaly",
-        std::vector<std::string>{(bin_dir() / "phm-anomaly").string(), "--domain", std::to_string(bus.domain()),
-                                 "--dds-config", dds_config_uri() + ",<Discovery><LeaseDuration>60s</LeaseDuration></Discovery>",
-                                 "--instance", "hb", "--heartbeat", "0.2", "--state-dir", (bus.dir() / "a").string(),
-                                 "--log-level", "warn"},
-        bus.dir());
-    anomaly = &bus.children().back();
-    std::set<std::string> active;
-    collect<phm_ServiceStatus>(status, 20s, [&](const std::vector<nlohmann::json>& got) {
-      for (const auto& j : got) {
-        if (j.at("instance") == "hb" && j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("service"));
-      }
-      return active.size() == 2;
-    }, bus.participant());
-    ASSERT_EQ(active.size(), 2u) << "not both services became active";
+    anomaly = &bus.start("phm-anomaly", {"--instance", "hb", "--heartbeat", "0.2", "--state-dir",
+                                         (bus.dir() / "a").string(), "--log-level", "warn"});
+    ASSERT_EQ(active_services(status, "hb", 2, 20s, bus.participant()).size(), 2u) << "not both services became active";
     const auto match_deadline = std::chrono::steady_clock::now() + 10s;
     while (windows.writer().matched_readers() < 1 && std::chrono::steady_clock::now() < match_deadline) {
       std::this_thread::sleep_for(10ms);
@@ -96,7 +82,10 @@ class HeldBack : public ::testing::Test {
     dump_logs_on_failure(bus);
   }
 
-  TestBus bus;
+  // Every participant (both services and this process) with a lease that outlasts the stop: with the
+  // loopback config's 2 s, the continued phm-anomaly could declare its peers dead before it reads their
+  // queued announcements, and rematch them (a replay, then samples beyond its depth missing).
+  TestBus bus{dds_config_uri() + ",<Discovery><LeaseDuration>60s</LeaseDuration></Discovery>"};
   dds::Subscription<phm_ServiceStatus> status{bus.participant()};
   dds::Subscription<phm_FeatureSample> features{bus.participant()};
   dds::Subscription<phm_AnomalyStatus> statuses{bus.participant()};

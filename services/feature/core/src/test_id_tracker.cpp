@@ -48,12 +48,7 @@ std::optional<Rejection> TestIdTracker::check_and_accept(std::string_view actuat
 }
 
 void TestIdTracker::restore(std::string_view actuator_id, std::uint64_t test_id) {
-  const auto it = last_.find(actuator_id);
-  if (it == last_.end()) {
-    last_.emplace(std::string(actuator_id), test_id);
-  } else {
-    it->second = test_id;
-  }
+  last_.insert_or_assign(std::string(actuator_id), test_id);
 }
 
 std::string encode_test_id(std::uint64_t test_id) { return std::to_string(test_id); }
