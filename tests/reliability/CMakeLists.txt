@@ -13,6 +13,9 @@ endfunction()
 
 phm_add_reliability_test(it_bad_input 70 180 bad_input_test.cpp)
 add_dependencies(it_bad_input phm-feature phm-anomaly phm-prognostics phm-inject)
+# Its flood of all three topics takes both cores for about 20 s by design: alone, not beside tests whose
+# liveness timeouts (the simulators' 3 s partner timeout) it could trip.
+set_tests_properties(it_bad_input PROPERTIES PROCESSORS 2)
 phm_add_reliability_test(it_two_hosts 71 180 two_hosts_test.cpp)
 add_dependencies(it_two_hosts phm-feature phm-anomaly phm-prognostics phm-ema-sim phm-sequencer phm-probe)
 phm_add_reliability_test(it_held_back 72 180 held_back_test.cpp)
