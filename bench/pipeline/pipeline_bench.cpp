@@ -24,6 +24,8 @@
 //                      [--stall-service phm-prognostics] (another service stalled instead)
 //                      [--writers N]                    (N threads write, each a share of the actuators
 //                                                        with its own DDS writer)
+//                      [--replay-depth 1]               (windows per actuator the bench's writers keep
+//                                                        for late joiners; phm-ema-sim keeps 32)
 //                      [--feature-config FILE]          (phm-feature's --config, e.g. {"workers": 1})
 //                      [--prognostics-config FILE]      (phm-prognostics' --config, e.g. {"history_size": 0})
 //                      [--latency-csv FILE]             (each window: when written, each stage's latency)
@@ -80,6 +82,7 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
 struct ProcStat {
   double cpu_s = 0.0;
   uint64_t hwm_kb = 0;
+  double minor_faults = 0.0;  // page faults served without I/O: mostly first touches of fresh memory
 };
 ProcStat proc_stat(pid_t pid) {
   ProcStat s;
@@ -92,8 +95,9 @@ ProcStat proc_stat(pid_t pid) {
     std::string f;
     std::vector<std::string> fields;
     while (rest >> f) fields.push_back(f);
-    // fields[0] is field 3 (state); utime is field 14, stime 15.
+    // fields[0] is field 3 (state); minflt is field 10, utime 14, stime 15.
     if (fields.size() > 13) {
+      s.minor_faults = std::stod(fields[7]);
       s.cpu_s = (std::stod(fields[11]) + std::stod(fields[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
     }
   }
@@ -123,6 +127,8 @@ struct Options {
   std::string json_file;
   double timeout_s = 300.0;
   std::size_t writers = 1;
+  // The windows' replay history per actuator (the durability service's depth) of the bench's writers.
+  int32_t replay_depth = 1;
   std::string feature_config;  // --config of phm-feature (e.g. {"workers": 1})
   std::string prognostics_config;  // --config of phm-prognostics (e.g. {"history_size": 0})
   std::string anomaly_config;      // --config of phm-anomaly (e.g. {"max_queued_samples": 1024})
@@ -156,6 +162,9 @@ int main(int argc, char** argv) {
   app.add_option("--prognostics-config", o.prognostics_config, "JSON configuration file given to phm-prognostics");
   app.add_option("--anomaly-config", o.anomaly_config, "JSON configuration file given to phm-anomaly");
   app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators, its own DDS writer)")->check(CLI::Range(1, 8));
+  app.add_option("--replay-depth", o.replay_depth,
+                 "windows per actuator the bench's writers keep for late-joining readers (phm-ema-sim keeps 32)")
+      ->check(CLI::Range(1, 1024));
   app.add_option("--stall-at", o.stall_at_s, "stop phm-feature (SIGSTOP) this many s after the first write (0: never)");
   app.add_option("--stall-for", o.stall_for_s, "seconds the service stays stopped");
   app.add_option("--stall-service", o.stall_service, "the service stopped by --stall-at (default phm-feature)");
@@ -200,8 +209,12 @@ int main(int argc, char** argv) {
     dds::Participant p(o.common.domain, o.common.dds_config);
     // One DDS writer per writing thread: threads sharing one writer take its lock in turn (two threads
     // on one writer gave no gain, docs/performance.md); with a writer each they can write in parallel.
+    // Each keeps --replay-depth windows per actuator for late joiners (1: the bench writes only once
+    // every service matched). With phm-ema-sim's 32, one bench writer for 20 actuators holds 640 windows
+    // (115 MB) and each write takes fresh memory from the OS: half the bench's CPU per window
+    // (docs/performance.md, "Pipeline", eighth pass).
     std::vector<std::unique_ptr<dds::Publisher<phm_PhaseCurrentWindow>>> writers;
-    for (std::size_t w = 0; w < o.writers; ++w) writers.push_back(std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p));
+    for (std::size_t w = 0; w < o.writers; ++w) writers.push_back(std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p, dds::qos::stream_writer(o.replay_depth)));
     auto all_writers_matched = [&] {
       for (const auto& w : writers) if (w->writer().matched_readers() < 1) return false;
       return true;
@@ -360,6 +373,7 @@ int main(int argc, char** argv) {
     j["window_bytes"] = 9 * samples * sizeof(float);
     j["offered_rate"] = o.rate;
     j["writers"] = o.writers;
+    j["replay_depth"] = o.replay_depth;
     for (const auto& [s, c] : service_configs) {
       if (!c.empty()) j[s.substr(4) + "_config"] = c;  // feature_config, anomaly_config, prognostics_config
     }
@@ -407,11 +421,13 @@ int main(int argc, char** argv) {
     for (const auto& [s, pid] : pids) {
       j["services"][s] = {{"cpu_s", cpu1[s].cpu_s - cpu0[s].cpu_s},
                           {"cpu_ms_per_window", 1e3 * (cpu1[s].cpu_s - cpu0[s].cpu_s) / static_cast<double>(total)},
+                          {"minor_faults_per_window", (cpu1[s].minor_faults - cpu0[s].minor_faults) / static_cast<double>(total)},
                           {"vm_hwm_kb", cpu1[s].hwm_kb}};
     }
     // The bench itself (its writer threads and its receiving loop), on the same 2 cores.
     j["bench"] = {{"cpu_s", bench1.cpu_s - bench0.cpu_s},
-                  {"cpu_ms_per_window", 1e3 * (bench1.cpu_s - bench0.cpu_s) / static_cast<double>(total)}};
+                  {"cpu_ms_per_window", 1e3 * (bench1.cpu_s - bench0.cpu_s) / static_cast<double>(total)},
+                  {"minor_faults_per_window", (bench1.minor_faults - bench0.minor_faults) / static_cast<double>(total)}};
     if (!o.latency_csv.empty()) {
       // Where in the run the slow windows were (periodic stalls, bursts): one row per window.
       std::ofstream csv(o.latency_csv);

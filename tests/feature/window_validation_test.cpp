@@ -140,6 +140,39 @@ TEST_F(WindowValidation, NaNOrInfinityInAnyChannelIsRejectedWithItsName) {
   }
 }
 
+// The check runs 16 samples, then 4, then one at a time: a bad value is found at every position of a
+// channel whose length is none of those multiples, and the extreme finite values pass.
+TEST_F(WindowValidation, NonFiniteIsFoundAtEveryPositionAndExtremeFiniteValuesPass) {
+  constexpr std::size_t kN = 16 * 3 + 4 + 3;
+  const float extremes[] = {std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                            std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::min(), -0.0f};
+  const std::vector<float> clean(i_.c.begin(), i_.c.begin() + kN);
+  for (std::size_t pos = 0; pos < kN; ++pos) {
+    for (float value : extremes) {
+      std::vector<float> c = clean;
+      c[pos] = value;
+      WindowView w = test::view_of(i_, kFs);
+      w.i_a = w.i_a.first(kN);
+      w.i_b = w.i_b.first(kN);
+      w.i_c = c;
+      EXPECT_FALSE(validate_window(w, {}).has_value()) << value << " at " << pos;
+    }
+    for (float value : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                        -std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::quiet_NaN()}) {
+      std::vector<float> c = clean;
+      c[pos] = value;
+      WindowView w = test::view_of(i_, kFs);
+      w.i_a = w.i_a.first(kN);
+      w.i_b = w.i_b.first(kN);
+      w.i_c = c;
+      const auto r = validate_window(w, {});
+      ASSERT_TRUE(r.has_value()) << value << " at " << pos;
+      EXPECT_EQ(r->reason, RejectionReason::kNonFiniteSample);
+      EXPECT_NE(r->message.find("i_c[" + std::to_string(pos) + "]"), std::string::npos) << r->message;
+    }
+  }
+}
+
 TEST(RejectionReasonNames, EveryReasonHasADistinctSnakeCaseName) {
   std::set<std::string_view> names;
   for (std::size_t k = 0; k < kRejectionReasonCount; ++k) {

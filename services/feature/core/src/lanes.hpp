@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <span>
 
@@ -68,6 +69,39 @@ inline double sum_of_squared_differences(std::span<const float> x, std::span<con
     acc[0] += d * d;
   }
   return total(acc);
+}
+
+// True when no sample is NaN or infinite. A float is not finite exactly when its eight exponent bits
+// are all set (IEEE 754 binary32), which four integer lanes test without a branch per sample; the
+// validation of every received window runs this over its nine channels on the service's loop
+// (std::find_if with std::isfinite there was 9 % of that thread's time, docs/performance.md).
+inline bool all_finite(std::span<const float> x) {
+  typedef int32_t v4i __attribute__((vector_size(16)));
+  constexpr int32_t kExponent = 0x7f800000;
+  const v4i mask = {kExponent, kExponent, kExponent, kExponent};
+  v4i bad = {0, 0, 0, 0};
+  const std::size_t n = x.size();
+  std::size_t k = 0;
+  for (; k + 16 <= n; k += 16) {
+    v4i a, b, c, d;
+    std::memcpy(&a, x.data() + k, sizeof a);
+    std::memcpy(&b, x.data() + k + 4, sizeof b);
+    std::memcpy(&c, x.data() + k + 8, sizeof c);
+    std::memcpy(&d, x.data() + k + 12, sizeof d);
+    bad |= ((a & mask) == mask) | ((b & mask) == mask) | ((c & mask) == mask) | ((d & mask) == mask);
+  }
+  for (; k + 4 <= n; k += 4) {
+    v4i a;
+    std::memcpy(&a, x.data() + k, sizeof a);
+    bad |= (a & mask) == mask;
+  }
+  int32_t tail = 0;
+  for (; k < n; ++k) {
+    int32_t u;
+    std::memcpy(&u, x.data() + k, sizeof u);
+    tail |= (u & kExponent) == kExponent;
+  }
+  return (bad[0] | bad[1] | bad[2] | bad[3] | tail) == 0;
 }
 
 }  // namespace phm::feature::lanes

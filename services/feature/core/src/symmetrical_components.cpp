@@ -21,7 +21,13 @@ using Vec3 = Eigen::Matrix<double, 3, 1>;
 using Mat3 = Eigen::Matrix<double, 3, 3>;
 enum : Eigen::Index { kCos = 0, kSin = 1, kOffset = 2 };
 
-double mean(std::span<const float> x) { return lanes::sum(x) / static_cast<double>(x.size()); }
+// The O(n) reductions are compiled for AVX2 and for the x86-64 baseline, chosen at load time, as
+// project0/project2 below: the same arithmetic per lane either way (lanes.hpp).
+__attribute__((target_clones("avx2", "default"))) double channel_sum(std::span<const float> x) {
+  return lanes::sum(x);
+}
+
+double mean(std::span<const float> x) { return channel_sum(x) / static_cast<double>(x.size()); }
 
 // Normal equations of the model x[k] = A cos(w t) + B sin(w t) + C with the centred index
 // t = k - (n - 1) / 2 (centring keeps the offset column nearly orthogonal to the sine column).
@@ -83,7 +89,7 @@ double explained_energy(std::span<const float> a, std::span<const float> b, std:
 
 // Lag-L autocorrelation of the Clarke space vector of the mean-removed phases:
 // sum_k s[k + L] conj(s[k]), and the energy sum_k |s[k]|^2 of its first n - L samples (four lanes).
-Cplx space_vector_lag(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+__attribute__((target_clones("avx2", "default"))) Cplx space_vector_lag(std::span<const float> a, std::span<const float> b, std::span<const float> c,
                       const double means[3], std::size_t lag, double* energy) {
   using lanes::load4;
   using lanes::v4d;
@@ -474,7 +480,7 @@ std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::s
   assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
   const std::span<const float> x[3] = {a, b, c};
   const double dn = static_cast<double>(a.size());
-  const double sums[3] = {lanes::sum(a), lanes::sum(b), lanes::sum(c)};
+  const double sums[3] = {channel_sum(a), channel_sum(b), channel_sum(c)};
   Moments y{};
   project0(x, 3, omega_rad_per_sample, y);
   return phasors_from(y, sums, dn, omega_rad_per_sample);

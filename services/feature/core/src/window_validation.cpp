@@ -5,6 +5,8 @@
 
 #include "phm/feature/window.hpp"
 
+#include "lanes.hpp"
+
 namespace phm::feature {
 
 std::string_view to_string(RejectionReason reason) {
@@ -41,6 +43,7 @@ bool triple_consistent(std::span<const float> x, std::span<const float> y, std::
 }
 
 std::optional<Rejection> first_non_finite(std::span<const float> x, const char* channel) {
+  if (lanes::all_finite(x)) return std::nullopt;  // the common case, without a branch per sample
   const auto it = std::find_if(x.begin(), x.end(), [](float v) { return !std::isfinite(v); });
   if (it == x.end()) return std::nullopt;
   return reject(RejectionReason::kNonFiniteSample,
