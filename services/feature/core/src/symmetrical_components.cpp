@@ -89,8 +89,9 @@ double explained_energy(std::span<const float> a, std::span<const float> b, std:
 
 // Lag-L autocorrelation of the Clarke space vector of the mean-removed phases:
 // sum_k s[k + L] conj(s[k]), and the energy sum_k |s[k]|^2 of its first n - L samples (four lanes).
-__attribute__((target_clones("avx2", "default"))) Cplx space_vector_lag(std::span<const float> a, std::span<const float> b, std::span<const float> c,
-                      const double means[3], std::size_t lag, double* energy) {
+inline __attribute__((always_inline)) Cplx space_vector_lag_impl(std::span<const float> a, std::span<const float> b,
+                                                                 std::span<const float> c, const double means[3],
+                                                                 std::size_t lag, double* energy) {
   using lanes::load4;
   using lanes::v4d;
   const std::size_t n = a.size();
@@ -123,6 +124,14 @@ __attribute__((target_clones("avx2", "default"))) Cplx space_vector_lag(std::spa
   }
   if (energy != nullptr) *energy = lanes::total(e);
   return Cplx(lanes::total(re), lanes::total(im));
+}
+
+// Compiled for AVX2 and for the x86-64 baseline (the vector code is in the inlined body: a function
+// with the AVX2 target may not pass or return v4d to one without it).
+__attribute__((target_clones("avx2", "default"))) Cplx space_vector_lag(std::span<const float> a, std::span<const float> b,
+                                                                        std::span<const float> c, const double means[3],
+                                                                        std::size_t lag, double* energy) {
+  return space_vector_lag_impl(a, b, c, means, lag, energy);
 }
 
 // Projections of channels x_p on t^m e^{j w t}, m = 0 .. order, t = k - (n - 1) / 2:
