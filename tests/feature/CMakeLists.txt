@@ -42,3 +42,21 @@ add_executable(feature_worker_pool_test worker_pool_test.cpp)
 target_include_directories(feature_worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/services/feature)
 target_link_libraries(feature_worker_pool_test PRIVATE GTest::gtest_main Threads::Threads)
 gtest_discover_tests(feature_worker_pool_test PROPERTIES LABELS feature)
+
+# The features do not depend on the instruction set: the core's sources built for the x86-64 baseline
+# alone against the library that dispatches to AVX2 (feature_isa_identity.sh).
+if(TARGET phm_plant_sim)
+  get_property(_isa_sources GLOBAL PROPERTY PHM_FEATURE_CORE_SOURCES)
+  get_property(_isa_include GLOBAL PROPERTY PHM_FEATURE_CORE_INCLUDE_DIR)
+  add_executable(feature_isa_dump feature_isa_dump.cpp)
+  target_link_libraries(feature_isa_dump PRIVATE phm_feature_core phm_plant_sim)
+  add_executable(feature_isa_dump_baseline feature_isa_dump.cpp ${_isa_sources})
+  target_compile_definitions(feature_isa_dump_baseline PRIVATE PHM_FEATURE_BASELINE_ONLY)
+  target_include_directories(feature_isa_dump_baseline PRIVATE ${_isa_include})
+  target_compile_features(feature_isa_dump_baseline PRIVATE cxx_std_20)
+  target_link_libraries(feature_isa_dump_baseline PRIVATE phm_plant_sim nlohmann_json::nlohmann_json Eigen3::Eigen)
+  add_test(NAME feature_isa_identity
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/feature_isa_identity.sh $<TARGET_FILE:feature_isa_dump>
+                   $<TARGET_FILE:feature_isa_dump_baseline>)
+  set_tests_properties(feature_isa_identity PROPERTIES LABELS feature SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

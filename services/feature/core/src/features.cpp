@@ -16,11 +16,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Eq. 15, accumulated in double so that float extremes cannot overflow. Both reductions are compiled
 // for AVX2 and for the x86-64 baseline, chosen at load time: the same arithmetic per lane (lanes.hpp).
-__attribute__((target_clones("avx2", "default"))) double rms(std::span<const float> x) {
+PHM_FEATURE_CLONES double rms(std::span<const float> x) {
   return std::sqrt(lanes::sum_of_squares(x) / static_cast<double>(x.size()));
 }
 
-__attribute__((target_clones("avx2", "default"))) double rms_difference(std::span<const float> x,
+PHM_FEATURE_CLONES double rms_difference(std::span<const float> x,
                                                                         std::span<const float> y) {
   return std::sqrt(lanes::sum_of_squared_differences(x, y) / static_cast<double>(x.size()));
 }

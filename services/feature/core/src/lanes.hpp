@@ -16,6 +16,16 @@
 // happen, so it is off for the rest of the including (internal) file.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
+// The O(n) loops that take and return v4d are compiled for AVX2 and for the x86-64 baseline, chosen
+// at load time (GCC target_clones). A v4d may not cross from a function with the AVX2 target to one
+// without it: a cloned function calls only always-inline helpers. PHM_FEATURE_BASELINE_ONLY compiles
+// the baseline alone (tests/feature/feature_isa_identity.sh compares both builds' features).
+#ifdef PHM_FEATURE_BASELINE_ONLY
+#define PHM_FEATURE_CLONES
+#else
+#define PHM_FEATURE_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 namespace phm::feature::lanes {
 
 typedef double v4d __attribute__((vector_size(32)));
