@@ -38,10 +38,15 @@ std::string service_dds_config(const CommonOptions& options) {
   if (base.empty()) {
     if (const char* env = std::getenv("CYCLONEDDS_URI")) base = env;
   }
-  if (options.max_unacked_kib == 0) return base;
-  const std::string kib = std::to_string(options.max_unacked_kib) + "KiB";
-  const std::string fragment = "<Internal><Watermarks><WhcHigh>" + kib + "</WhcHigh><WhcHighInit>" + kib +
-                               "</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>";
+  if (options.max_unacked_kib == 0 && !options.write_batch) return base;
+  std::string internal;
+  if (options.max_unacked_kib > 0) {
+    const std::string kib = std::to_string(options.max_unacked_kib) + "KiB";
+    internal += "<Watermarks><WhcHigh>" + kib + "</WhcHigh><WhcHighInit>" + kib +
+                "</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks>";
+  }
+  if (options.write_batch) internal += "<WriteBatch>true</WriteBatch>";
+  const std::string fragment = "<Internal>" + internal + "</Internal>";
   return base.empty() ? fragment : base + "," + fragment;
 }
 

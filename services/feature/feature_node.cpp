@@ -196,9 +196,12 @@ void FeatureNode::on_windows(const phm_PhaseCurrentWindow* const* samples, const
     out.i_pos_a = f.i_pos_a;
     out.neg_seq_ratio = f.neg_seq_ratio;
     out.z_neg_ohm = f.z_neg_ohm;
-    service::publish_output(rt_, features_, out);
+    service::publish_output(rt_, features_, out, /*queued=*/true);
     rt_.count_published();
   }
+  // The batch's features leave together: one datagram for up to about 400 features instead of a send
+  // (a system call and the loopback's delivery) per feature (docs/performance.md, "Pipeline").
+  features_.flush();
   // Publish, then record: a crash in between re-publishes the batch's features after the restart
   // (the anomaly service drops the duplicates by test id); recording first could lose them.
   persist();

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     phm::service::setup_logging("phm-feature", common.log_level);
     auto node_config = phm::feature::FeatureNodeConfig::from_json(config);
     if (!state_dir.empty()) node_config.state_dir = state_dir;
+    common.write_batch = true;  // the features of a batch of windows leave in one send (FeatureNode::on_windows)
     phm::service::ServiceRuntime rt("phm-feature", common, signals);
     phm::feature::FeatureNode node(rt, std::move(node_config));
     rt.ready();

@@ -157,6 +157,21 @@ TEST(ServiceDdsConfig, AppendsAFixedWriterHistoryThatCycloneAccepts) {
   if (saved) ::setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
 }
 
+TEST(ServiceDdsConfig, WriteBatchIsAddedToTheFragmentAndCycloneAcceptsIt) {
+  service::CommonOptions o;
+  o.dds_config = loopback();
+  o.write_batch = true;
+  const std::string c = service::service_dds_config(o);
+  EXPECT_EQ(c, loopback() +
+                   ",<Internal><Watermarks><WhcHigh>16384KiB</WhcHigh><WhcHighInit>16384KiB</WhcHighInit>"
+                   "<WhcAdaptive>false</WhcAdaptive></Watermarks><WriteBatch>true</WriteBatch></Internal>");
+  const dds_entity_t d = dds_create_domain(kDomain - 3, c.c_str());
+  EXPECT_GT(d, 0) << dds_strretcode(d);
+  if (d > 0) dds_delete(d);
+  o.max_unacked_kib = 0;
+  EXPECT_EQ(service::service_dds_config(o), loopback() + ",<Internal><WriteBatch>true</WriteBatch></Internal>");
+}
+
 TEST(IdlUtil, BoundedStringsRefuseWhatDoesNotFit) {
   phm_FeatureSample s{};
   // string<kMaxIdLength = 64>: 64 characters and the terminator.

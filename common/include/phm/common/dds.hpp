@@ -192,7 +192,16 @@ class Writer {
   Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos = TopicTraits<T>::writer_qos())
       : entity_(check(dds_create_writer(participant.handle(), topic.handle(), qos.get(), nullptr),
                       "dds_create_writer")) {}
-  void write(const T& sample) { check(dds_write(entity_.handle(), &sample), "dds_write"); }
+  // Writes and sends. With Cyclone's Internal/WriteBatch on (service_dds_config, CommonOptions::
+  // write_batch) a write only queues its message, so write() sends what is queued at once.
+  void write(const T& sample) {
+    check(dds_write(entity_.handle(), &sample), "dds_write");
+    dds_write_flush(entity_.handle());
+  }
+  // Writes without sending where WriteBatch is on: the messages of several writes go out together,
+  // in as few datagrams as fit, at flush(). Without WriteBatch it is write() (Cyclone sends at once).
+  void write_queued(const T& sample) { check(dds_write(entity_.handle(), &sample), "dds_write"); }
+  void flush() { dds_write_flush(entity_.handle()); }
   // Number of matched readers right now.
   uint32_t matched_readers() const {
     dds_publication_matched_status_t st{};
@@ -357,6 +366,8 @@ class Publisher {
   explicit Publisher(const Participant& participant, const Qos& qos = TopicTraits<T>::writer_qos())
       : topic_(participant), writer_(participant, topic_, qos) {}
   void write(const T& sample) { writer_.write(sample); }
+  void write_queued(const T& sample) { writer_.write_queued(sample); }
+  void flush() { writer_.flush(); }
   Writer<T>& writer() { return writer_; }
 
  private:

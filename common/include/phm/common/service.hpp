@@ -56,6 +56,10 @@ struct CommonOptions {
   // (Cyclone's Internal/Watermarks/WhcHigh, fixed, not adaptive); 0: Cyclone's own adaptive default
   // (30 kB, grown when a write finds it reached, up to 500 kB). See service_dds_config.
   uint32_t max_unacked_kib = 16384;
+  // Cyclone's Internal/WriteBatch: a write queues its message and the writer sends at a flush
+  // (dds::Writer::write flushes; write_queued does not). Set by a service that publishes a batch of
+  // outputs per input batch (phm-feature), not a command-line option.
+  bool write_batch = false;
 };
 
 void add_common_options(CLI::App& app, CommonOptions& options);
@@ -226,12 +230,18 @@ class ServiceRuntime {
 // acknowledgements this write waits for, so that wait would never end (docs/reliability.md, "Bounded
 // readers, and why the writers do not wait"). A restart recovers: the inputs are re-delivered, the
 // outputs republished identically.
+// `queued`: the write does not send (dds::Writer::write_queued); the caller flushes the publisher
+// after its batch of outputs.
 template <typename T>
-void publish_output(ServiceRuntime& rt, dds::Publisher<T>& pub, const T& sample) {
+void publish_output(ServiceRuntime& rt, dds::Publisher<T>& pub, const T& sample, bool queued = false) {
   const auto first = std::chrono::steady_clock::now();
   for (unsigned attempt = 1;; ++attempt) {
     try {
-      pub.write(sample);
+      if (queued) {
+        pub.write_queued(sample);
+      } else {
+        pub.write(sample);
+      }
       return;
     } catch (const dds::DdsError& e) {
       if (e.code() != DDS_RETCODE_TIMEOUT || rt.stopping()) throw;
