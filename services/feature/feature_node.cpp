@@ -14,6 +14,9 @@ namespace {
 // The last accepted test id of each actuator, one row each (decimal text): a batch rewrites the rows of
 // the actuators it touched, whatever the number of actuators tracked.
 constexpr const char* kIdsNs = "feature/last_test_id";
+// Samples per channel up to which a taken window's buffers are kept for the next batch (0.5 s at up to
+// 16 kHz); the plant's windows have 5000.
+constexpr uint32_t kKeptSamples = 8192;
 // The stored form before: every actuator's id in one JSON document, rewritten by every batch (its cost
 // grew with the fleet). Read at start-up and moved to rows, in one transaction.
 constexpr const char* kNs = "feature";
@@ -82,6 +85,7 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
       tracker_(config_.limits.max_tracked_actuators),
       started_(dds_time()),
       windows_(runtime.participant(), window_reader_qos(config_.max_queued_windows)),
+      inbox_(config_.batch),
       features_(runtime.participant()),
       pool_(worker_threads(config_.workers)) {
   if (!config_.state_dir.empty()) {
@@ -104,17 +108,26 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
                config_.batch, config_.max_queued_windows);
   rt_.on_trigger(windows_.condition(), [this] {
     // One batch per wake-up (Reader::take_batch): the loop keeps its heartbeat under a stream.
-    dds::LoanedSamples<phm_PhaseCurrentWindow> batch = windows_.reader().take(config_.batch);
-    std::vector<const phm_PhaseCurrentWindow*> samples(batch.size(), nullptr);
-    std::vector<dds_sample_info_t> infos(batch.size());
+    const std::size_t taken = windows_.reader().take_into(inbox_);
+    std::vector<const phm_PhaseCurrentWindow*> samples(taken, nullptr);
+    std::vector<dds_sample_info_t> infos(taken);
     std::size_t valid = 0;
-    for (std::size_t i = 0; i < batch.size(); ++i) {
-      if (!batch.valid(i)) continue;
-      samples[valid] = &batch.sample(i);
-      infos[valid] = batch.info(i);
+    for (std::size_t i = 0; i < taken; ++i) {
+      if (!inbox_.valid(i)) continue;
+      samples[valid] = &inbox_.sample(i);
+      infos[valid] = inbox_.info(i);
       ++valid;
     }
     on_windows(samples.data(), infos.data(), valid);
+    // A window's buffers are kept for the next batch up to kKeptSamples per channel; a larger one
+    // (up to max_samples, bad input included) is freed at once, so what stays allocated is bounded
+    // by batch x 9 x kKeptSamples floats (9.4 MB with the default batch of 32).
+    inbox_.release_if([](const phm_PhaseCurrentWindow& w) {
+      for (const dds_sequence_float* q : {&w.i_a, &w.i_b, &w.i_c, &w.v_a, &w.v_b, &w.v_c, &w.ihat_a, &w.ihat_b, &w.ihat_c}) {
+        if (q->_maximum > kKeptSamples) return true;
+      }
+      return false;
+    });
   });
 }
 

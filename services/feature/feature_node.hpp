@@ -62,6 +62,9 @@ class FeatureNode {
   dds_time_t started_;
   service::RateLimitedLog log_;
   dds::Subscription<phm_PhaseCurrentWindow> windows_;
+  // The windows of a batch are taken into these, kept from batch to batch (dds::SampleBuffers): a
+  // window's nine sequences are not allocated and freed per window.
+  dds::SampleBuffers<phm_PhaseCurrentWindow> inbox_;
   dds::Publisher<phm_FeatureSample> features_;
   WorkerPool pool_;
   // Per batch, reused: the accepted windows and their features, in the batch's order.

@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 #include <unistd.h>
 
 namespace phm {
@@ -51,6 +52,52 @@ TEST(DdsLayer, EveryTopicTypeRoundTripsInProcess) {
     ASSERT_TRUE(dds::with_topic_type(topic, [&]<typename T>() { round_trip<T>(p); })) << topic;
   }
   EXPECT_FALSE(dds::with_topic_type("phm_no_such_topic", []<typename T>() {}));
+}
+
+// take_into deserialises into the caller's samples and keeps them: a window of the same length
+// reuses the sequence buffers of the previous one (no allocation per window, the point of
+// SampleBuffers), a longer one gets larger buffers, and release_if frees what the caller drops.
+TEST(DdsLayer, TakeIntoReusesTheBuffersOfTheCallersSamples) {
+  dds::Participant p(kDomain, loopback());
+  dds::Subscription<phm_PhaseCurrentWindow> sub(p);
+  dds::Publisher<phm_PhaseCurrentWindow> pub(p);
+  dds::SampleBuffers<phm_PhaseCurrentWindow> inbox(4);
+  auto write = [&](uint64_t test_id, std::size_t n) {
+    std::vector<float> x(n);
+    for (std::size_t k = 0; k < n; ++k) x[k] = static_cast<float>(test_id * 100000 + k);
+    phm_PhaseCurrentWindow w{};
+    idl::set_string(w.actuator_id, "ema_left");
+    w.test_id = test_id;
+    idl::borrow_sequence(w.i_a, x);
+    pub.write(w);
+  };
+  auto take_one = [&]() -> const phm_PhaseCurrentWindow& {
+    for (int i = 0; i < 50; ++i) {
+      if (sub.reader().take_into(inbox) == 1) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_TRUE(inbox.valid(0));
+    return inbox.sample(0);
+  };
+  write(1, 5000);
+  const float* first = take_one().i_a._buffer;
+  ASSERT_NE(first, nullptr);
+  write(2, 5000);
+  const phm_PhaseCurrentWindow& second = take_one();
+  EXPECT_EQ(second.test_id, 2u);
+  ASSERT_EQ(second.i_a._length, 5000u);
+  EXPECT_EQ(second.i_a._buffer, first) << "the buffer of the same length was not reused";
+  EXPECT_EQ(second.i_a._buffer[4999], 204999.0f);
+  write(3, 9000);
+  const phm_PhaseCurrentWindow& third = take_one();
+  ASSERT_EQ(third.i_a._length, 9000u);
+  EXPECT_GE(third.i_a._maximum, 9000u);
+  EXPECT_EQ(third.i_a._buffer[8999], 308999.0f);
+  inbox.release_if([](const phm_PhaseCurrentWindow& w) { return w.i_a._maximum > 8192; });
+  EXPECT_EQ(inbox.sample(0).i_a._buffer, nullptr);
+  EXPECT_EQ(inbox.sample(0).i_a._maximum, 0u);
+  write(4, 10);
+  EXPECT_EQ(take_one().i_a._buffer[9], 400009.0f);
 }
 
 TEST(DdsLayer, QosProfilesAreWhatCycloneSees) {
