@@ -35,10 +35,14 @@ echo "ddsperf round trip (ping-pong, $BYTES B):"
 grep ' mean ' "$OUT/ddsperf-ping.txt" | tail -2
 fi
 # The pipeline.
+# phm-feature alone at N actuators and at 200 (40,000 windows: a run long enough for a sustained rate),
+# with each number of writer threads in WRITERS.
 RUNS=""
-for W in ${WRITERS:-1}; do
-  $B --stage feature --actuators "$N" --writers "$W" --json "$OUT/feature-max-w$W-$TAG.json" > /dev/null
-  RUNS="$RUNS feature-max-w$W"
+for FN in $(echo "$N ${FEATURE_ACTUATORS:-200}" | tr ' ' '\n' | sort -un); do
+  for W in ${WRITERS:-1}; do
+    $B --stage feature --actuators "$FN" --writers "$W" --json "$OUT/feature-max-n$FN-w$W-$TAG.json" > /dev/null
+    RUNS="$RUNS feature-max-n$FN-w$W"
+  done
 done
 $B --stage chain --actuators "$N" --json "$OUT/chain-max-$TAG.json" > /dev/null
 $B --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100-$TAG.json" > /dev/null
