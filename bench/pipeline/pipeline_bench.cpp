@@ -148,6 +148,9 @@ int main(int argc, char** argv) {
   service::ShutdownSignals signals;
   Options o;
   o.common.domain = 79;
+  // The bench's own writers: Cyclone's adaptive history unless --max-unacked-kib says otherwise (the
+  // services keep their own default, 16 MiB, docs/reliability.md).
+  o.common.max_unacked_kib = 0;
   CLI::App app{"phm-pipeline-bench: recorded windows through phm-feature, phm-anomaly and phm-prognostics"};
   service::add_common_options(app, o.common);
   app.add_option("--bin", o.bin, "directory of the phm executables")->required();
@@ -206,7 +209,7 @@ int main(int argc, char** argv) {
       }
       pids[s] = spawn(argv, (scratch / (s + ".log")).string());
     }
-    dds::Participant p(o.common.domain, o.common.dds_config);
+    dds::Participant p(o.common.domain, service::service_dds_config(o.common));
     // One DDS writer per writing thread: threads sharing one writer take its lock in turn (two threads
     // on one writer gave no gain, docs/performance.md); with a writer each they can write in parallel.
     // Each keeps --replay-depth windows per actuator for late joiners (1: the bench writes only once
