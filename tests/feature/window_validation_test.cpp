@@ -147,25 +147,21 @@ TEST_F(WindowValidation, NonFiniteIsFoundAtEveryPositionAndExtremeFiniteValuesPa
   const float extremes[] = {std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
                             std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::min(), -0.0f};
   const std::vector<float> clean(i_.c.begin(), i_.c.begin() + kN);
+  // The window's first kN samples with `value` at `pos` of i_c.
+  auto validate_with = [&](std::size_t pos, float value) {
+    std::vector<float> c = clean;
+    c[pos] = value;
+    WindowView w = test::view_of(i_, kFs);
+    w.i_a = w.i_a.first(kN);
+    w.i_b = w.i_b.first(kN);
+    w.i_c = c;
+    return validate_window(w, {});
+  };
   for (std::size_t pos = 0; pos < kN; ++pos) {
-    for (float value : extremes) {
-      std::vector<float> c = clean;
-      c[pos] = value;
-      WindowView w = test::view_of(i_, kFs);
-      w.i_a = w.i_a.first(kN);
-      w.i_b = w.i_b.first(kN);
-      w.i_c = c;
-      EXPECT_FALSE(validate_window(w, {}).has_value()) << value << " at " << pos;
-    }
+    for (float value : extremes) EXPECT_FALSE(validate_with(pos, value).has_value()) << value << " at " << pos;
     for (float value : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                         -std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::quiet_NaN()}) {
-      std::vector<float> c = clean;
-      c[pos] = value;
-      WindowView w = test::view_of(i_, kFs);
-      w.i_a = w.i_a.first(kN);
-      w.i_b = w.i_b.first(kN);
-      w.i_c = c;
-      const auto r = validate_window(w, {});
+      const auto r = validate_with(pos, value);
       ASSERT_TRUE(r.has_value()) << value << " at " << pos;
       EXPECT_EQ(r->reason, RejectionReason::kNonFiniteSample);
       EXPECT_NE(r->message.find("i_c[" + std::to_string(pos) + "]"), std::string::npos) << r->message;
