@@ -20,8 +20,7 @@ PHM_FEATURE_CLONES double rms(std::span<const float> x) {
   return std::sqrt(lanes::sum_of_squares(x) / static_cast<double>(x.size()));
 }
 
-PHM_FEATURE_CLONES double rms_difference(std::span<const float> x,
-                                                                        std::span<const float> y) {
+PHM_FEATURE_CLONES double rms_difference(std::span<const float> x, std::span<const float> y) {
   return std::sqrt(lanes::sum_of_squared_differences(x, y) / static_cast<double>(x.size()));
 }
 

@@ -23,9 +23,7 @@ enum : Eigen::Index { kCos = 0, kSin = 1, kOffset = 2 };
 
 // The O(n) reductions are compiled for AVX2 and for the x86-64 baseline, chosen at load time, as
 // project0/project2 below: the same arithmetic per lane either way (lanes.hpp).
-PHM_FEATURE_CLONES double channel_sum(std::span<const float> x) {
-  return lanes::sum(x);
-}
+PHM_FEATURE_CLONES double channel_sum(std::span<const float> x) { return lanes::sum(x); }
 
 double mean(std::span<const float> x) { return channel_sum(x) / static_cast<double>(x.size()); }
 
@@ -129,8 +127,8 @@ inline __attribute__((always_inline)) Cplx space_vector_lag_impl(std::span<const
 // Compiled for AVX2 and for the x86-64 baseline (the vector code is in the inlined body: a function
 // with the AVX2 target may not pass or return v4d to one without it).
 PHM_FEATURE_CLONES Cplx space_vector_lag(std::span<const float> a, std::span<const float> b,
-                                                                        std::span<const float> c, const double means[3],
-                                                                        std::size_t lag, double* energy) {
+                                         std::span<const float> c, const double means[3], std::size_t lag,
+                                         double* energy) {
   return space_vector_lag_impl(a, b, c, means, lag, energy);
 }
 
@@ -219,12 +217,10 @@ inline __attribute__((always_inline)) void project_impl(const std::span<const fl
 }
 
 // Compiled for AVX2 and for the x86-64 baseline, chosen at load time; the same arithmetic per lane.
-PHM_FEATURE_CLONES void project0(const std::span<const float>* x, int channels,
-                                                                 double omega, Moments& y) {
+PHM_FEATURE_CLONES void project0(const std::span<const float>* x, int channels, double omega, Moments& y) {
   project_impl<0>(x, channels, omega, y);
 }
-PHM_FEATURE_CLONES void project2(const std::span<const float>* x, int channels,
-                                                                 double omega, Moments& y) {
+PHM_FEATURE_CLONES void project2(const std::span<const float>* x, int channels, double omega, Moments& y) {
   project_impl<2>(x, channels, omega, y);
 }
 
