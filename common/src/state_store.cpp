@@ -3,24 +3,50 @@
 
 #include <sqlite3.h>
 
-#include <memory>
+#include <array>
+#include <string>
 
 namespace phm::state {
 
 namespace {
 
-struct StmtDeleter {
-  void operator()(sqlite3_stmt* s) const noexcept { sqlite3_finalize(s); }
+constexpr std::array<const char*, 9> kSql = {
+    "SELECT value FROM kv WHERE ns = ?1 AND key = ?2",
+    "INSERT INTO kv (ns, key, value) VALUES (?1, ?2, ?3) ON CONFLICT (ns, key) DO UPDATE SET value = excluded.value",
+    "DELETE FROM kv WHERE ns = ?1 AND key = ?2",
+    "SELECT key, value FROM kv WHERE ns = ?1 ORDER BY key",
+    "SELECT 1 FROM processed WHERE ns = ?1 AND actuator = ?2 AND test_id = ?3",
+    "INSERT OR IGNORE INTO processed (ns, actuator, test_id) VALUES (?1, ?2, ?3)",
+    "BEGIN IMMEDIATE",
+    "COMMIT",
+    "ROLLBACK",
 };
-using Stmt = std::unique_ptr<sqlite3_stmt, StmtDeleter>;
 
-Stmt prepare(sqlite3* db, const char* sql) {
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db, sql, -1, &raw, nullptr) != SQLITE_OK) {
-    throw StateStoreError(std::string("prepare '") + sql + "': " + sqlite3_errmsg(db));
+void exec(sqlite3* db, const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string msg = err ? err : "unknown error";
+    sqlite3_free(err);
+    throw StateStoreError(std::string("'") + sql + "': " + msg);
   }
-  return Stmt(raw);
 }
+
+// A kept statement for the length of one use: reset, with its bindings cleared, however the use
+// ends (an exception included), so the next use starts clean and no read stays open.
+class Use {
+ public:
+  explicit Use(sqlite3_stmt* s) : s_(s) {}
+  ~Use() {
+    sqlite3_reset(s_);
+    sqlite3_clear_bindings(s_);
+  }
+  Use(const Use&) = delete;
+  Use& operator=(const Use&) = delete;
+  sqlite3_stmt* get() const { return s_; }
+
+ private:
+  sqlite3_stmt* s_;
+};
 
 void bind_text(sqlite3* db, sqlite3_stmt* s, int idx, std::string_view v) {
   if (sqlite3_bind_text(s, idx, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT) != SQLITE_OK) {
@@ -35,6 +61,7 @@ void step_done(sqlite3* db, sqlite3_stmt* s) {
 }  // namespace
 
 StateStore::StateStore(const std::filesystem::path& file) : path_(file) {
+  static_assert(kSql.size() == kCount);
   if (sqlite3_open_v2(file.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -42,38 +69,62 @@ StateStore::StateStore(const std::filesystem::path& file) : path_(file) {
     db_ = nullptr;
     throw StateStoreError("cannot open state store '" + file.string() + "': " + msg);
   }
-  sqlite3_busy_timeout(db_, 5000);
-  exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=NORMAL");
-  exec("CREATE TABLE IF NOT EXISTS kv (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB NOT NULL,"
-       " PRIMARY KEY (ns, key)) WITHOUT ROWID");
-  exec("CREATE TABLE IF NOT EXISTS processed (ns TEXT NOT NULL, actuator TEXT NOT NULL, test_id INTEGER NOT NULL,"
-       " PRIMARY KEY (ns, actuator, test_id)) WITHOUT ROWID");
+  try {
+    sqlite3_busy_timeout(db_, 5000);
+    exec(db_, "PRAGMA journal_mode=WAL");
+    exec(db_, "PRAGMA synchronous=NORMAL");
+    exec(db_, "CREATE TABLE IF NOT EXISTS kv (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB NOT NULL,"
+              " PRIMARY KEY (ns, key)) WITHOUT ROWID");
+    exec(db_, "CREATE TABLE IF NOT EXISTS processed (ns TEXT NOT NULL, actuator TEXT NOT NULL, test_id INTEGER NOT NULL,"
+              " PRIMARY KEY (ns, actuator, test_id)) WITHOUT ROWID");
+  } catch (...) {
+    close();
+    throw;
+  }
 }
 
-StateStore::~StateStore() {
+StateStore::~StateStore() { close(); }
+
+void StateStore::close() noexcept {
+  for (sqlite3_stmt*& s : statements_) {
+    sqlite3_finalize(s);  // a no-op on null
+    s = nullptr;
+  }
   if (db_ != nullptr) sqlite3_close(db_);
+  db_ = nullptr;
 }
 
-StateStore::StateStore(StateStore&& other) noexcept : path_(std::move(other.path_)), db_(std::exchange(other.db_, nullptr)) {}
+StateStore::StateStore(StateStore&& other) noexcept
+    : path_(std::move(other.path_)),
+      db_(std::exchange(other.db_, nullptr)),
+      statements_(std::exchange(other.statements_, {})) {}
 
 StateStore& StateStore::operator=(StateStore&& other) noexcept {
   std::swap(path_, other.path_);
   std::swap(db_, other.db_);
+  std::swap(statements_, other.statements_);
   return *this;
 }
 
-void StateStore::exec(const char* sql) const {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string msg = err ? err : "unknown error";
-    sqlite3_free(err);
-    throw StateStoreError(std::string("'") + sql + "': " + msg);
+sqlite3_stmt* StateStore::statement(Statement which) const {
+  sqlite3_stmt*& s = statements_[which];
+  if (s == nullptr &&
+      sqlite3_prepare_v3(db_, kSql[which], -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) != SQLITE_OK) {
+    s = nullptr;
+    throw StateStoreError(std::string("prepare '") + kSql[which] + "': " + sqlite3_errmsg(db_));
+  }
+  return s;
+}
+
+void StateStore::run(Statement which) const {
+  const Use s(statement(which));
+  if (sqlite3_step(s.get()) != SQLITE_DONE) {
+    throw StateStoreError(std::string("'") + kSql[which] + "': " + sqlite3_errmsg(db_));
   }
 }
 
 std::optional<std::string> StateStore::get(std::string_view ns, std::string_view key) const {
-  Stmt s = prepare(db_, "SELECT value FROM kv WHERE ns = ?1 AND key = ?2");
+  const Use s(statement(kGet));
   bind_text(db_, s.get(), 1, ns);
   bind_text(db_, s.get(), 2, key);
   const int rc = sqlite3_step(s.get());
@@ -84,8 +135,7 @@ std::optional<std::string> StateStore::get(std::string_view ns, std::string_view
 }
 
 void StateStore::put(std::string_view ns, std::string_view key, std::string_view value) {
-  Stmt s = prepare(db_, "INSERT INTO kv (ns, key, value) VALUES (?1, ?2, ?3)"
-                        " ON CONFLICT (ns, key) DO UPDATE SET value = excluded.value");
+  const Use s(statement(kPut));
   bind_text(db_, s.get(), 1, ns);
   bind_text(db_, s.get(), 2, key);
   if (sqlite3_bind_blob(s.get(), 3, value.data(), static_cast<int>(value.size()), SQLITE_TRANSIENT) != SQLITE_OK) {
@@ -95,14 +145,14 @@ void StateStore::put(std::string_view ns, std::string_view key, std::string_view
 }
 
 void StateStore::erase(std::string_view ns, std::string_view key) {
-  Stmt s = prepare(db_, "DELETE FROM kv WHERE ns = ?1 AND key = ?2");
+  const Use s(statement(kErase));
   bind_text(db_, s.get(), 1, ns);
   bind_text(db_, s.get(), 2, key);
   step_done(db_, s.get());
 }
 
 std::vector<std::pair<std::string, std::string>> StateStore::list(std::string_view ns) const {
-  Stmt s = prepare(db_, "SELECT key, value FROM kv WHERE ns = ?1 ORDER BY key");
+  const Use s(statement(kList));
   bind_text(db_, s.get(), 1, ns);
   std::vector<std::pair<std::string, std::string>> out;
   for (;;) {
@@ -117,7 +167,7 @@ std::vector<std::pair<std::string, std::string>> StateStore::list(std::string_vi
 }
 
 bool StateStore::processed(std::string_view ns, std::string_view actuator, uint64_t test_id) const {
-  Stmt s = prepare(db_, "SELECT 1 FROM processed WHERE ns = ?1 AND actuator = ?2 AND test_id = ?3");
+  const Use s(statement(kProcessed));
   bind_text(db_, s.get(), 1, ns);
   bind_text(db_, s.get(), 2, actuator);
   sqlite3_bind_int64(s.get(), 3, static_cast<sqlite3_int64>(test_id));
@@ -128,7 +178,7 @@ bool StateStore::processed(std::string_view ns, std::string_view actuator, uint6
 }
 
 void StateStore::mark_processed(std::string_view ns, std::string_view actuator, uint64_t test_id) {
-  Stmt s = prepare(db_, "INSERT OR IGNORE INTO processed (ns, actuator, test_id) VALUES (?1, ?2, ?3)");
+  const Use s(statement(kMarkProcessed));
   bind_text(db_, s.get(), 1, ns);
   bind_text(db_, s.get(), 2, actuator);
   sqlite3_bind_int64(s.get(), 3, static_cast<sqlite3_int64>(test_id));
@@ -136,18 +186,18 @@ void StateStore::mark_processed(std::string_view ns, std::string_view actuator, 
 }
 
 void StateStore::transaction(const std::function<void()>& fn) {
-  exec("BEGIN IMMEDIATE");
+  run(kBegin);
   try {
     fn();
   } catch (...) {
     try {
-      exec("ROLLBACK");
+      run(kRollback);
     } catch (const StateStoreError&) {
       // The original error is the one worth reporting.
     }
     throw;
   }
-  exec("COMMIT");
+  run(kCommit);
 }
 
 }  // namespace phm::state

@@ -254,6 +254,39 @@ TEST(StateStore, KeepsValuesAcrossReopenAndRollsBackOnError) {
   std::filesystem::remove_all(dir);
 }
 
+// The statements are prepared once and kept: each use must leave its statement reset, or a read that
+// returned a row would keep its snapshot (WAL mode) and the next bind on it would fail.
+TEST(StateStore, KeptStatementsEndTheirReadsAndSeeAnotherConnectionsCommits) {
+  const auto dir = std::filesystem::temp_directory_path() / ("phm-store-kept-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  state::StateStore writer(dir / "t.db");
+  state::StateStore reader(dir / "t.db");
+  for (int i = 0; i < 3; ++i) {
+    writer.transaction([&] {
+      writer.put("ns", "k", std::to_string(i));
+      writer.put("ns", "k" + std::to_string(i), "row");
+      writer.mark_processed("ns", "ema", static_cast<uint64_t>(i));
+    });
+    EXPECT_EQ(reader.get("ns", "k"), std::optional<std::string>(std::to_string(i)));
+    EXPECT_EQ(reader.list("ns").size(), static_cast<std::size_t>(i + 2));
+    EXPECT_TRUE(reader.processed("ns", "ema", static_cast<uint64_t>(i)));
+  }
+  // A transaction that throws rolls back through the kept ROLLBACK; the statements go on.
+  EXPECT_THROW(writer.transaction([&] {
+    writer.put("ns", "k", "rolled back");
+    throw std::runtime_error("crash in the middle");
+  }), std::runtime_error);
+  EXPECT_EQ(reader.get("ns", "k"), std::optional<std::string>("2"));
+  writer.put("ns", "k", "after");
+  EXPECT_EQ(reader.get("ns", "k"), std::optional<std::string>("after"));
+  // A store moved from keeps nothing; the one moved to goes on with the statements.
+  state::StateStore moved(std::move(writer));
+  moved.put("ns", "k", "moved");
+  EXPECT_EQ(reader.get("ns", "k"), std::optional<std::string>("moved"));
+  std::filesystem::remove_all(dir);
+}
+
 // publish_output: an output held back longer than --max-held-back ends the process with kExitHeldBack
 // (75) for its supervisor to restart it, instead of waiting for ever (docs/reliability.md, "What stays
 // unbounded"). What holds it back here is a full bounded reader of the same participant, which makes

@@ -6,8 +6,11 @@
 // so a SIGKILL leaves either the state before or the state after the sample, never a mix.
 // WAL with synchronous=NORMAL: a committed transaction survives any process crash; a power cut can
 // lose the newest transactions (never corrupt the file), which the upstream replay then re-delivers.
+// A StateStore is used by one thread at a time (each service's loop and each StateWriter has its own):
+// its statements are prepared once and kept (SQLite's parser was most of a commit's time).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -19,6 +22,7 @@
 #include <vector>
 
 struct sqlite3;
+struct sqlite3_stmt;
 
 namespace phm::state {
 
@@ -51,9 +55,14 @@ class StateStore {
   const std::filesystem::path& path() const { return path_; }
 
  private:
-  void exec(const char* sql) const;
+  // The statements used more than once, prepared on first use and kept until the store is closed.
+  enum Statement : std::size_t { kGet, kPut, kErase, kList, kProcessed, kMarkProcessed, kBegin, kCommit, kRollback, kCount };
+  sqlite3_stmt* statement(Statement which) const;
+  void run(Statement which) const;
+  void close() noexcept;
   std::filesystem::path path_;
   sqlite3* db_ = nullptr;
+  mutable std::array<sqlite3_stmt*, kCount> statements_{};
 };
 
 }  // namespace phm::state
