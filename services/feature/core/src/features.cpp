@@ -14,14 +14,23 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Eq. 15, accumulated in double so that float extremes cannot overflow. Both reductions are compiled
-// for AVX2 and for the x86-64 baseline, chosen at load time: the same arithmetic per lane (lanes.hpp).
-PHM_FEATURE_CLONES double rms(std::span<const float> x) {
-  return std::sqrt(lanes::sum_of_squares(x) / static_cast<double>(x.size()));
+// Eq. 15, accumulated in double so that float extremes cannot overflow: the RMS of three channels of
+// one length in one pass (lanes::sum_of_squares3, the same sums as one channel at a time). Both
+// reductions are compiled for AVX2 and for the x86-64 baseline, chosen at load time: the same
+// arithmetic per lane (lanes.hpp).
+PHM_FEATURE_CLONES std::array<double, 3> rms3(std::span<const float> a, std::span<const float> b,
+                                              std::span<const float> c) {
+  const std::array<double, 3> ss = lanes::sum_of_squares3(a, b, c);
+  const double n = static_cast<double>(a.size());
+  return {std::sqrt(ss[0] / n), std::sqrt(ss[1] / n), std::sqrt(ss[2] / n)};
 }
 
-PHM_FEATURE_CLONES double rms_difference(std::span<const float> x, std::span<const float> y) {
-  return std::sqrt(lanes::sum_of_squared_differences(x, y) / static_cast<double>(x.size()));
+// RMS of x_p - y_p, p = 0, 1, 2, all of one length.
+PHM_FEATURE_CLONES std::array<double, 3> rms_difference3(const std::span<const float> x[3],
+                                                         const std::span<const float> y[3]) {
+  const std::array<double, 3> ss = lanes::sum_of_squared_differences3(x, y);
+  const double n = static_cast<double>(x[0].size());
+  return {std::sqrt(ss[0] / n), std::sqrt(ss[1] / n), std::sqrt(ss[2] / n)};
 }
 
 double std_of_three(const std::array<double, 3>& r, StdKind kind) {
@@ -39,7 +48,7 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
   Features f;
 
   // Eq. 14-16.
-  f.rms_a = {rms(w.i_a), rms(w.i_b), rms(w.i_c)};
+  f.rms_a = rms3(w.i_a, w.i_b, w.i_c);
   const std::array<double, 3> d_rms = {std::abs(f.rms_a[0] - f.rms_a[1]),
                                        std::abs(f.rms_a[0] - f.rms_a[2]),
                                        std::abs(f.rms_a[1] - f.rms_a[2])};
@@ -53,10 +62,10 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
 
   // Eq. 28: spread over the phases of the voltage-normalised residual RMS.
   if (voltages && ihat) {
-    const std::array<double, 3> r = {
-        rms_difference(w.i_a, w.ihat_a) / (rms(w.v_a) + options.v_off_v),
-        rms_difference(w.i_b, w.ihat_b) / (rms(w.v_b) + options.v_off_v),
-        rms_difference(w.i_c, w.ihat_c) / (rms(w.v_c) + options.v_off_v)};
+    const std::span<const float> i[3] = {w.i_a, w.i_b, w.i_c}, ihat[3] = {w.ihat_a, w.ihat_b, w.ihat_c};
+    const std::array<double, 3> d = rms_difference3(i, ihat), v = rms3(w.v_a, w.v_b, w.v_c);
+    const std::array<double, 3> r = {d[0] / (v[0] + options.v_off_v), d[1] / (v[1] + options.v_off_v),
+                                     d[2] / (v[2] + options.v_off_v)};
     f.fv = std_of_three(r, options.fv_std);
   }
 

@@ -6,6 +6,7 @@
 // depend on the instruction set (no reassociation, no fused multiply-add).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -43,42 +44,62 @@ inline __attribute__((always_inline)) v4d load4(const double* p) {
 }
 inline __attribute__((always_inline)) double total(v4d v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
-// sum_k f(x_k), f applied lane-wise; the tail (n mod 4) goes to lane 0.
+// sum_k f(x_pk) of three channels p of one length in one pass, f applied lane-wise: lane l takes the
+// samples k = l (mod 4), the tail (n mod 4) is summed apart and added to lane 0, the lanes are summed
+// in a fixed order. Each channel has a chain of its own, so that one addition's latency does not bound
+// the loop as in a pass per channel (docs/performance.md, "Ninth pass"); a channel's sum is the one such
+// a pass gives, to the bit.
 template <class F>
-double reduce(std::span<const float> x, F f) {
-  v4d acc = {0.0, 0.0, 0.0, 0.0};
-  const std::size_t n = x.size();
-  std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) acc += f(load4(x.data() + k));
-  double tail = 0.0;
-  for (; k < n; ++k) {
-    const v4d one = {static_cast<double>(x[k]), 0.0, 0.0, 0.0};
-    tail += f(one)[0];
-  }
-  acc[0] += tail;
-  return total(acc);
-}
-
-inline double sum(std::span<const float> x) {
-  return reduce(x, [](v4d v) { return v; });
-}
-inline double sum_of_squares(std::span<const float> x) {
-  return reduce(x, [](v4d v) { return v * v; });
-}
-// sum_k (x_k - y_k)^2, equal lengths.
-inline double sum_of_squared_differences(std::span<const float> x, std::span<const float> y) {
-  v4d acc = {0.0, 0.0, 0.0, 0.0};
-  const std::size_t n = x.size();
+inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<const float> x0, std::span<const float> x1, std::span<const float> x2, F f) {
+  v4d a0 = {0.0, 0.0, 0.0, 0.0}, a1 = a0, a2 = a0;
+  const std::size_t n = x0.size();
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
-    const v4d d = load4(x.data() + k) - load4(y.data() + k);
-    acc += d * d;
+    a0 += f(load4(x0.data() + k));
+    a1 += f(load4(x1.data() + k));
+    a2 += f(load4(x2.data() + k));
+  }
+  double t0 = 0.0, t1 = 0.0, t2 = 0.0;
+  for (; k < n; ++k) {
+    const v4d one0 = {static_cast<double>(x0[k]), 0.0, 0.0, 0.0};
+    const v4d one1 = {static_cast<double>(x1[k]), 0.0, 0.0, 0.0};
+    const v4d one2 = {static_cast<double>(x2[k]), 0.0, 0.0, 0.0};
+    t0 += f(one0)[0];
+    t1 += f(one1)[0];
+    t2 += f(one2)[0];
+  }
+  a0[0] += t0;
+  a1[0] += t1;
+  a2[0] += t2;
+  return {total(a0), total(a1), total(a2)};
+}
+
+inline __attribute__((always_inline)) std::array<double, 3> sum3(std::span<const float> x0, std::span<const float> x1, std::span<const float> x2) {
+  return reduce3(x0, x1, x2, [](v4d v) { return v; });
+}
+inline __attribute__((always_inline)) std::array<double, 3> sum_of_squares3(std::span<const float> x0, std::span<const float> x1,
+                                             std::span<const float> x2) {
+  return reduce3(x0, x1, x2, [](v4d v) { return v * v; });
+}
+// sum_k (x_pk - y_pk)^2 of three pairs of channels, all of one length.
+inline __attribute__((always_inline)) std::array<double, 3> sum_of_squared_differences3(const std::span<const float> x[3],
+                                                         const std::span<const float> y[3]) {
+  v4d acc[3] = {};
+  const std::size_t n = x[0].size();
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    for (int p = 0; p < 3; ++p) {
+      const v4d d = load4(x[p].data() + k) - load4(y[p].data() + k);
+      acc[p] += d * d;
+    }
   }
   for (; k < n; ++k) {
-    const double d = static_cast<double>(x[k]) - static_cast<double>(y[k]);
-    acc[0] += d * d;
+    for (int p = 0; p < 3; ++p) {
+      const double d = static_cast<double>(x[p][k]) - static_cast<double>(y[p][k]);
+      acc[p][0] += d * d;
+    }
   }
-  return total(acc);
+  return {total(acc[0]), total(acc[1]), total(acc[2])};
 }
 
 // True when no sample is NaN or infinite. A float is not finite exactly when its eight exponent bits

@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <optional>
 #include <utility>
+#include <vector>
 
 namespace phm::feature {
 
@@ -22,10 +24,12 @@ using Mat3 = Eigen::Matrix<double, 3, 3>;
 enum : Eigen::Index { kCos = 0, kSin = 1, kOffset = 2 };
 
 // The O(n) reductions are compiled for AVX2 and for the x86-64 baseline, chosen at load time, as
-// project0/project2 below: the same arithmetic per lane either way (lanes.hpp).
-PHM_FEATURE_CLONES double channel_sum(std::span<const float> x) { return lanes::sum(x); }
-
-double mean(std::span<const float> x) { return channel_sum(x) / static_cast<double>(x.size()); }
+// project0/project2 below: the same arithmetic per lane either way (lanes.hpp). The three phases are
+// summed in one pass (lanes::sum3: each phase's sum is the one of a pass of its own).
+PHM_FEATURE_CLONES std::array<double, 3> channel_sums(std::span<const float> a, std::span<const float> b,
+                                                      std::span<const float> c) {
+  return lanes::sum3(a, b, c);
+}
 
 // Normal equations of the model x[k] = A cos(w t) + B sin(w t) + C with the centred index
 // t = k - (n - 1) / 2 (centring keeps the offset column nearly orthogonal to the sine column).
@@ -85,37 +89,75 @@ double explained_energy(std::span<const float> a, std::span<const float> b, std:
   return std::isfinite(e) ? e : 0.0;
 }
 
-// Lag-L autocorrelation of the Clarke space vector of the mean-removed phases:
-// sum_k s[k + L] conj(s[k]), and the energy sum_k |s[k]|^2 of its first n - L samples (four lanes).
-inline __attribute__((always_inline)) Cplx space_vector_lag_impl(std::span<const float> a, std::span<const float> b,
-                                                                 std::span<const float> c, const double means[3],
-                                                                 std::size_t lag, double* energy) {
+// The Clarke components of the phases without their means removed,
+//   alpha0[k] = 2/3 (a[k] - (b[k] + c[k]) / 2),  beta0[k] = (b[k] - c[k]) / sqrt 3,
+// stored for the two lag passes below, and in the same pass the sums of the three phases (lanes::sum3's
+// lanes and order). The space vector of the mean-removed phases is then alpha0 - m_alpha, beta0 -
+// m_beta, the same arithmetic, in the same order, as computing it from the phases in every pass.
+constexpr double kAlpha = 2.0 / 3.0;
+constexpr double kBeta = 1.0 / std::numbers::sqrt3;
+
+inline __attribute__((always_inline)) std::array<double, 3> clarke_and_sums_impl(std::span<const float> a,
+                                                                                std::span<const float> b,
+                                                                                std::span<const float> c,
+                                                                                double* alpha0, double* beta0) {
   using lanes::load4;
   using lanes::v4d;
   const std::size_t n = a.size();
-  const double k_alpha = 2.0 / 3.0;
-  const double k_beta = 1.0 / std::numbers::sqrt3;
-  const double m_alpha = k_alpha * (means[0] - 0.5 * (means[1] + means[2]));
-  const double m_beta = k_beta * (means[1] - means[2]);
-  auto alpha = [&](std::size_t k) {
-    return k_alpha * (load4(&a[k]) - 0.5 * (load4(&b[k]) + load4(&c[k]))) - m_alpha;
-  };
-  auto beta = [&](std::size_t k) { return k_beta * (load4(&b[k]) - load4(&c[k])) - m_beta; };
+  v4d s0 = {}, s1 = {}, s2 = {};
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const v4d va = load4(&a[k]), vb = load4(&b[k]), vc = load4(&c[k]);
+    s0 += va;
+    s1 += vb;
+    s2 += vc;
+    const v4d al = kAlpha * (va - 0.5 * (vb + vc)), be = kBeta * (vb - vc);
+    std::memcpy(alpha0 + k, &al, sizeof al);
+    std::memcpy(beta0 + k, &be, sizeof be);
+  }
+  double t0 = 0.0, t1 = 0.0, t2 = 0.0;
+  for (; k < n; ++k) {
+    const double va = a[k], vb = b[k], vc = c[k];
+    t0 += va;
+    t1 += vb;
+    t2 += vc;
+    alpha0[k] = kAlpha * (va - 0.5 * (vb + vc));
+    beta0[k] = kBeta * (vb - vc);
+  }
+  s0[0] += t0;
+  s1[0] += t1;
+  s2[0] += t2;
+  return {lanes::total(s0), lanes::total(s1), lanes::total(s2)};
+}
+
+// Cloned as space_vector_lag below: the vector code is in the inlined body.
+PHM_FEATURE_CLONES std::array<double, 3> clarke_and_sums(std::span<const float> a, std::span<const float> b,
+                                                         std::span<const float> c, double* alpha0, double* beta0) {
+  return clarke_and_sums_impl(a, b, c, alpha0, beta0);
+}
+
+// Lag-L autocorrelation of the Clarke space vector of the mean-removed phases:
+// sum_k s[k + L] conj(s[k]), and the energy sum_k |s[k]|^2 of its first n - L samples (four lanes).
+inline __attribute__((always_inline)) Cplx space_vector_lag_impl(const double* alpha0, const double* beta0,
+                                                                 std::size_t n, const double means[3],
+                                                                 std::size_t lag, double* energy) {
+  using lanes::load4;
+  using lanes::v4d;
+  const double m_alpha = kAlpha * (means[0] - 0.5 * (means[1] + means[2]));
+  const double m_beta = kBeta * (means[1] - means[2]);
   v4d re = {}, im = {}, e = {};
   const std::size_t m = n - lag;
   std::size_t k = 0;
   for (; k + 4 <= m; k += 4) {
-    const v4d a0 = alpha(k), b0 = beta(k), a1 = alpha(k + lag), b1 = beta(k + lag);
+    const v4d a0 = load4(alpha0 + k) - m_alpha, b0 = load4(beta0 + k) - m_beta;
+    const v4d a1 = load4(alpha0 + k + lag) - m_alpha, b1 = load4(beta0 + k + lag) - m_beta;
     re += a1 * a0 + b1 * b0;
     im += b1 * a0 - a1 * b0;
     e += a0 * a0 + b0 * b0;
   }
-  auto alpha1 = [&](std::size_t j) {
-    return k_alpha * (static_cast<double>(a[j]) - 0.5 * (static_cast<double>(b[j]) + static_cast<double>(c[j]))) - m_alpha;
-  };
-  auto beta1 = [&](std::size_t j) { return k_beta * (static_cast<double>(b[j]) - static_cast<double>(c[j])) - m_beta; };
   for (; k < m; ++k) {
-    const double a0 = alpha1(k), b0 = beta1(k), a1 = alpha1(k + lag), b1 = beta1(k + lag);
+    const double a0 = alpha0[k] - m_alpha, b0 = beta0[k] - m_beta;
+    const double a1 = alpha0[k + lag] - m_alpha, b1 = beta0[k + lag] - m_beta;
     re[0] += a1 * a0 + b1 * b0;
     im[0] += b1 * a0 - a1 * b0;
     e[0] += a0 * a0 + b0 * b0;
@@ -126,10 +168,9 @@ inline __attribute__((always_inline)) Cplx space_vector_lag_impl(std::span<const
 
 // Compiled for AVX2 and for the x86-64 baseline (the vector code is in the inlined body: a function
 // with the AVX2 target may not pass or return v4d to one without it).
-PHM_FEATURE_CLONES Cplx space_vector_lag(std::span<const float> a, std::span<const float> b,
-                                         std::span<const float> c, const double means[3], std::size_t lag,
-                                         double* energy) {
-  return space_vector_lag_impl(a, b, c, means, lag, energy);
+PHM_FEATURE_CLONES Cplx space_vector_lag(const double* alpha0, const double* beta0, std::size_t n,
+                                         const double means[3], std::size_t lag, double* energy) {
+  return space_vector_lag_impl(alpha0, beta0, n, means, lag, energy);
 }
 
 // Projections of channels x_p on t^m e^{j w t}, m = 0 .. order, t = k - (n - 1) / 2:
@@ -352,6 +393,10 @@ double maximise_brent(F&& f, double lo, double hi, double xtol) {
 namespace {
 
 // Steps 1 and the interval of step 2, shared by both refinements. Returns false when `fit` is final.
+// Samples per phase up to which a thread keeps its Clarke scratch (2 x 8 bytes a sample) for the next
+// window: 0.5 s at up to 16 kHz; the plant's windows have 5000.
+constexpr std::size_t kKeptScratch = 8192;
+
 struct Coarse {
   double means[3];
   double w;
@@ -361,11 +406,22 @@ bool coarse_frequency(std::span<const float> a, std::span<const float> b, std::s
                       double min_cycles, FundamentalFit& fit, Coarse& out) {
   const std::size_t n = a.size();
   assert(b.size() == n && c.size() == n && n >= 4);
-  out.means[0] = mean(a);
-  out.means[1] = mean(b);
-  out.means[2] = mean(c);
+  // The Clarke components, kept for the next window of this thread up to kKeptScratch samples; a
+  // longer window's (up to max_samples) are freed on return.
+  thread_local std::vector<double> scratch;
+  scratch.resize(2 * n);
+  struct Release {
+    std::size_t n;
+    ~Release() {
+      if (n > kKeptScratch) std::vector<double>().swap(scratch);
+    }
+  } release{n};
+  double* alpha0 = scratch.data();
+  double* beta0 = scratch.data() + n;
+  const std::array<double, 3> sums = clarke_and_sums(a, b, c, alpha0, beta0);
+  for (int p = 0; p < 3; ++p) out.means[p] = sums[p] / static_cast<double>(n);
   double energy = 0.0;
-  const Cplx r1 = space_vector_lag(a, b, c, out.means, 1, &energy);
+  const Cplx r1 = space_vector_lag(alpha0, beta0, n, out.means, 1, &energy);
   // A rotating field gives |r1| close to the energy; noise or a DC-only window gives |r1| << energy.
   if (!(energy > 0.0) || !std::isfinite(energy) || !(std::abs(r1) > 1e-3 * energy)) return false;
   double omega = std::arg(r1);
@@ -377,7 +433,7 @@ bool coarse_frequency(std::span<const float> a, std::span<const float> b, std::s
   const double quarter = std::floor(0.5 * std::numbers::pi / std::abs(omega));
   const std::size_t lag = static_cast<std::size_t>(std::clamp(quarter, 1.0, std::floor(dn / 4.0)));
   if (lag > 1) {
-    const Cplx rl = space_vector_lag(a, b, c, out.means, lag, nullptr);
+    const Cplx rl = space_vector_lag(alpha0, beta0, n, out.means, lag, nullptr);
     if (std::abs(rl) > 0.0) omega = std::arg(rl) / static_cast<double>(lag);
   }
   fit.forward_rotation = omega > 0.0;
@@ -485,7 +541,8 @@ std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::s
   assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
   const std::span<const float> x[3] = {a, b, c};
   const double dn = static_cast<double>(a.size());
-  const double sums[3] = {channel_sum(a), channel_sum(b), channel_sum(c)};
+  const std::array<double, 3> s = channel_sums(a, b, c);
+  const double sums[3] = {s[0], s[1], s[2]};
   Moments y{};
   project0(x, 3, omega_rad_per_sample, y);
   return phasors_from(y, sums, dn, omega_rad_per_sample);
