@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <string>
 
@@ -96,6 +97,40 @@ TEST_F(StateWriterTest, AFailureOfTheWriterThreadReachesTheLoop) {
   StateWriter::Batch next;
   next.mark_processed("ns", "a", 1);
   EXPECT_THROW(writer.commit(std::move(next)), std::runtime_error);
+}
+
+// Group commit with an interval far longer than the test: batches handed over after the first
+// transaction wait for it, and only flush(), the marks' bound and the destructor end the wait (the
+// test would hang, and time out, if one of them did not).
+TEST_F(StateWriterTest, BatchesShareATransactionUntilFlushTheBoundOrTheDestructorEndTheWait) {
+  StateStore reader(db());
+  {
+    StateWriter writer(db(), 8, std::chrono::hours(1));
+    for (uint64_t k = 1; k <= 100; ++k) {
+      StateWriter::Batch b;
+      b.put("ns", "a", [k] { return std::to_string(k); });
+      writer.commit(std::move(b));
+    }
+    writer.flush();
+    EXPECT_EQ(reader.get("ns", "a"), "100");
+    // The first batch may begin a transaction at once; the others share the one flush() began.
+    EXPECT_LE(writer.transactions(), 2u);
+    // 20 marks against a bound of 8: commit() blocks at 8 in flight, the writer begins a transaction
+    // at 4 without waiting for the interval.
+    const uint64_t before = writer.transactions();
+    for (uint64_t k = 1; k <= 20; ++k) {
+      StateWriter::Batch b;
+      b.mark_processed("ns", "a", k);
+      writer.commit(std::move(b));
+      EXPECT_TRUE(writer.pending_processed("ns", "a", k) || reader.processed("ns", "a", k)) << k;
+    }
+    EXPECT_GE(writer.transactions(), before + 2);
+    StateWriter::Batch last;
+    last.put("ns", "a", [] { return std::string("last"); });
+    writer.commit(std::move(last));
+  }
+  EXPECT_EQ(reader.get("ns", "a"), "last");
+  for (uint64_t k = 1; k <= 20; ++k) EXPECT_TRUE(reader.processed("ns", "a", k)) << k;
 }
 
 }  // namespace

@@ -20,10 +20,18 @@
 // repeats by test id). So the uncommitted marks are bounded (max_pending_marks, back-pressure on the
 // loop) well below the replay depth of the input topics (topics.hpp). pending_processed() tells the
 // loop about marks that are handed over but not yet readable from the store.
+//
+// Group commit: a transaction begins at most once per commit_interval (20 ms by default); the batches
+// handed over meanwhile wait and share it. Every SQLite transaction in WAL mode takes and releases its
+// locks (fcntl) and appends the pages it changed; a service at thousands of windows per second handed
+// over a batch, and committed a transaction, every millisecond or so (docs/performance.md, "Ninth
+// pass"). The wait ends at once for flush(), for the destructor, and when the marks in flight reach
+// half of max_pending_marks, so that the loop is not held back by the interval.
 #pragma once
 
 #include "phm/common/state_store.hpp"
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -56,8 +64,13 @@ class StateWriter {
   };
 
   // Opens its own connection to `file` (WAL mode: the loop's connection keeps reading meanwhile).
-  explicit StateWriter(const std::filesystem::path& file, std::size_t max_pending_marks = 256)
-      : store_(file), max_pending_marks_(max_pending_marks), thread_([this] { loop(); }) {}
+  static constexpr std::chrono::milliseconds kDefaultCommitInterval{20};
+  explicit StateWriter(const std::filesystem::path& file, std::size_t max_pending_marks = 256,
+                       std::chrono::milliseconds commit_interval = kDefaultCommitInterval)
+      : store_(file),
+        max_pending_marks_(max_pending_marks),
+        commit_interval_(commit_interval),
+        thread_([this] { loop(); }) {}
 
   // Commits what is pending, then stops. A failure there cannot be reported any more; the state is
   // then recovered from the replay, as after a crash.
@@ -98,7 +111,10 @@ class StateWriter {
   void flush() {
     std::unique_lock<std::mutex> lock(mutex_);
     const uint64_t target = handed_;
+    ++flushing_;
+    wake_.notify_one();
     done_.wait(lock, [&] { return failure_ || committed_ >= target; });
+    --flushing_;
     if (failure_) std::rethrow_exception(failure_);
   }
 
@@ -117,6 +133,11 @@ class StateWriter {
         if (stop_) return;
         continue;
       }
+      // Group commit (above): more batches may join until commit_interval after the last began.
+      wake_.wait_until(lock, last_begin_ + commit_interval_, [this] {
+        return stop_ || flushing_ > 0 || 2 * in_flight_.size() >= max_pending_marks_;
+      });
+      last_begin_ = std::chrono::steady_clock::now();
       Batch work = std::move(pending_);
       pending_ = Batch{};
       const uint64_t upto = handed_;
@@ -147,6 +168,7 @@ class StateWriter {
 
   StateStore store_;  // used by the writer thread only
   const std::size_t max_pending_marks_;
+  const std::chrono::milliseconds commit_interval_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;  // the writer: work or stop
   std::condition_variable done_;  // the loop: a transaction committed (or failed)
@@ -155,6 +177,8 @@ class StateWriter {
   uint64_t handed_ = 0;
   uint64_t committed_ = 0;
   uint64_t transactions_ = 0;
+  int flushing_ = 0;                                     // flush() calls waiting
+  std::chrono::steady_clock::time_point last_begin_{};   // of the last transaction
   std::exception_ptr failure_;
   bool stop_ = false;
   std::thread thread_;  // last: started after every other member exists
