@@ -49,6 +49,26 @@ std::size_t worker_threads(std::size_t configured) {
   return std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 8);
 }
 
+// The view of a deserialised window; the spans alias its sequences.
+WindowView view_of(const phm_PhaseCurrentWindow& s) {
+  WindowView w;
+  // The sample's own storage (bounded, not necessarily terminated).
+  w.actuator_id = std::string_view(s.actuator_id, strnlen(s.actuator_id, sizeof s.actuator_id));
+  w.test_id = s.test_id;
+  w.flight_hours = s.flight_hours;
+  w.sample_rate_hz = s.sample_rate_hz;
+  w.i_a = idl::view(s.i_a);
+  w.i_b = idl::view(s.i_b);
+  w.i_c = idl::view(s.i_c);
+  w.v_a = idl::view(s.v_a);
+  w.v_b = idl::view(s.v_b);
+  w.v_c = idl::view(s.v_c);
+  w.ihat_a = idl::view(s.ihat_a);
+  w.ihat_b = idl::view(s.ihat_b);
+  w.ihat_c = idl::view(s.ihat_c);
+  return w;
+}
+
 dds::Qos window_reader_qos(int32_t max_queued) {
   dds::Qos q = dds::TopicTraits<phm_PhaseCurrentWindow>::reader_qos();
   if (max_queued > 0) q.resource_limits(max_queued, DDS_LENGTH_UNLIMITED, max_queued);
@@ -85,6 +105,7 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
       tracker_(config_.limits.max_tracked_actuators),
       started_(dds_time()),
       windows_(runtime.participant(), window_reader_qos(config_.max_queued_windows)),
+      taken_(config_.batch),
       inbox_(config_.batch),
       features_(runtime.participant()),
       pool_(worker_threads(config_.workers)) {
@@ -107,21 +128,37 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
   spdlog::info("{} feature threads, batches of up to {} windows, at most {} windows queued", pool_.threads(),
                config_.batch, config_.max_queued_windows);
   rt_.on_trigger(windows_.condition(), [this] {
-    // One batch per wake-up (Reader::take_batch): the loop keeps its heartbeat under a stream.
-    const std::size_t taken = windows_.reader().take_into(inbox_);
-    std::vector<const phm_PhaseCurrentWindow*> samples(taken, nullptr);
-    std::vector<dds_sample_info_t> infos(taken);
-    std::size_t valid = 0;
+    // One batch per wake-up: the loop keeps its heartbeat under a stream. The windows are read where
+    // Cyclone received them (window_cdr.hpp); one that cannot be read in place is deserialised.
+    const std::size_t taken = taken_.take(windows_.reader());
+    received_.clear();
+    std::size_t slot = 0;
     for (std::size_t i = 0; i < taken; ++i) {
-      if (!inbox_.valid(i)) continue;
-      samples[valid] = &inbox_.sample(i);
-      infos[valid] = inbox_.info(i);
-      ++valid;
+      if (!taken_.valid(i)) continue;
+      ReceivedWindow r;
+      r.source_timestamp = taken_.info(i).source_timestamp;
+      if (const std::optional<CdrWindow> w = read_window_cdr(taken_.bytes(i))) {
+        r.view = w->view;
+        r.role = w->role;
+      } else if (taken_.deserialize(i, inbox_, slot)) {
+        const phm_PhaseCurrentWindow& s = inbox_.sample(slot++);
+        r.view = view_of(s);
+        r.role = static_cast<std::uint32_t>(s.role);
+      } else {
+        rt_.count_received();
+        rt_.count_rejected("undecodable_sample: Cyclone could not deserialise the window");
+        log_.warn("undecodable_sample", "a window could not be deserialised");
+        continue;
+      }
+      received_.push_back(r);
     }
-    on_windows(samples.data(), infos.data(), valid);
-    // A window's buffers are kept for the next batch up to kKeptSamples per channel; a larger one
-    // (up to max_samples, bad input included) is freed at once, so what stays allocated is bounded
-    // by batch x 9 x kKeptSamples floats (9.4 MB with the default batch of 32).
+    on_windows(received_);
+    // The batch's windows are released now, not at the next take. A deserialised window's buffers
+    // are kept for the next batch up to kKeptSamples per channel; a larger one (up to max_samples,
+    // bad input included) is freed at once, so what stays allocated is bounded by batch x 9 x
+    // kKeptSamples floats (9.4 MB with the default batch of 32).
+    received_.clear();
+    taken_.clear();
     inbox_.release_if([](const phm_PhaseCurrentWindow& w) {
       for (const dds_sequence_float* q : {&w.i_a, &w.i_b, &w.i_c, &w.v_a, &w.v_b, &w.v_c, &w.ihat_a, &w.ihat_b, &w.ihat_c}) {
         if (q->_maximum > kKeptSamples) return true;
@@ -151,56 +188,37 @@ void FeatureNode::persist() {
   writer_->commit(std::move(batch));
 }
 
-void FeatureNode::on_windows(const phm_PhaseCurrentWindow* const* samples, const dds_sample_info_t* infos,
-                             std::size_t count) {
+void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
   accepted_.clear();
   touched_.clear();
-  std::vector<const phm_PhaseCurrentWindow*> sources;
-  for (std::size_t i = 0; i < count; ++i) {
-    const phm_PhaseCurrentWindow& s = *samples[i];
+  for (const ReceivedWindow& r : windows) {
+    const WindowView& w = r.view;
     rt_.count_received();
-    const std::string actuator = idl::get_string(s.actuator_id);
+    const std::string actuator(w.actuator_id);
     // A window written before this process started and already accounted for is a transient-local
     // replay after a restart, not bad input: skip it silently.
     const auto last = tracker_.last_test_id(actuator);
-    if (infos[i].source_timestamp < started_ && last && s.test_id <= *last) continue;
+    if (r.source_timestamp < started_ && last && w.test_id <= *last) continue;
     // Only windows in which the actuator was monitored form its feature series (§4).
-    if (s.role != phm_ROLE_MONITORED) continue;
-
-    WindowView w;
-    // The sample's own storage (bounded, not necessarily terminated): lives as long as the batch's loan.
-    w.actuator_id = std::string_view(s.actuator_id, strnlen(s.actuator_id, sizeof s.actuator_id));
-    w.test_id = s.test_id;
-    w.flight_hours = s.flight_hours;
-    w.sample_rate_hz = s.sample_rate_hz;
-    w.i_a = idl::view(s.i_a);
-    w.i_b = idl::view(s.i_b);
-    w.i_c = idl::view(s.i_c);
-    w.v_a = idl::view(s.v_a);
-    w.v_b = idl::view(s.v_b);
-    w.v_c = idl::view(s.v_c);
-    w.ihat_a = idl::view(s.ihat_a);
-    w.ihat_b = idl::view(s.ihat_b);
-    w.ihat_c = idl::view(s.ihat_c);
+    if (r.role != static_cast<std::uint32_t>(phm_ROLE_MONITORED)) continue;
     // In the batch's order: the tracker sees the test ids as they arrived.
     if (auto rejection = validate_and_track(w, config_.limits, tracker_)) {
       reject(actuator, *rejection);
       continue;
     }
     accepted_.push_back(w);
-    sources.push_back(&s);
     touched_.emplace(w.actuator_id);
   }
   if (accepted_.empty()) return;
   computed_.resize(accepted_.size());
   pool_.run(accepted_.size(), [this](std::size_t i) { computed_[i] = compute_features(accepted_[i], config_.options); });
   for (std::size_t i = 0; i < accepted_.size(); ++i) {
-    const phm_PhaseCurrentWindow& s = *sources[i];
+    const WindowView& w = accepted_[i];
     const Features& f = computed_[i];
     phm_FeatureSample out{};
-    idl::set_string(out.actuator_id, std::string(accepted_[i].actuator_id));
-    out.test_id = s.test_id;
-    out.flight_hours = s.flight_hours;
+    idl::set_string(out.actuator_id, std::string(w.actuator_id));
+    out.test_id = w.test_id;
+    out.flight_hours = w.flight_hours;
     out.f1 = f.f1;
     out.f2 = f.f2;
     out.f3 = f.f3;

@@ -14,15 +14,18 @@
 // the anomaly service drops the duplicates by test id).
 #pragma once
 
+#include "phm/common/dds_serialized.hpp"
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/common/state_writer.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/feature/test_id_tracker.hpp"
+#include "phm/feature/window_cdr.hpp"
 #include "worker_pool.hpp"
 
 #include <memory>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -42,13 +45,20 @@ struct FeatureNodeConfig {
   static FeatureNodeConfig from_json(const nlohmann::json& config);  // throws ConfigError
 };
 
+// A window taken from the bus: its view (into Cyclone's received data or a deserialised sample), its
+// role and its source timestamp.
+struct ReceivedWindow {
+  WindowView view;
+  std::uint32_t role = 0;  // phm_ActuatorRole
+  dds_time_t source_timestamp = 0;
+};
+
 class FeatureNode {
  public:
   FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig config);
 
-  // Handles one batch of samples from the bus (the valid ones of `count`); public for tests of the
-  // node's accounting.
-  void on_windows(const phm_PhaseCurrentWindow* const* samples, const dds_sample_info_t* infos, std::size_t count);
+  // Handles one batch of windows from the bus; public for tests of the node's accounting.
+  void on_windows(std::span<const ReceivedWindow> windows);
 
  private:
   void reject(const std::string& actuator, const Rejection& rejection);
@@ -62,9 +72,12 @@ class FeatureNode {
   dds_time_t started_;
   service::RateLimitedLog log_;
   dds::Subscription<phm_PhaseCurrentWindow> windows_;
-  // The windows of a batch are taken into these, kept from batch to batch (dds::SampleBuffers): a
-  // window's nine sequences are not allocated and freed per window.
+  // A batch's windows as Cyclone received them (dds_takecdr), read in place (window_cdr.hpp); the
+  // one that cannot be is deserialised into inbox_, kept from batch to batch (dds::SampleBuffers), so
+  // that a window's nine sequences are not allocated and freed per window.
+  dds::SerializedSamples taken_;
   dds::SampleBuffers<phm_PhaseCurrentWindow> inbox_;
+  std::vector<ReceivedWindow> received_;
   dds::Publisher<phm_FeatureSample> features_;
   WorkerPool pool_;
   // Per batch, reused: the accepted windows and their features, in the batch's order.

@@ -37,6 +37,13 @@ if(TARGET phm_plant_sim)
   gtest_discover_tests(feature_plant_test PROPERTIES LABELS feature)
 endif()
 
+# The in-place reading of received windows (window_cdr.hpp) against Cyclone's own serialisation, in
+# one process on its own DDS domain (231).
+add_executable(feature_cdr_test window_cdr_test.cpp)
+target_link_libraries(feature_cdr_test PRIVATE phm_feature_core phm_common GTest::gtest_main)
+target_compile_definitions(feature_cdr_test PRIVATE PHM_DDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone-loopback.xml")
+gtest_discover_tests(feature_cdr_test PROPERTIES LABELS feature)
+
 # The service's worker pool (services/feature/worker_pool.hpp, header only).
 add_executable(feature_worker_pool_test worker_pool_test.cpp)
 target_include_directories(feature_worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/services/feature)

@@ -3,7 +3,8 @@ set(_phm_feature_core_sources
   ${CMAKE_CURRENT_SOURCE_DIR}/src/window_validation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/test_id_tracker.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/symmetrical_components.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/features.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/features.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/window_cdr.cpp)
 add_library(phm_feature_core STATIC ${_phm_feature_core_sources})
 add_library(phm::feature_core ALIAS phm_feature_core)
 target_include_directories(phm_feature_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,4 +1,5 @@
-// window_fuzz.cpp: libFuzzer target over window validation, the test-id tracker and feature extraction.
+// window_fuzz.cpp: libFuzzer target over window validation, the test-id tracker, feature extraction and
+// the in-place reading of a received window's CDR.
 //
 // Bytes become a window (id, test id, flight hours, sample rate, nine channels whose lengths and contents
 // come from the input: raw float bits, so NaN, infinities, denormals and extremes, or a synthetic
@@ -18,6 +19,7 @@
 
 #include "phm/feature/features.hpp"
 #include "phm/feature/test_id_tracker.hpp"
+#include "phm/feature/window_cdr.hpp"
 
 namespace {
 
@@ -58,6 +60,35 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The tracker's JSON reader sees the raw bytes too.
   (void)phm::feature::TestIdTracker::from_json(
       std::string_view(reinterpret_cast<const char*>(data), size));
+
+  // The bytes as a received window read in place (window_cdr.hpp): as they are, and after an XCDR1 or
+  // XCDR2 header so that the reader's body is reached at once. Whatever is accepted lies inside the
+  // buffer (exact-size, so ASan sees a read beyond it) and goes through validation and the features.
+  for (int variant = 0; variant < 3; ++variant) {
+    std::vector<std::byte> cdr;
+    if (variant > 0) cdr = {std::byte{0x00}, std::byte{variant == 1 ? std::uint8_t{0x01} : std::uint8_t{0x07}},
+                            std::byte{0x00}, std::byte{0x00}};
+    cdr.insert(cdr.end(), reinterpret_cast<const std::byte*>(data), reinterpret_cast<const std::byte*>(data) + size);
+    const auto* lo = cdr.data();
+    const auto* hi = cdr.data() + cdr.size();
+    if (const auto got = phm::feature::read_window_cdr(cdr)) {
+      const phm::feature::WindowView& v = got->view;
+      for (std::span<const float> c : {v.i_a, v.i_b, v.i_c, v.v_a, v.v_b, v.v_c, v.ihat_a, v.ihat_b, v.ihat_c}) {
+        check(c.empty() || (reinterpret_cast<const std::byte*>(c.data()) >= lo &&
+                            reinterpret_cast<const std::byte*>(c.data() + c.size()) <= hi));
+      }
+      for (std::string_view t : {v.actuator_id, got->surface_id}) {
+        check(t.empty() || (reinterpret_cast<const std::byte*>(t.data()) >= lo &&
+                            reinterpret_cast<const std::byte*>(t.data() + t.size()) < hi));
+      }
+      phm::feature::ValidationLimits cdr_limits;
+      cdr_limits.max_samples = 4096;
+      if (!phm::feature::validate_window(v, cdr_limits)) {
+        const phm::feature::Features f = phm::feature::compute_features(v, phm::feature::FeatureOptions{});
+        check(std::isfinite(f.f1) && f.f1 >= 0.0);
+      }
+    }
+  }
 
   Bytes in(data, size);
   const auto flags = in.take<std::uint16_t>();
