@@ -12,7 +12,7 @@ TAG="${3:-$N}"
 DOMAIN=79
 REC="$OUT/life-$LIFE.bin"
 SVC="${SERVICES_BIN:-$BIN}"
-B="$BIN/phm-pipeline-bench --bin $SVC --dds-config $CONF --domain $DOMAIN --record $REC --life $LIFE --log-level warn"
+B="$BIN/phm-pipeline-bench --bin $SVC --dds-config $CONF --domain $DOMAIN --log-level warn"
 echo "load before: $(cat /proc/loadavg); services from $SVC"
 if [ -z "${NO_DDSPERF:-}" ]; then
 # The transport alone: ddsperf on the same loopback config, samples of one window's size.
@@ -35,16 +35,19 @@ echo "ddsperf round trip (ping-pong, $BYTES B):"
 grep ' mean ' "$OUT/ddsperf-ping.txt" | tail -2
 fi
 # The pipeline.
-# phm-feature alone at N actuators and at 200 (40,000 windows: a run long enough for a sustained rate),
-# with each number of writer threads in WRITERS.
+# phm-feature alone at N actuators and at 200, with each number of writer threads in WRITERS. Each run
+# has at least 12,000 windows, long enough for a sustained rate (a run of 4,000 includes its start in a
+# large part of its time): the life is LIFE windows, or longer for fewer actuators (at most 2000).
 RUNS=""
 for FN in $(echo "$N ${FEATURE_ACTUATORS:-200}" | tr ' ' '\n' | sort -un); do
+  FL=$(( (12000 + FN - 1) / FN )); [ "$FL" -lt "$LIFE" ] && FL=$LIFE; [ "$FL" -gt 2000 ] && FL=2000
   for W in ${WRITERS:-1}; do
-    $B --stage feature --actuators "$FN" --writers "$W" --json "$OUT/feature-max-n$FN-w$W-$TAG.json" > /dev/null
+    $B --stage feature --actuators "$FN" --writers "$W" --record "$OUT/life-$FL.bin" --life "$FL" \
+      --json "$OUT/feature-max-n$FN-w$W-$TAG.json" > /dev/null
     RUNS="$RUNS feature-max-n$FN-w$W"
   done
 done
-$B --stage chain --actuators "$N" --json "$OUT/chain-max-$TAG.json" > /dev/null
-$B --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100-$TAG.json" > /dev/null
+$B --record "$REC" --life "$LIFE" --stage chain --actuators "$N" --json "$OUT/chain-max-$TAG.json" > /dev/null
+$B --record "$REC" --life "$LIFE" --stage chain --actuators "$N" --rate 100 --json "$OUT/chain-100-$TAG.json" > /dev/null
 for f in $RUNS chain-max chain-100; do echo "== $f-$TAG"; cat "$OUT/$f-$TAG.json"; done
 echo "load after: $(cat /proc/loadavg)"
