@@ -268,7 +268,7 @@ int main(int argc, char** argv) {
           s.flight_hours = life[k].flight_hours;
           s.sample_rate_hz = 10000.0;
           s.role = phm_ROLE_MONITORED;
-          dds_sequence_float* seqs[9] = {&s.i_a, &s.i_b, &s.i_c, &s.v_a, &s.v_b, &s.v_c, &s.ihat_a, &s.ihat_b, &s.ihat_c};
+          const auto seqs = idl::window_sequences(s);
           for (int c = 0; c < 9; ++c) idl::borrow_sequence(*seqs[c], life[k].ch[c]);
           published[a * life.size() + k] = Clock::now();
           published_ts[a * life.size() + k] = dds_time();

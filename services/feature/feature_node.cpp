@@ -57,15 +57,9 @@ WindowView view_of(const phm_PhaseCurrentWindow& s) {
   w.test_id = s.test_id;
   w.flight_hours = s.flight_hours;
   w.sample_rate_hz = s.sample_rate_hz;
-  w.i_a = idl::view(s.i_a);
-  w.i_b = idl::view(s.i_b);
-  w.i_c = idl::view(s.i_c);
-  w.v_a = idl::view(s.v_a);
-  w.v_b = idl::view(s.v_b);
-  w.v_c = idl::view(s.v_c);
-  w.ihat_a = idl::view(s.ihat_a);
-  w.ihat_b = idl::view(s.ihat_b);
-  w.ihat_c = idl::view(s.ihat_c);
+  const auto sequences = idl::window_sequences(s);
+  const auto channels = w.channels();
+  for (std::size_t c = 0; c < channels.size(); ++c) *channels[c] = idl::view(*sequences[c]);
   return w;
 }
 
@@ -160,7 +154,7 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
     received_.clear();
     taken_.clear();
     inbox_.release_if([](const phm_PhaseCurrentWindow& w) {
-      for (const dds_sequence_float* q : {&w.i_a, &w.i_b, &w.i_c, &w.v_a, &w.v_b, &w.v_c, &w.ihat_a, &w.ihat_b, &w.ihat_c}) {
+      for (const dds_sequence_float* q : idl::window_sequences(w)) {
         if (q->_maximum > kKeptSamples) return true;
       }
       return false;

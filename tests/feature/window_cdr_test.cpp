@@ -50,10 +50,8 @@ void expect_same(const CdrWindow& got, const WindowView& want, std::string_view 
   EXPECT_EQ(got.view.test_id, want.test_id);
   EXPECT_EQ(std::memcmp(&got.view.flight_hours, &want.flight_hours, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&got.view.sample_rate_hz, &want.sample_rate_hz, sizeof(double)), 0);
-  const std::span<const float> g[9] = {got.view.i_a, got.view.i_b, got.view.i_c, got.view.v_a, got.view.v_b,
-                                       got.view.v_c, got.view.ihat_a, got.view.ihat_b, got.view.ihat_c};
-  const std::span<const float> w[9] = {want.i_a, want.i_b, want.i_c, want.v_a, want.v_b,
-                                       want.v_c, want.ihat_a, want.ihat_b, want.ihat_c};
+  const auto g = got.view.channels();
+  const auto w = want.channels();
   for (int c = 0; c < 9; ++c) EXPECT_TRUE(same_bits(g[c], w[c])) << "channel " << c;
   EXPECT_EQ(got.surface_id, surface);
   EXPECT_EQ(got.role, role);
@@ -90,7 +88,7 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
     s.flight_hours = 1234.5 + static_cast<double>(k);
     s.sample_rate_hz = 10000.0 / 3.0;
     s.role = sh.role;
-    dds_sequence_float* seqs[9] = {&s.i_a, &s.i_b, &s.i_c, &s.v_a, &s.v_b, &s.v_c, &s.ihat_a, &s.ihat_b, &s.ihat_c};
+    const auto seqs = idl::window_sequences(s);
     for (int c = 0; c < 9; ++c) {
       ch[c] = channel(static_cast<std::size_t>(c), sh.lengths[c]);
       idl::borrow_sequence(*seqs[c], ch[c]);
@@ -110,7 +108,7 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
     want.test_id = s.test_id;
     want.flight_hours = s.flight_hours;
     want.sample_rate_hz = s.sample_rate_hz;
-    std::span<const float>* w[9] = {&want.i_a, &want.i_b, &want.i_c, &want.v_a, &want.v_b, &want.v_c, &want.ihat_a, &want.ihat_b, &want.ihat_c};
+    const auto w = want.channels();
     for (int c = 0; c < 9; ++c) *w[c] = ch[c];
     expect_same(*got, want, sh.surface, static_cast<uint32_t>(sh.role));
     for (std::span<const float> c : {got->view.i_a, got->view.ihat_c}) {
@@ -125,8 +123,8 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
     dv.test_id = d.test_id;
     dv.flight_hours = d.flight_hours;
     dv.sample_rate_hz = d.sample_rate_hz;
-    const dds_sequence_float* dq[9] = {&d.i_a, &d.i_b, &d.i_c, &d.v_a, &d.v_b, &d.v_c, &d.ihat_a, &d.ihat_b, &d.ihat_c};
-    std::span<const float>* dvs[9] = {&dv.i_a, &dv.i_b, &dv.i_c, &dv.v_a, &dv.v_b, &dv.v_c, &dv.ihat_a, &dv.ihat_b, &dv.ihat_c};
+    const auto dq = idl::window_sequences(d);
+    const auto dvs = dv.channels();
     for (int c = 0; c < 9; ++c) *dvs[c] = idl::view(*dq[c]);
     expect_same(*got, dv, std::string_view(d.surface_id), static_cast<uint32_t>(d.role));
 

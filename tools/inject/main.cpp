@@ -118,7 +118,7 @@ struct Window {
     s.flight_hours = flight_hours;
     s.sample_rate_hz = sample_rate_hz;
     s.role = role;
-    dds_sequence_float* seqs[9] = {&s.i_a, &s.i_b, &s.i_c, &s.v_a, &s.v_b, &s.v_c, &s.ihat_a, &s.ihat_b, &s.ihat_c};
+    const auto seqs = idl::window_sequences(s);
     for (int k = 0; k < 9; ++k) idl::borrow_sequence(*seqs[k], ch[k]);
     return s;
   }
@@ -641,7 +641,7 @@ class Injector {
       s.flight_hours = base.flight_hours;
       s.sample_rate_hz = base.sample_rate_hz;
       s.role = phm_wide_ROLE_MONITORED;
-      dds_sequence_float* seqs[9] = {&s.i_a, &s.i_b, &s.i_c, &s.v_a, &s.v_b, &s.v_c, &s.ihat_a, &s.ihat_b, &s.ihat_c};
+      const auto seqs = idl::window_sequences(s);
       for (int k = 0; k < 9; ++k) idl::borrow_sequence(*seqs[k], ch[k]);
       return s;
     };

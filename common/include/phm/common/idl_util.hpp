@@ -7,11 +7,13 @@
 
 #include "phm.h"
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace phm::idl {
@@ -42,6 +44,13 @@ inline void borrow_sequence(dds_sequence_float& seq, const std::vector<float>& d
   seq._length = static_cast<uint32_t>(data.size());
   seq._buffer = data.empty() ? nullptr : const_cast<float*>(data.data());
   seq._release = false;
+}
+
+// The nine channels of a window, i_a .. ihat_c, in the IDL's order (idl/phm.idl): of a
+// phm_PhaseCurrentWindow, const or not, or of a type with the same members (phm-inject's wide one).
+template <class Window>
+std::array<decltype(&std::declval<Window&>().i_a), 9> window_sequences(Window& w) {
+  return {&w.i_a, &w.i_b, &w.i_c, &w.v_a, &w.v_b, &w.v_c, &w.ihat_a, &w.ihat_b, &w.ihat_c};
 }
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

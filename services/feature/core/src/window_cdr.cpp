@@ -76,11 +76,10 @@ std::optional<CdrWindow> read_window_cdr(std::span<const std::byte> bytes) {
   CdrReader in(bytes.data() + 4, bytes.size() - 4, max_align);
   CdrWindow w;
   WindowView& v = w.view;
-  std::span<const float>* channels[9] = {&v.i_a, &v.i_b, &v.i_c, &v.v_a, &v.v_b, &v.v_c, &v.ihat_a, &v.ihat_b, &v.ihat_c};
   if (!in.string(v.actuator_id) || !in.u64(v.test_id) || !in.f64(v.flight_hours) || !in.f64(v.sample_rate_hz)) {
     return std::nullopt;
   }
-  for (std::span<const float>* c : channels) {
+  for (std::span<const float>* c : v.channels()) {
     if (!in.floats(*c)) return std::nullopt;
   }
   if (!in.string(w.surface_id) || !in.u32(w.role)) return std::nullopt;

@@ -3,6 +3,7 @@
 // validate_window() returns the first reason for rejecting it, or nothing when the window is usable.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -22,6 +23,12 @@ struct WindowView {
   std::span<const float> i_a, i_b, i_c;           // phase currents, A
   std::span<const float> v_a, v_b, v_c;           // phase voltages, V; all empty when not fitted (§7)
   std::span<const float> ihat_a, ihat_b, ihat_c;  // theoretical currents (Eq. 28), A; all empty or all n
+
+  // The nine channels, i_a .. ihat_c, in the IDL's order.
+  std::array<std::span<const float>*, 9> channels() {
+    return {&i_a, &i_b, &i_c, &v_a, &v_b, &v_c, &ihat_a, &ihat_b, &ihat_c};
+  }
+  std::array<std::span<const float>, 9> channels() const { return {i_a, i_b, i_c, v_a, v_b, v_c, ihat_a, ihat_b, ihat_c}; }
 
   std::size_t sample_count() const { return i_a.size(); }
   bool has_voltages() const { return !v_a.empty() || !v_b.empty() || !v_c.empty(); }
