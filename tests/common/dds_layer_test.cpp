@@ -58,7 +58,9 @@ TEST(DdsLayer, EveryTopicTypeRoundTripsInProcess) {
 // reuses the sequence buffers of the previous one (no allocation per window, the point of
 // SampleBuffers), a longer one gets larger buffers, and release_if frees what the caller drops.
 TEST(DdsLayer, TakeIntoReusesTheBuffersOfTheCallersSamples) {
-  dds::Participant p(kDomain, loopback());
+  // A domain of its own: ctest runs each test of this executable as a process, and the round trip
+  // above writes windows on kDomain too (transient-local, so even a late reader would get them).
+  dds::Participant p(kDomain - 4, loopback());
   dds::Subscription<phm_PhaseCurrentWindow> sub(p);
   dds::Publisher<phm_PhaseCurrentWindow> pub(p);
   dds::SampleBuffers<phm_PhaseCurrentWindow> inbox(4);

@@ -38,7 +38,7 @@ if(TARGET phm_plant_sim)
 endif()
 
 # The in-place reading of received windows (window_cdr.hpp) against Cyclone's own serialisation, in
-# one process on its own DDS domain (231).
+# one process on its own DDS domains (230 and 231, one per encoding).
 add_executable(feature_cdr_test window_cdr_test.cpp)
 target_link_libraries(feature_cdr_test PRIVATE phm_feature_core phm_common GTest::gtest_main)
 target_compile_definitions(feature_cdr_test PRIVATE PHM_DDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone-loopback.xml")

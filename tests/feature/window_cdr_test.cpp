@@ -1,6 +1,6 @@
 // window_cdr_test.cpp: phm-feature's in-place reading of a received window (window_cdr.hpp) against
 // Cyclone's own serialisation. Windows of many shapes go through a writer and a reader in one process
-// (its own DDS domain), in XCDR1 and XCDR2, and are taken in serialised form (dds::SerializedSamples):
+// (its own DDS domains), in XCDR1 and XCDR2, and are taken in serialised form (dds::SerializedSamples):
 // read in place they must give exactly what Cyclone's deserialiser gives. Then every truncation and a
 // set of corruptions of those bytes must be refused (nullopt), never read beyond them.
 #include "phm/common/dds.hpp"
@@ -20,7 +20,9 @@
 namespace phm::feature {
 namespace {
 
-constexpr dds_domainid_t kDomain = 231;  // this executable's own domain; only in-process traffic
+// This executable's own domains, one per encoding: ctest runs the two cases as two processes at
+// once, and on one domain each one's reader would also receive the other's windows.
+dds_domainid_t domain_of(dds_data_representation_id_t repr) { return repr == DDS_DATA_REPRESENTATION_XCDR1 ? 230 : 231; }
 
 struct Shape {
   std::string actuator, surface;
@@ -60,10 +62,10 @@ void expect_same(const CdrWindow& got, const WindowView& want, std::string_view 
 class WindowCdr : public ::testing::TestWithParam<dds_data_representation_id_t> {};
 
 TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused) {
-  const dds::Participant p(kDomain, std::string("file://") + PHM_DDS_CONFIG);
+  const dds_data_representation_id_t repr = GetParam();
+  const dds::Participant p(domain_of(repr), std::string("file://") + PHM_DDS_CONFIG);
   dds::Qos wq = dds::TopicTraits<phm_PhaseCurrentWindow>::writer_qos();
   dds::Qos rq = dds::TopicTraits<phm_PhaseCurrentWindow>::reader_qos();
-  const dds_data_representation_id_t repr = GetParam();
   dds_qset_data_representation(const_cast<dds_qos_t*>(wq.get()), 1, &repr);
   const dds::Topic<phm_PhaseCurrentWindow> topic(p);
   dds::Writer<phm_PhaseCurrentWindow> writer(p, topic, wq);
