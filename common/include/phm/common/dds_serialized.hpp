@@ -62,6 +62,7 @@ class SerializedSamples {
       if (!infos_[i].valid_data) continue;  // an instance-state change: no data
       const uint32_t size = ddsi_serdata_size(serdata_[i]);
       held_[i] = ddsi_serdata_to_ser_ref(serdata_[i], 0, size, &refs_[i]);
+      if (held_[i] == nullptr) refs_[i] = ddsrt_iovec_t{};  // no bytes: the caller deserialises instead
     }
     return count_;
   }
