@@ -1,6 +1,7 @@
 // dds_layer_test.cpp: the RAII layer over the Cyclone C API, in one process (no child processes):
 // round trip of every topic type, the named QoS profiles as Cyclone reads them back, error paths.
 #include "phm/common/dds.hpp"
+#include "phm/common/dds_serialized.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/json_io.hpp"
 #include "phm/common/service.hpp"
@@ -54,15 +55,17 @@ TEST(DdsLayer, EveryTopicTypeRoundTripsInProcess) {
   EXPECT_FALSE(dds::with_topic_type("phm_no_such_topic", []<typename T>() {}));
 }
 
-// take_into deserialises into the caller's samples and keeps them: a window of the same length
-// reuses the sequence buffers of the previous one (no allocation per window, the point of
-// SampleBuffers), a longer one gets larger buffers, and release_if frees what the caller drops.
-TEST(DdsLayer, TakeIntoReusesTheBuffersOfTheCallersSamples) {
+// A window taken in serialised form (SerializedSamples) and deserialised into the caller's kept
+// samples, as phm-feature does with one it cannot read in place: a window of the same length reuses
+// the sequence buffers of the previous one (no allocation per window, the point of SampleBuffers), a
+// longer one gets larger buffers, and release_if frees what the caller drops.
+TEST(DdsLayer, DeserialisingReusesTheBuffersOfTheCallersSamples) {
   // A domain of its own: ctest runs each test of this executable as a process, and the round trip
   // above writes windows on kDomain too (transient-local, so even a late reader would get them).
   dds::Participant p(kDomain - 4, loopback());
   dds::Subscription<phm_PhaseCurrentWindow> sub(p);
   dds::Publisher<phm_PhaseCurrentWindow> pub(p);
+  dds::SerializedSamples taken(4);
   dds::SampleBuffers<phm_PhaseCurrentWindow> inbox(4);
   auto write = [&](uint64_t test_id, std::size_t n) {
     std::vector<float> x(n);
@@ -75,10 +78,11 @@ TEST(DdsLayer, TakeIntoReusesTheBuffersOfTheCallersSamples) {
   };
   auto take_one = [&]() -> const phm_PhaseCurrentWindow& {
     for (int i = 0; i < 50; ++i) {
-      if (sub.reader().take_into(inbox) == 1) break;
+      if (taken.take(sub.reader()) == 1) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    EXPECT_TRUE(inbox.valid(0));
+    EXPECT_TRUE(taken.size() == 1 && taken.valid(0));
+    EXPECT_TRUE(taken.size() == 1 && taken.deserialize(0, inbox, 0));
     return inbox.sample(0);
   };
   write(1, 5000);

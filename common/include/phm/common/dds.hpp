@@ -256,15 +256,16 @@ class LoanedSamples {
   std::size_t count_ = 0;
 };
 
-// Samples owned by the caller that a reader deserialises into (Reader::take_into) and that are kept
-// from one take to the next: Cyclone reuses a sequence's buffer when it is large enough for the
-// received length, so a stream of same-sized samples is taken without allocating (a loan allocates
-// and frees every sequence of every sample). release_if() frees the contents of samples the caller
+// Samples owned by the caller that serialised samples are deserialised into (SerializedSamples::
+// deserialize, dds_serialized.hpp) and that are kept from one take to the next: Cyclone reuses a
+// sequence's buffer when it is large enough for the received length, so a stream of same-sized
+// samples is deserialised without allocating (a loan allocates and frees every sequence of every
+// sample). release_if() frees the contents of samples the caller
 // does not want to keep (an oversized input must not stay allocated).
 template <typename T>
 class SampleBuffers {
  public:
-  explicit SampleBuffers(std::size_t count) : samples_(count), ptrs_(count), infos_(count) {
+  explicit SampleBuffers(std::size_t count) : samples_(count), ptrs_(count) {
     for (std::size_t i = 0; i < count; ++i) ptrs_[i] = &samples_[i];
   }
   SampleBuffers(const SampleBuffers&) = delete;
@@ -274,8 +275,6 @@ class SampleBuffers {
   }
   std::size_t capacity() const noexcept { return samples_.size(); }
   const T& sample(std::size_t i) const { return samples_[i]; }
-  const dds_sample_info_t& info(std::size_t i) const { return infos_[i]; }
-  bool valid(std::size_t i) const { return infos_[i].valid_data; }
   template <typename Pred>
   void release_if(Pred pred) {
     for (T& s : samples_) {
@@ -287,12 +286,10 @@ class SampleBuffers {
   }
 
   void** ptrs() { return ptrs_.data(); }
-  dds_sample_info_t* infos() { return infos_.data(); }
 
  private:
   std::vector<T> samples_;  // value-initialised: empty sequences, nothing to free
   std::vector<void*> ptrs_;
-  std::vector<dds_sample_info_t> infos_;
 };
 
 template <typename T>
@@ -310,12 +307,6 @@ class Reader {
                                  "dds_take");
     batch.set_count(static_cast<std::size_t>(n));
     return batch;
-  }
-  // Takes up to buffers.capacity() samples into the caller's buffers; returns how many.
-  std::size_t take_into(SampleBuffers<T>& buffers) {
-    const auto max = buffers.capacity();
-    return static_cast<std::size_t>(check(
-        dds_take(entity_.handle(), buffers.ptrs(), buffers.infos(), max, static_cast<uint32_t>(max)), "dds_take"));
   }
   // Calls fn(sample, info) for every valid sample currently available; returns how many.
   std::size_t take_each(const std::function<void(const T&, const dds_sample_info_t&)>& fn, std::size_t batch = 64) {

@@ -541,11 +541,10 @@ std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::s
   assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
   const std::span<const float> x[3] = {a, b, c};
   const double dn = static_cast<double>(a.size());
-  const std::array<double, 3> s = channel_sums(a, b, c);
-  const double sums[3] = {s[0], s[1], s[2]};
+  const std::array<double, 3> sums = channel_sums(a, b, c);
   Moments y{};
   project0(x, 3, omega_rad_per_sample, y);
-  return phasors_from(y, sums, dn, omega_rad_per_sample);
+  return phasors_from(y, sums.data(), dn, omega_rad_per_sample);
 }
 
 std::array<std::complex<double>, 3> fit_phasors_reference(std::span<const float> a, std::span<const float> b,
