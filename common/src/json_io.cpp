@@ -162,7 +162,8 @@ PHM_JSON_IO(phm_AnomalyStatus, ANOMALY_FIELDS, PHM_NO_SEQS, PHM_SEQ_PUT, PHM_SEQ
 
 #define RUL_FIELDS(X) X(str, actuator_id) X(num, test_id) X(num, flight_hours) X(num, rul_p05_h) \
   X(num, rul_p50_h) X(num, rul_p95_h) X(num, valid) X(num, eol_p50_h) X(num, model_a) X(num, model_b) \
-  X(num, model_c) X(num, model_d) X(num, threshold) X(str, feature) X(num, model_origin_h)
+  X(num, model_c) X(num, model_d) X(num, threshold) X(str, feature) X(num, model_origin_h) X(str, model) \
+  X(num, exposure_h) X(num, log_fault_ratio) X(num, rate_per_exposure_h)
 PHM_JSON_IO(phm_RulEstimate, RUL_FIELDS, PHM_NO_SEQS, PHM_SEQ_PUT, PHM_SEQ_GET)
 
 #define STATUS_FIELDS(X) X(str, service) X(str, instance) X(enum, state) X(num, received) X(num, rejected) \

@@ -68,6 +68,26 @@ PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) 
   if (out.history_size != 0 && out.history_size < out.prognoser.min_fit_points) {
     throw service::ConfigError("history_size must be 0 (every feature) or at least prognoser.min_fit_points");
   }
+  const std::string model = service::config_value<std::string>(c, "model", "paper");
+  if (model == "exposure") {
+    out.model = ModelKind::kExposure;
+  } else if (model != "paper") {
+    throw service::ConfigError("model: must be \"paper\" or \"exposure\", not \"" + model + "\"");
+  }
+  if (c.contains("exposure")) {
+    ExposureConfigParse p = parse_exposure_config(c.at("exposure"));
+    if (!p.config) throw service::ConfigError(p.error);
+    out.exposure = *p.config;
+  }
+  if (out.model == ModelKind::kExposure) {
+    if (out.prognoser.health_map.empty() || out.prognoser.scale != FeatureScale::kLog) {
+      throw service::ConfigError("model: \"exposure\" needs prognoser.health_map (feature to W_f) and feature_scale \"log\"");
+    }
+    if (out.history_size != 0 && out.history_size < out.exposure.min_fit_points) {
+      throw service::ConfigError("history_size must be 0 (every feature) or at least exposure.min_fit_points");
+    }
+    out.future = std::make_shared<const FutureExposure>(out.exposure);
+  }
   return out;
 }
 
@@ -113,6 +133,50 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     anomaly_.reader().take_batch([this](const phm_AnomalyStatus& s, const dds_sample_info_t&) { on_anomaly(s); });
     flush();
   });
+  if (config_.model == ModelKind::kExposure) {
+    // The segments flown, from the flight-control computer's commands (with the sequencer's replay of
+    // what was commanded while this service was down).
+    commands_.emplace(runtime.participant(),
+                      bounded_reader_qos(dds::qos::command_log_reader(), config_.max_queued_samples));
+    rt_.on_trigger(commands_->condition(), [this] {
+      commands_->reader().take_batch([this](const phm_TestCommand& c, const dds_sample_info_t&) { on_command(c); });
+      flush();
+    });
+  }
+}
+
+void PrognosticsNode::on_command(const phm_TestCommand& c) {
+  rt_.count_received();
+  const std::string surface = idl::get_string(c.surface_id);
+  const std::uint32_t n = c.segments._buffer != nullptr ? c.segments._length : 0;
+  if (n > 16) return reject(surface, "bad_test_command", "more segments than the IDL's bound of 16");
+  std::vector<plant::ReportedSegment> segs;
+  segs.reserve(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const phm_MissionSegment& m = c.segments._buffer[i];
+    segs.push_back(plant::ReportedSegment{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission});
+  }
+  if (auto why = check_segments(segs)) return reject(surface, "bad_test_command", "test " + std::to_string(c.test_id) + ": " + *why);
+  if (c.test_id == 0) return reject(surface, "bad_test_command", "test id 0");
+  for (const std::string& actuator : {idl::get_string(c.monitored_actuator), idl::get_string(c.opposing_actuator)}) {
+    if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) {
+      reject(actuator, bad->key, bad->why);
+      continue;
+    }
+    auto it = tracks_.find(actuator);
+    if (it == tracks_.end()) {
+      if (tracks_.size() >= kMaxActuators) {
+        reject(actuator, "too_many_actuators", "actuator table full");
+        continue;
+      }
+      it = tracks_.emplace(actuator, ActuatorTrack(config_.track())).first;
+    }
+    ActuatorTrack& t = it->second;
+    const TrackResult r = t.on_test_command(c.test_id, segs);
+    handle(actuator, t, r);
+    if (r.reject == TrackReject::kFilterRefused) reject(actuator, "filter_refused", r.detail);
+    save(actuator, t, std::nullopt);
+  }
 }
 
 void PrognosticsNode::reject(const std::string& actuator, const std::string& key, const std::string& why) {
@@ -162,6 +226,10 @@ void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o)
   out.model_origin_h = e.origin_h;
   out.threshold = e.threshold;
   idl::set_string(out.feature, config_.feature);
+  idl::set_string(out.model, std::string(to_string(config_.model)));
+  out.exposure_h = e.exposure_h;
+  out.log_fault_ratio = e.log_fault_ratio;
+  out.rate_per_exposure_h = e.rate_per_exposure_h;
   service::publish_output(rt_, rul_, out);
   rt_.count_published();
 }
@@ -169,6 +237,13 @@ void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o)
 void PrognosticsNode::handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r) {
   if (r.started) {
     spdlog::info("'{}': fault declared at test {}, prognosis started", actuator, t.detected_at_test());
+  }
+  if (r.missing_commands > 0) {
+    rt_.count_rejected("test_command_missing: '" + actuator + "': " + std::to_string(r.missing_commands) +
+                       " feature(s) processed without the test command of their test (exposure not updated)");
+  }
+  if (r.late_commands > 0) {
+    rt_.count_rejected("late_test_command: '" + actuator + "': a test command after the feature of its test (its missions count from the next feature)");
   }
   if (r.forced_releases > 0) {
     log_.warn("anomaly_status_overdue", "'" + actuator + "': " + std::to_string(r.forced_releases) +

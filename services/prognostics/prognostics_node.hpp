@@ -29,11 +29,21 @@ namespace phm::prognostics {
 struct PrognosticsNodeConfig {
   PrognoserConfig prognoser;
   TrackConfig track() const {
-    TrackConfig t{prognoser, history_size};
+    TrackConfig t;
+    t.prognoser = prognoser;
+    t.history_size = history_size;
     t.history_threads = history_threads;
     t.history_table = history_table;
+    t.model = model;
+    t.exposure = exposure;
+    t.future = future;
     return t;
   }
+  // "model": "paper" (Eq. 24 in flight hours) or "exposure" (Eq. 7 in the flown thermal exposure, with
+  // the "exposure" object: docs/services/prognostics.md, "The exposure model").
+  ModelKind model = ModelKind::kPaper;
+  ExposureConfig exposure{};
+  std::shared_ptr<const FutureExposure> future;  // built by from_json for the exposure model
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::size_t history_size = 200;  // N: the last N features before detection; 0: every feature (TrackConfig)
   unsigned history_threads = 2;    // threads of a start's pass over the history: 1 or 2 (TrackConfig)
@@ -59,6 +69,7 @@ class PrognosticsNode {
  private:
   void on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info);
   void on_anomaly(const phm_AnomalyStatus& s);
+  void on_command(const phm_TestCommand& c);
   void handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r);
   void publish(const std::string& actuator, const TrackOutput& o);
   // Marks the track for the batch's record (flush), with the feature's test id when it consumed one.
@@ -81,6 +92,7 @@ class PrognosticsNode {
   dds::Subscription<phm_FeatureSample> features_;
   dds::Subscription<phm_AnomalyStatus> anomaly_;
   dds::Publisher<phm_RulEstimate> rul_;
+  std::optional<dds::Subscription<phm_TestCommand>> commands_;  // the exposure model only
 };
 
 }  // namespace phm::prognostics

@@ -104,6 +104,10 @@ TEST(EvalRecords, ALifeRecordReadsBackBitForBitAndMalformedOnesAreRefused) {
     t.plant_ok = i != 3;
     t.feature_ok = i == 1;
     for (std::size_t k = 0; k < kFeatureCount; ++k) t.features[k] = i == 1 ? std::ldexp(1.0 + 1e-15 * k, -30) : kNaN;
+    t.ambient_c = i == 2 ? kNaN : -0.1 * static_cast<double>(i) / 3.0;
+    for (std::uint32_t s = 0; s < i; ++s) {
+      t.segments.push_back(ema_sim::SegmentInput{0.1 + 1.0 / 3.0 * s, -40.0 / 3.0, -54.0 + 1e-13 * s, 0.35 / 3.0, 7 + s});
+    }
     life.tests.push_back(t);
   }
   const auto dir = std::filesystem::temp_directory_path() / "phm_eval_record_test";
@@ -128,6 +132,18 @@ TEST(EvalRecords, ALifeRecordReadsBackBitForBitAndMalformedOnesAreRefused) {
     EXPECT_EQ(a.wf_true, b.wf_true);
     EXPECT_EQ(a.plant_ok, b.plant_ok);
     EXPECT_EQ(a.feature_ok, b.feature_ok);
+    EXPECT_EQ(std::isnan(a.ambient_c), std::isnan(b.ambient_c));
+    if (!std::isnan(a.ambient_c)) {
+      EXPECT_EQ(a.ambient_c, b.ambient_c);
+    }
+    ASSERT_EQ(a.segments.size(), b.segments.size());
+    for (std::size_t s = 0; s < a.segments.size(); ++s) {
+      EXPECT_EQ(a.segments[s].duration_h, b.segments[s].duration_h);
+      EXPECT_EQ(a.segments[s].ambient_start_c, b.segments[s].ambient_start_c);
+      EXPECT_EQ(a.segments[s].ambient_end_c, b.segments[s].ambient_end_c);
+      EXPECT_EQ(a.segments[s].load_fraction, b.segments[s].load_fraction);
+      EXPECT_EQ(a.segments[s].mission, b.segments[s].mission);
+    }
     for (std::size_t k = 0; k < kFeatureCount; ++k) {
       if (std::isnan(a.features[k])) {
         EXPECT_TRUE(std::isnan(b.features[k]));
@@ -141,7 +157,7 @@ TEST(EvalRecords, ALifeRecordReadsBackBitForBitAndMalformedOnesAreRefused) {
   }
   EXPECT_THROW(read_life_record(dir / "bad.json"), std::runtime_error);
   {
-    std::ofstream(dir / "cut.json") << R"({"format":"phm.eval.life/1","features":)";
+    std::ofstream(dir / "cut.json") << R"({"format":"phm.eval.life/2","features":)";
   }
   EXPECT_THROW(read_life_record(dir / "cut.json"), std::runtime_error);
   EXPECT_THROW(read_life_record(dir / "missing.json"), std::runtime_error);

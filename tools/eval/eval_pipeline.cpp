@@ -138,10 +138,11 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
 }
 
 Configuration make_configuration_from(const nlohmann::json& anomaly_file, const nlohmann::json& prognostics_file,
-                                      const std::string& feature, const std::string& detector) {
+                                      const std::string& feature, const std::string& detector, const std::string& model) {
   Configuration c;
   c.feature = feature;
   c.detector = detector;
+  c.model = model.empty() ? prognostics_file.value("model", std::string("paper")) : model;
   nlohmann::json a = anomaly_file;
   if (a.contains("maps")) {  // the map file: detector.map = the fitted map of this feature
     if (!a.at("maps").contains(feature)) throw service::ConfigError("no fitted Eq. 19 map for feature '" + feature + "'");
@@ -167,6 +168,7 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
     }
   }
   p["feature"] = feature;
+  p["model"] = c.model;
   c.prognostics = prognostics::PrognosticsNodeConfig::from_json(p);
   c.anomaly_json = a;
   c.prognostics_json = p;
@@ -301,6 +303,8 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
       rec.flight_hours = t->flight_hours;
       rec.monitored = mon;
       rec.post_flight = t->kind == sequencer::CheckKind::kPostFlight;
+      rec.ambient_c = t->ambient_c;
+      rec.segments = segs;
       // phm-ema-sim on_command(), both processes: age the windings, then the test in lockstep.
       for (int a = 0; a < 2; ++a) {
         ema_sim::apply_missions(health[a], sc.actuators[a], o.law, o.params, segs);
@@ -388,6 +392,9 @@ void score_life(LifeResult& life, const PipelineOptions& o) {
     std::array<std::size_t, 2> prog_rejected{0, 0};
     const std::size_t k = feature_index(cfg.feature);
     for (const TestRecord& rec : life.tests) {
+      // phm-prognostics reads the test command first (both actuators of the surface fly its segments);
+      // the feature of the test follows it on the bus.
+      for (int a = 0; a < 2; ++a) take(prog[a].on_test_command(rec.test_id, rec.segments), life.outputs[c][a], prog_rejected[a]);
       if (!rec.plant_ok || !rec.feature_ok) continue;
       const int mon = rec.monitored;
       const double value = rec.features[k];
@@ -437,7 +444,7 @@ std::size_t feature_index(std::string_view name) {
 // ---- life records ---------------------------------------------------------------------------------
 
 namespace {
-constexpr const char* kRecordFormat = "phm.eval.life/1";
+constexpr const char* kRecordFormat = "phm.eval.life/2";
 double num_of(const nlohmann::json& j) { return j.is_null() ? kNaN : j.get<double>(); }
 }  // namespace
 
@@ -446,8 +453,13 @@ void write_life_record(const std::filesystem::path& path, const LifeResult& life
   for (const TestRecord& t : life.tests) {
     nlohmann::json f = nlohmann::json::array();
     for (double v : t.features) f.push_back(json_number(v));
+    nlohmann::json segs = nlohmann::json::array();
+    for (const ema_sim::SegmentInput& s : t.segments) {
+      segs.push_back({json_number(s.duration_h), json_number(s.ambient_start_c), json_number(s.ambient_end_c),
+                      json_number(s.load_fraction), s.mission});
+    }
     tests.push_back({t.test_id, json_number(t.flight_hours), t.monitored, t.post_flight, json_number(t.wf_true[0]), json_number(t.wf_true[1]),
-                     t.plant_ok, t.feature_ok, f});
+                     t.plant_ok, t.feature_ok, f, json_number(t.ambient_c), segs});
   }
   std::vector<std::string> names(feature::kFeatureNames.begin(), feature::kFeatureNames.end());
   const nlohmann::json j = {{"format", kRecordFormat},
@@ -463,7 +475,9 @@ void write_life_record(const std::filesystem::path& path, const LifeResult& life
                             {"error", life.error},
                             {"features", names},
                             {"test_columns", {"test_id", "flight_hours", "monitored", "post_flight", "wf_true_0",
-                                              "wf_true_1", "plant_ok", "feature_ok", "features"}},
+                                              "wf_true_1", "plant_ok", "feature_ok", "features", "ambient_c",
+                                              "segments"}},
+                            {"segment_columns", {"duration_h", "ambient_start_c", "ambient_end_c", "load_fraction", "mission"}},
                             {"tests", tests}};
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
@@ -510,6 +524,11 @@ LifeResult read_life_record(const std::filesystem::path& path) {
       const auto& fv = t.at(8);
       if (fv.size() != kFeatureCount) throw std::runtime_error("a test has the wrong number of features");
       for (std::size_t k = 0; k < kFeatureCount; ++k) r.features[k] = num_of(fv.at(k));
+      r.ambient_c = num_of(t.at(9));
+      for (const auto& s : t.at(10)) {
+        r.segments.push_back(ema_sim::SegmentInput{num_of(s.at(0)), num_of(s.at(1)), num_of(s.at(2)), num_of(s.at(3)),
+                                                   s.at(4).get<std::uint32_t>()});
+      }
       life.tests.push_back(r);
     }
     return life;

@@ -71,10 +71,13 @@ Dataset dataset_from_text(const std::string& name, const std::string& source, co
 struct Configuration {
   std::string feature;
   std::string detector;  // "data" | "pf"
+  std::string model = "paper";  // phm-prognostics' "model": "paper" | "exposure"
   anomaly::AnomalyNodeConfig anomaly;
   prognostics::PrognosticsNodeConfig prognostics;
   nlohmann::json anomaly_json, prognostics_json;  // the files --bus hands to the services
-  std::string name() const { return feature + "/" + detector; }
+  std::string name() const { return feature + "/" + detector + (model == "paper" ? "" : "/" + model); }
+  // File-name form: feature_detector, and _exposure for the exposure model.
+  std::string stem() const { return feature + "_" + detector + (model == "paper" ? "" : "_" + model); }
 };
 
 // deploy/config/anomaly.json (detector data) or anomaly_pf_map.json (detector pf, detector.map = maps[feature])
@@ -84,8 +87,10 @@ struct Configuration {
 Configuration make_configuration(const std::filesystem::path& config_dir, const std::string& feature,
                                  const std::string& detector);
 // Overrides for tests: explicit files (empty: the deploy/config default).
+// `model` empty: the prognostics file's own ("paper" when it names none).
 Configuration make_configuration_from(const nlohmann::json& anomaly_file, const nlohmann::json& prognostics_file,
-                                      const std::string& feature, const std::string& detector);
+                                      const std::string& feature, const std::string& detector,
+                                      const std::string& model = "");
 nlohmann::json read_json_file(const std::filesystem::path& path);
 
 struct PipelineOptions {
@@ -106,6 +111,10 @@ struct TestRecord {
   bool plant_ok = true;
   bool feature_ok = false;  // the window passed validate_and_track
   FeatureVector features{};
+  // What the test command carried (phm_test_command): the ground temperature at the test and the
+  // segments flown since the previous check (phm-prognostics' exposure model reads them).
+  double ambient_c = kNaN;
+  std::vector<ema_sim::SegmentInput> segments;
 };
 
 struct AnomalyRecord {
@@ -174,7 +183,7 @@ std::size_t feature_index(std::string_view name);
 inline nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // The flown part of a life (everything but the configurations' outputs) as JSON (format
-// "phm.eval.life/1"): every double is written so that it reads back bit for bit (NaN as null).
+// "phm.eval.life/2"): every double is written so that it reads back bit for bit (NaN as null).
 // read_life_record throws std::runtime_error naming the file on a malformed record.
 void write_life_record(const std::filesystem::path& path, const LifeResult& life);
 LifeResult read_life_record(const std::filesystem::path& path);

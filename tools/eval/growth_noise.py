@@ -10,7 +10,7 @@ So the increment of ln W_f between two checks Δt hours apart is γ̄ Δt plus a
 (the faulty actuator's true W_f up to its end of life, one point per distinct check time), γ̄ is the mean
 rate (ln W_f at the end minus at the start, over the time). z = (Δ ln W_f − γ̄ Δt) / √Δt, and
 κ = sd(z) / γ̄ in √h: the spread of an increment over Δt is κ·(mean increment)/√Δt. Prints one line per
-life and the median over the lives. Reads the phm.eval.life/1 records of phm-eval. Standard library only.
+life and the median over the lives. Reads the phm.eval.life/2 records of phm-eval. Standard library only.
 """
 import glob
 import json

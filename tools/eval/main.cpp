@@ -34,6 +34,7 @@ struct Options {
   std::string out;
   std::vector<std::string> features;
   std::vector<std::string> detectors;
+  std::vector<std::string> models;
   std::string scenarios;
   std::vector<std::string> kinds;
   std::string multi_fault;
@@ -181,20 +182,28 @@ int run(const Options& o, const std::string& command_line) {
   po.feature = feature::FeatureNodeConfig::from_json(feature_file);
   po.max_hours = o.hours;
   nlohmann::json skipped = nlohmann::json::array();
-  for (const auto& d : detectors) {
-    for (const auto& f : features) {
-      try {
-        po.configurations.push_back(eval::make_configuration_from(d == "pf" ? pf_file : anomaly_file, prog_file, f, d));
-      } catch (const service::ConfigError& e) {
-        if (!o.features.empty() && !o.detectors.empty()) throw;  // the one asked for
-        std::fprintf(stderr, "phm-eval: configuration %s/%s skipped: %s\n", f.c_str(), d.c_str(), e.what());
-        skipped.push_back({{"configuration", f + "/" + d}, {"reason", e.what()}});
+  // The prognostics file's model first, then the other one (scored side by side).
+  std::vector<std::string> models = o.models;
+  if (models.empty()) {
+    models.push_back(prog_file.value("model", std::string("paper")));
+    models.push_back(models.front() == "paper" ? "exposure" : "paper");
+  }
+  for (const auto& m : models) {
+    for (const auto& d : detectors) {
+      for (const auto& f : features) {
+        try {
+          po.configurations.push_back(eval::make_configuration_from(d == "pf" ? pf_file : anomaly_file, prog_file, f, d, m));
+        } catch (const service::ConfigError& e) {
+          if (!o.features.empty() && !o.detectors.empty() && !o.models.empty()) throw;  // the one asked for
+          std::fprintf(stderr, "phm-eval: configuration %s/%s/%s skipped: %s\n", f.c_str(), d.c_str(), m.c_str(), e.what());
+          skipped.push_back({{"configuration", f + "/" + d + "/" + m}, {"reason", e.what()}});
+        }
       }
     }
   }
   if (po.configurations.empty()) throw service::ConfigError("no runnable configuration");
   for (const auto& c : po.configurations) {
-    const auto dir = out / "config" / (c.feature + "_" + c.detector);
+    const auto dir = out / "config" / c.stem();
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "anomaly.json") << c.anomaly_json.dump(2) << '\n';
     std::ofstream(dir / "prognostics.json") << c.prognostics_json.dump(2) << '\n';
@@ -294,7 +303,7 @@ int run(const Options& o, const std::string& command_line) {
   for (std::size_t c = 0; c < po.configurations.size(); ++c) {
     summaries.push_back(eval::summarize(lives, c, po.configurations[c], so));
     const auto& cfg = po.configurations[c];
-    eval::write_predictions_csv(out / ("predictions_" + cfg.feature + "_" + cfg.detector + ".csv"), lives, c);
+    eval::write_predictions_csv(out / ("predictions_" + cfg.stem() + ".csv"), lives, c);
   }
   eval::write_predictions_csv(out / "predictions.csv", lives, 0);
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -334,6 +343,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the generated lives (not one of the tuning seeds 1, 2, 3: docs/eval.md)");
   app.add_option("--out", o.out, "output directory")->required();
   app.add_option("--feature", o.features, "feature(s) of detection and prognosis (default: the services' and f1)");
+  app.add_option("--model", o.models, "prognostics model(s): paper, exposure (default: the file's, then the other)")
+      ->check(CLI::IsMember({"paper", "exposure"}));
   app.add_option("--detector", o.detectors, "detector(s): data, pf (default: both)")->check(CLI::IsMember({"data", "pf"}));
   app.add_option("--scenarios", o.scenarios, "scenario list file or directory of *.scn (default: generated)");
   app.add_option("--kind", o.kinds, "with a table of scenarios (index.tsv): only rows of this kind (single, multi)");

@@ -5,6 +5,7 @@
 add_library(phm_prognostics_core STATIC
   src/actuator_track.cpp
   src/degradation_model.cpp
+  src/exposure_prognoser.cpp
   src/particle_filter.cpp
   src/predictor.cpp
   src/prognoser.cpp
@@ -16,7 +17,10 @@ add_library(phm::prognostics_core ALIAS phm_prognostics_core)
 target_include_directories(phm_prognostics_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(phm_prognostics_core PUBLIC cxx_std_20)
 # Eigen types appear in the public headers.
-target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE Threads::Threads)
+# The thermal exposure (plant_sim/exposure.hpp, shared with the simulator) and the mission climatology
+# (the sequencer's MissionPlanner) of the exposure model.
+target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json phm_plant_thermal phm_sequencer_core
+                                           PRIVATE Threads::Threads)
 
 add_library(phm_prognostics_metrics STATIC src/metrics.cpp)
 add_library(phm::prognostics_metrics ALIAS phm_prognostics_metrics)

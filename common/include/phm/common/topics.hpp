@@ -4,7 +4,10 @@
 //  - kStream  (phase currents, features, anomaly, RUL): reliable, transient-local, KEEP_ALL on the
 //    writer so live readers lose nothing, and a durability-service depth so that a late joiner (a
 //    restarted service, a dashboard) gets the recent samples of every actuator (depths below).
-//  - kCommand (test commands): reliable, volatile, KEEP_ALL: a command is for who is there now.
+//  - kCommand (test commands): reliable, KEEP_ALL. The simulators read them volatile: a command is for
+//    who is there now. The writer is transient-local with the stream replay depth per surface, so that
+//    phm-prognostics, which reads the segments flown (the exposure model), gets the commands it missed
+//    while it was down (command_log_reader).
 //  - kLockstep (force exchange): reliable, volatile, KEEP_ALL: every step matters and none is stale.
 //  - kStatus (heartbeats, ground truth): reliable, transient-local, last sample per key.
 #pragma once
@@ -49,6 +52,9 @@ inline Qos command() {
   q.reliable().volatile_durability().keep_all();
   return q;
 }
+inline Qos command_writer() { return stream_writer(kReplayDepth); }
+// phm-prognostics: every command, with the writer's replay after a restart.
+inline Qos command_log_reader() { return stream_reader(); }
 inline Qos lockstep() {
   Qos q;
   q.reliable().volatile_durability().keep_all();
@@ -78,7 +84,7 @@ inline Qos status_reader() {
   };
 
 // The topic QoS is the writer's (Cyclone uses it as the default for both ends).
-PHM_TOPIC(phm_TestCommand, "phm_test_command", qos::command, qos::command, qos::command)
+PHM_TOPIC(phm_TestCommand, "phm_test_command", qos::command_writer, qos::command_writer, qos::command)
 PHM_TOPIC(phm_PhaseCurrentWindow, "phm_phase_currents", qos::window_writer, qos::window_writer, qos::stream_reader)
 PHM_TOPIC(phm_ForceSample, "phm_force", qos::lockstep, qos::lockstep, qos::lockstep)
 PHM_TOPIC(phm_FeatureSample, "phm_feature", qos::stream_writer, qos::stream_writer, qos::stream_reader)

@@ -1,7 +1,7 @@
 // degradation.cpp: see degradation.hpp.
 #include "phm/ema_sim/degradation.hpp"
 
-#include "phm/plant_sim/thermal.hpp"
+#include "phm/plant_sim/exposure.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -61,27 +61,19 @@ ActuatorHealth ActuatorHealth::deserialize(const std::string& text) {
 
 void apply_segment(ActuatorHealth& state, const ActuatorScenario& scenario, const DegradationLaw& law,
                    const plant::PlantParams& params, const SegmentInput& seg) {
-  const double force_n = seg.load_fraction * params.screw.nominal_force_n;
-  const double i_rms = plant::phase_current_rms_for_force(params, force_n);
-  const int n = std::max(1, law.substeps_per_segment);
-  const double dt_h = seg.duration_h / n;
-  double temp_sum = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double x = (k + 0.5) / n;  // ambient varies linearly over the segment (§5.1)
-    const double ambient = seg.ambient_start_c + (seg.ambient_end_c - seg.ambient_start_c) * x;
-    const plant::SegmentThermalResult th =
-        plant::segment_winding_temperature(params, dt_h * 3600.0, ambient, i_rms, state.winding_temp_c);
-    state.winding_temp_c = th.final_winding_temp_c;
-    temp_sum += th.mean_winding_temp_c;
-    if (scenario.fault_phase) {
-      // Eq. 7 over the sub-segment, at its mean winding temperature.
-      const double gamma = law.beta_per_h * scenario.degradation_speed * std::exp(law.alpha_per_c * th.mean_winding_temp_c);
-      double& wf = state.health.fault_ratio[static_cast<std::size_t>(*scenario.fault_phase)];
-      wf = std::min(0.95, wf * std::exp(gamma * dt_h));
-    }
-  }
+  // Eq. 4 and the Arrhenius factor e^{α T̄} of every sub-segment (exposure.hpp, T_ref = 0 °C), the walk the
+  // prognoser's exposure makes with its nominal α.
+  const plant::ArrheniusLaw arrhenius{law.alpha_per_c, 0.0, law.substeps_per_segment};
+  const plant::SegmentExposure e = plant::walk_segment(
+      params, arrhenius, seg.flight(), state.winding_temp_c, [&](double dt_h, double, double factor) {
+        if (!scenario.fault_phase) return;
+        // Eq. 7 over the sub-segment, at its mean winding temperature: γ = β e^{α T̄}.
+        const double gamma = law.beta_per_h * scenario.degradation_speed * factor;
+        double& wf = state.health.fault_ratio[static_cast<std::size_t>(*scenario.fault_phase)];
+        wf = std::min(0.95, wf * std::exp(gamma * dt_h));
+      });
   state.operated_h += seg.duration_h;
-  state.mean_winding_temp_last_segment_c = temp_sum / n;
+  state.mean_winding_temp_last_segment_c = e.mean_winding_temp_c;
 }
 
 std::size_t apply_missions(ActuatorHealth& state, const ActuatorScenario& scenario, const DegradationLaw& law,

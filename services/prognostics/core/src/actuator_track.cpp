@@ -26,9 +26,18 @@ std::string_view to_string(TrackReject r) noexcept {
   return "unknown";
 }
 
+std::string_view to_string(ModelKind m) noexcept {
+  switch (m) {
+    case ModelKind::kPaper: return "paper";
+    case ModelKind::kExposure: return "exposure";
+  }
+  return "unknown";
+}
+
 ActuatorTrack::ActuatorTrack(TrackConfig config) : config_(std::move(config)), streaming_(config_.history_size == 0) {
+  clock_.winding_temp_c = config_.exposure.initial_winding_temp_c;
   // The start's variates, once per process (a lookup after the first track).
-  if (!streaming_ && config_.history_table) {
+  if (!streaming_ && config_.history_table && !exposure_mode()) {
     Prognoser::prepare_history_start(config_.prognoser, config_.history_size);
   }
 }
@@ -70,16 +79,65 @@ TrackResult ActuatorTrack::on_anomaly(std::uint64_t test_id, bool detected) {
   return out;
 }
 
+TrackResult ActuatorTrack::on_test_command(std::uint64_t test_id, std::span<const plant::ReportedSegment> segments) {
+  TrackResult out;
+  if (!exposure_mode() || test_id <= command_seen_) return out;
+  if (test_id <= last_processed_id_) ++out.late_commands;
+  clock_.apply_missions(config_.exposure.params, config_.exposure.law, segments);
+  command_seen_ = test_id;
+  command_marks_.emplace_back(test_id, clock_.exposure_h);
+  // Commands whose features never come (aborted tests, a feature service away): at most one mark per
+  // waiting feature is needed, plus the base.
+  while (command_marks_.size() > config_.max_waiting + 2) command_marks_.pop_front();
+  drain(out, false);
+  return out;
+}
+
+double ActuatorTrack::exposure_at(std::uint64_t test_id) const {
+  // The exposure after the last command at or before the test (its own, or the check's first test).
+  double e = command_marks_.empty() ? clock_.exposure_h : 0.0;
+  bool found = false;
+  for (const auto& [id, x] : command_marks_) {
+    if (id > test_id) break;
+    e = x;
+    found = true;
+  }
+  if (!found && !command_marks_.empty()) e = command_marks_.front().second;  // older than every mark kept
+  return e;
+}
+
 void ActuatorTrack::drain(TrackResult& out, bool force_all) {
   while (!waiting_.empty()) {
-    const bool due = started_ || waiting_.front().test_id <= anomaly_seen_ || force_all;
+    const std::uint64_t id = waiting_.front().test_id;
+    const bool command_known = !exposure_mode() || command_seen_ >= id;
+    const bool due = ((started_ || id <= anomaly_seen_) && command_known) || force_all;
     const bool overflow = waiting_.size() > config_.max_waiting;
     if (!due && !overflow) break;
-    if (!due) ++out.forced_releases;
-    const Entry e = waiting_.front();
+    if (!due) {
+      if (!(started_ || id <= anomaly_seen_)) ++out.forced_releases;
+      if (!command_known) ++out.missing_commands;
+    }
+    Entry e = waiting_.front();
     waiting_.pop_front();
+    if (exposure_mode()) {
+      e.exposure_h = exposure_at(e.test_id);
+      // Keep the last mark at or before this test as the base of the next ones.
+      while (command_marks_.size() > 1 && command_marks_[1].first <= e.test_id) command_marks_.pop_front();
+    }
     process(e, out);
   }
+}
+
+void ActuatorTrack::make_prognoser() {
+  if (exposure_mode()) {
+    exposure_prognoser_.emplace(config_.prognoser, config_.exposure, config_.future);
+  } else {
+    prognoser_.emplace(config_.prognoser);
+  }
+}
+
+RulEstimate ActuatorTrack::predict_now() const {
+  return exposure_prognoser_ ? exposure_prognoser_->predict() : prognoser_->predict();
 }
 
 void ActuatorTrack::process(const Entry& e, TrackResult& out) {
@@ -92,7 +150,7 @@ void ActuatorTrack::process(const Entry& e, TrackResult& out) {
       start(*pending_detection_, out);
       return observe(e, out, true);
     }
-    if (!prognoser_) prognoser_.emplace(config_.prognoser);
+    if (!has_prognoser()) make_prognoser();
     observe(e, out, false);
     if (pending_detection_ && e.test_id == *pending_detection_) start(e.test_id, out);
     return;
@@ -113,17 +171,22 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
   out.started = true;
   if (streaming_) {
     // Everything up to k is observed already (k itself included when it came): one prediction.
-    if (!prognoser_) prognoser_.emplace(config_.prognoser);
-    const RulEstimate e = prognoser_->predict();  // prediction_time_h: the last feature's hours (0 before any)
+    if (!has_prognoser()) make_prognoser();
+    const RulEstimate e = predict_now();  // prediction_time_h: the last feature's hours (0 before any)
     out.outputs.push_back(TrackOutput{detection_test_id, e.prediction_time_h, e});
     drain(out, false);
     return;
   }
-  prognoser_.emplace(config_.prognoser);
+  make_prognoser();
   const std::vector<FeatureSample> before = history_up_to(detection_test_id);
-  prognoser_->initialize(before, config_.history_threads);
-  out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours,
-                                    prognoser_->predict()});
+  if (exposure_mode()) {
+    for (const Entry& e : history_) {
+      if (e.test_id <= detection_test_id) (void)exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value);
+    }
+  } else {
+    prognoser_->initialize(before, config_.history_threads);
+  }
+  out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours, predict_now()});
   for (const Entry& e : history_) {
     if (e.test_id > detection_test_id) observe(e, out, true);
   }
@@ -132,13 +195,14 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
 }
 
 void ActuatorTrack::observe(const Entry& e, TrackResult& out, bool publish) {
-  const StepResult r = prognoser_->observe(e.flight_hours, e.value);
+  const StepResult r = exposure_prognoser_ ? exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value)
+                                           : prognoser_->observe(e.flight_hours, e.value);
   if (!r.accepted) {
     out.reject = TrackReject::kFilterRefused;
     out.detail = std::string(to_string(r.reason));
     return;
   }
-  if (publish) out.outputs.push_back(TrackOutput{e.test_id, e.flight_hours, prognoser_->predict()});
+  if (publish) out.outputs.push_back(TrackOutput{e.test_id, e.flight_hours, predict_now()});
 }
 
 void ActuatorTrack::to_streaming_if_configured() {
@@ -147,8 +211,12 @@ void ActuatorTrack::to_streaming_if_configured() {
   // what its start would have done; from here on it streams.
   streaming_ = true;
   if (history_.empty()) return;
-  prognoser_.emplace(config_.prognoser);
-  prognoser_->initialize(history_up_to(history_.back().test_id), config_.history_threads);
+  make_prognoser();
+  if (exposure_mode()) {
+    for (const Entry& e : history_) (void)exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value);
+  } else {
+    prognoser_->initialize(history_up_to(history_.back().test_id), config_.history_threads);
+  }
   history_.clear();
 }
 
@@ -163,7 +231,7 @@ std::vector<FeatureSample> ActuatorTrack::history_up_to(std::uint64_t test_id) c
 namespace {
 nlohmann::json entries_to_json(const auto& entries) {
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& e : entries) a.push_back({e.test_id, hex(e.flight_hours), hex(e.value)});
+  for (const auto& e : entries) a.push_back({e.test_id, hex(e.flight_hours), hex(e.value), hex(e.exposure_h)});
   return a;
 }
 }  // namespace
@@ -181,6 +249,17 @@ std::string ActuatorTrack::serialize() const {
                    {"last_processed_id", last_processed_id_},
                    {"last_arrived_h", hex(last_arrived_h_)},
                    {"prognoser", prognoser_ ? prognoser_->to_json() : nlohmann::json()}};
+  if (exposure_mode()) {
+    nlohmann::json marks = nlohmann::json::array();
+    for (const auto& [id, x] : command_marks_) marks.push_back({id, hex(x)});
+    j["exposure"] = {{"winding_temp_c", hex(clock_.winding_temp_c)},
+                     {"exposure_h", hex(clock_.exposure_h)},
+                     {"operated_h", hex(clock_.operated_h)},
+                     {"applied_through_mission", clock_.applied_through_mission ? nlohmann::json(*clock_.applied_through_mission) : nlohmann::json()},
+                     {"command_seen", command_seen_},
+                     {"marks", marks},
+                     {"prognoser", exposure_prognoser_ ? nlohmann::json(exposure_prognoser_->serialize()) : nlohmann::json()}};
+  }
   return j.dump();
 }
 
@@ -222,8 +301,31 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
     if (format != kFormat && format != kFormatV1) return fail("unknown format " + j.at("format").dump());
     const bool v1 = format == kFormatV1;
     const auto read_entries = [](const nlohmann::json& a, std::deque<Entry>& into) {
-      for (const auto& e : a) into.push_back(Entry{e.at(0).get<std::uint64_t>(), unhex(e.at(1)), unhex(e.at(2))});
+      for (const auto& e : a) {
+        into.push_back(Entry{e.at(0).get<std::uint64_t>(), unhex(e.at(1)), unhex(e.at(2)), e.size() > 3 ? unhex(e.at(3)) : 0.0});
+      }
     };
+    if (config.model == ModelKind::kExposure) {
+      if (!j.contains("exposure")) return fail("the exposure model's state is missing (a track of the paper's model?)");
+      const nlohmann::json& x = j.at("exposure");
+      t.clock_.winding_temp_c = unhex(x.at("winding_temp_c"));
+      t.clock_.exposure_h = unhex(x.at("exposure_h"));
+      t.clock_.operated_h = unhex(x.at("operated_h"));
+      if (!x.at("applied_through_mission").is_null()) t.clock_.applied_through_mission = x.at("applied_through_mission").get<std::uint32_t>();
+      t.command_seen_ = x.at("command_seen").get<std::uint64_t>();
+      for (const auto& m : x.at("marks")) t.command_marks_.emplace_back(m.at(0).get<std::uint64_t>(), unhex(m.at(1)));
+      if (!std::isfinite(t.clock_.winding_temp_c) || !std::isfinite(t.clock_.exposure_h) || t.clock_.exposure_h < 0.0)
+        return fail("exposure state not finite");
+      if (!x.at("prognoser").is_null()) {
+        std::string err;
+        t.exposure_prognoser_ = ExposurePrognoser::deserialize(config.prognoser, config.exposure, config.future,
+                                                               x.at("prognoser").get<std::string>(), &err);
+        if (!t.exposure_prognoser_) return fail(err);
+      }
+      if (t.prognoser_) return fail("the paper model's prognoser in an exposure-model track");
+    } else if (j.contains("exposure")) {
+      return fail("an exposure-model track read with the paper's model");
+    }
     read_entries(j.at("history"), t.history_);
     read_entries(j.at("waiting"), t.waiting_);
     t.anomaly_seen_ = j.at("anomaly_seen").get<std::uint64_t>();
@@ -233,11 +335,11 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
     // /1 had no modes: the history mode, started when the prognoser exists.
     t.streaming_ = v1 ? false : j.at("streaming").get<bool>();
     t.started_ = v1 ? t.prognoser_.has_value() : j.at("started").get<bool>();
-    if (t.started_ && !t.prognoser_) return fail("started without a prognoser");
-    if (!t.streaming_ && t.prognoser_ && !t.started_) return fail("history mode: a prognoser before the start");
+    if (t.started_ && !t.has_prognoser()) return fail("started without a prognoser");
+    if (!t.streaming_ && t.has_prognoser() && !t.started_) return fail("history mode: a prognoser before the start");
     if (t.streaming_ && !t.history_.empty()) return fail("streaming mode: a history");
     if (t.started_ && t.pending_detection_) return fail("started with a pending detection");
-    if (t.prognoser_ && !t.history_.empty()) return fail("history kept after the start");
+    if (t.has_prognoser() && !t.history_.empty()) return fail("history kept after the start");
     if (!t.streaming_ && config.history_size > 0 && t.history_.size() > config.history_size) {
       return fail("history longer than history_size");
     }

@@ -56,6 +56,7 @@ std::string_view to_string(RejectReason reason) noexcept {
     case RejectReason::kTimeWentBackwards: return "time went backwards";
     case RejectReason::kRepeatedTime: return "repeated time";
     case RejectReason::kTimeOutOfRange: return "time out of range";
+    case RejectReason::kBadExposure: return "bad exposure";
   }
   return "unknown";
 }

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "phm/ema_sim/scenario.hpp"
+#include "phm/plant_sim/exposure.hpp"
 #include "phm/plant_sim/params.hpp"
 #include "phm/plant_sim/types.hpp"
 
@@ -29,13 +30,8 @@ struct DegradationLaw {
 };
 DegradationLaw default_law();
 
-struct SegmentInput {
-  double duration_h = 0.0;
-  double ambient_start_c = 0.0;
-  double ambient_end_c = 0.0;
-  double load_fraction = 0.0;  // of the actuator's nominal force
-  uint32_t mission = 0;
-};
+// A flown segment with its mission (load_fraction: of the actuator's nominal force).
+using SegmentInput = plant::ReportedSegment;
 
 // The health of one simulated actuator and what is needed to continue it after a restart.
 struct ActuatorHealth {

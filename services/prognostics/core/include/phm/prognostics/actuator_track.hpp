@@ -27,16 +27,27 @@
 // oldest feature without a status; that is the one case where timing can matter, and it is reported.
 #pragma once
 
+#include "phm/plant_sim/exposure.hpp"
+#include "phm/prognostics/exposure_prognoser.hpp"
 #include "phm/prognostics/prognoser.hpp"
 
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace phm::prognostics {
+
+// Which degradation model the track runs.
+enum class ModelKind {
+  kPaper,     // Eq. 24 in flight hours, tuned on-line (Prognoser, §6)
+  kExposure,  // Eq. 7 in the thermal exposure of the flown segments (ExposurePrognoser)
+};
+[[nodiscard]] std::string_view to_string(ModelKind m) noexcept;
 
 struct TrackConfig {
   PrognoserConfig prognoser;
@@ -47,6 +58,9 @@ struct TrackConfig {
   bool history_table = true;       // Prognoser::prepare_history_start on construction (the same result;
                                    // 6 MB per process for the default 200 and 500 particles). false makes
                                    // none, but a start reads one made by anything else in the process
+  ModelKind model = ModelKind::kPaper;
+  ExposureConfig exposure{};       // kExposure: the flown exposure and the future missions
+  std::shared_ptr<const FutureExposure> future;  // kExposure: the futures, built once by the owner
 };
 
 enum class TrackReject {
@@ -73,6 +87,10 @@ struct TrackResult {
   std::vector<TrackOutput> outputs;  // in order
   bool started = false;              // the prognosis started on this input
   std::size_t forced_releases = 0;   // features released without their status (max_waiting reached)
+  // kExposure: a feature released without the test command of its test (max_waiting reached), and a
+  // command that came after the feature of its test had been processed (its missions still count).
+  std::size_t missing_commands = 0;
+  std::size_t late_commands = 0;
 };
 
 class ActuatorTrack {
@@ -81,6 +99,14 @@ class ActuatorTrack {
 
   TrackResult on_feature(std::uint64_t test_id, double flight_hours, double value);
   TrackResult on_anomaly(std::uint64_t test_id, bool detected);
+  // kExposure: the segments a test command of this actuator's surface carried (phm_test_command, the
+  // actuator monitored or opposing). Commands at or below the highest test id seen are repeats (a
+  // retried test, the replay after a restart) and ignored; each mission's segments count once. The
+  // caller validated the segments (plant::walk_segment throws on impossible ones). A feature of test k
+  // waits until a command with test id >= k has been applied. Ignored under kPaper.
+  TrackResult on_test_command(std::uint64_t test_id, std::span<const plant::ReportedSegment> segments);
+  [[nodiscard]] const plant::ExposureClock& exposure_clock() const noexcept { return clock_; }
+  [[nodiscard]] const std::optional<ExposurePrognoser>& exposure_prognoser() const noexcept { return exposure_prognoser_; }
 
   [[nodiscard]] bool started() const noexcept { return started_; }  // the prognosis is published
   [[nodiscard]] bool streaming() const noexcept { return streaming_; }
@@ -106,7 +132,13 @@ class ActuatorTrack {
     std::uint64_t test_id = 0;
     double flight_hours = 0.0;
     double value = 0.0;
+    double exposure_h = 0.0;  // kExposure: the exposure at the test (set when the feature is processed)
   };
+  [[nodiscard]] bool exposure_mode() const noexcept { return config_.model == ModelKind::kExposure; }
+  [[nodiscard]] bool has_prognoser() const noexcept { return prognoser_.has_value() || exposure_prognoser_.has_value(); }
+  void make_prognoser();
+  [[nodiscard]] RulEstimate predict_now() const;
+  [[nodiscard]] double exposure_at(std::uint64_t test_id) const;
   void drain(TrackResult& out, bool force_all);
   void process(const Entry& e, TrackResult& out);
   void start(std::uint64_t detection_test_id, TrackResult& out);
@@ -126,6 +158,12 @@ class ActuatorTrack {
   std::uint64_t last_arrived_id_ = 0;  // highest feature test id received (processed or waiting)
   std::uint64_t last_processed_id_ = 0;
   double last_arrived_h_ = -1.0;       // flight hours of that feature (-1: none yet)
+  // kExposure.
+  std::optional<ExposurePrognoser> exposure_prognoser_;
+  plant::ExposureClock clock_;
+  std::uint64_t command_seen_ = 0;  // highest test id of an applied command
+  // (test id of a command, exposure after it), for the features not processed yet; the first is the base.
+  std::deque<std::pair<std::uint64_t, double>> command_marks_;
 };
 
 }  // namespace phm::prognostics

@@ -25,6 +25,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -44,6 +45,7 @@ enum class RejectReason {
   kTimeWentBackwards,
   kRepeatedTime,
   kTimeOutOfRange,  // |flight_hours| > kMaxFlightHours: not a plausible operating time
+  kBadExposure,     // ExposurePrognoser: exposure not finite, negative or decreasing
 };
 [[nodiscard]] std::string_view to_string(RejectReason reason) noexcept;
 
@@ -97,6 +99,10 @@ struct RulEstimate {
   double feature_estimate = 0.0;         // weighted mean particle level at t_p, back in feature units
   double noise_std = 0.0;                // σ_y, robust scale 1.4826·median|residual| of the window fit (model scale)
   double failure_probability_now = 0.0;  // Eq. 23 at t_p
+  // The exposure model (ExposurePrognoser) only; NaN for the paper's model.
+  double exposure_h = std::numeric_limits<double>::quiet_NaN();           // the actuator's exposure at t_p
+  double log_fault_ratio = std::numeric_limits<double>::quiet_NaN();      // posterior mean of ln W_f
+  double rate_per_exposure_h = std::numeric_limits<double>::quiet_NaN();  // posterior mean growth rate
 };
 
 class Prognoser {
