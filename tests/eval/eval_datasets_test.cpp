@@ -75,6 +75,9 @@ TEST(EvalConfiguration, TheServicesConfigurationsAreUsedAndRefusalsExplained) {
   EXPECT_FALSE(fv.prognostics.prognoser.health_map.empty());
   EXPECT_EQ(f1.prognostics.prognoser.scale, prognostics::FeatureScale::kLinear);
   EXPECT_TRUE(f1.prognostics.prognoser.health_map.empty());
+  // The deployed model (exposure) is fv's; f1 falls back to the paper's, which needs no health map.
+  EXPECT_EQ(fv.prognostics.model, prognostics::ModelKind::kExposure);
+  EXPECT_EQ(f1.prognostics.model, prognostics::ModelKind::kPaper);
   EXPECT_THROW(make_configuration(dir, "fv", "pf"), service::ConfigError);  // its Eq. 19 map is not monotone
 }
 

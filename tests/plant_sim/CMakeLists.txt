@@ -5,7 +5,8 @@ add_executable(phm_plant_sim_tests
   thermal_test.cpp
   test_plan_test.cpp
   pair_test_test.cpp
-  exponential_partition_test.cpp)
+  exponential_partition_test.cpp
+  exposure_test.cpp)
 target_link_libraries(phm_plant_sim_tests PRIVATE phm_plant_sim GTest::gtest_main)
 # exponential_partition_test.cpp tests an internal class of the library.
 target_include_directories(phm_plant_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/plant_sim/src)

@@ -142,7 +142,10 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   Configuration c;
   c.feature = feature;
   c.detector = detector;
-  c.model = model.empty() ? prognostics_file.value("model", std::string("paper")) : model;
+  // The file's model belongs to the file's feature (the exposure model needs its health map): another
+  // feature takes the paper model unless one is asked for.
+  const bool files_feature = prognostics_file.value("feature", std::string("fv")) == feature;
+  c.model = !model.empty() ? model : files_feature ? prognostics_file.value("model", std::string("paper")) : "paper";
   nlohmann::json a = anomaly_file;
   if (a.contains("maps")) {  // the map file: detector.map = the fitted map of this feature
     if (!a.at("maps").contains(feature)) throw service::ConfigError("no fitted Eq. 19 map for feature '" + feature + "'");

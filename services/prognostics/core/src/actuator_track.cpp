@@ -83,6 +83,13 @@ TrackResult ActuatorTrack::on_test_command(std::uint64_t test_id, std::span<cons
   TrackResult out;
   if (!exposure_mode() || test_id <= command_seen_) return out;
   if (test_id <= last_processed_id_) ++out.late_commands;
+  // Missions skipped (a command lost, or a start after the first missions): their exposure is unknown.
+  std::optional<std::uint32_t> first_new;
+  for (const plant::ReportedSegment& s : segments) {
+    if (clock_.applied_through_mission && s.mission <= *clock_.applied_through_mission) continue;
+    first_new = first_new ? std::min(*first_new, s.mission) : s.mission;
+  }
+  if (first_new && *first_new > (clock_.applied_through_mission ? *clock_.applied_through_mission + 1 : 0)) ++out.missing_commands;
   clock_.apply_missions(config_.exposure.params, config_.exposure.law, segments);
   command_seen_ = test_id;
   command_marks_.emplace_back(test_id, clock_.exposure_h);
@@ -180,9 +187,11 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
   make_prognoser();
   const std::vector<FeatureSample> before = history_up_to(detection_test_id);
   if (exposure_mode()) {
+    // The history joins the window; the filter starts on the whole window at the detection.
     for (const Entry& e : history_) {
-      if (e.test_id <= detection_test_id) (void)exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value);
+      if (e.test_id <= detection_test_id) (void)exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value, false);
     }
+    exposure_prognoser_->start_if_ready();
   } else {
     prognoser_->initialize(before, config_.history_threads);
   }

@@ -83,10 +83,10 @@ std::optional<std::string> ExposureConfig::validate() const {
     return "exposure.thermal.resistance_temp_coeff_per_k: must be >= 0";
   if (!finite_pos(params.screw.nominal_force_n)) return "exposure.thermal.nominal_force_n: must be > 0";
   // Full load must not run the winding away (Eq. 4: 3 I² R α < H).
-  const double i = plant::phase_current_rms_for_load(params, 1.5);
+  const double i = plant::phase_current_rms_for_load(params, 1.0);
   if (!(3.0 * i * i * params.motor.phase_resistance_ohm * params.motor.resistance_temp_coeff_per_k <
         params.thermal.conductance_w_per_k))
-    return "exposure.thermal: thermal runaway at 150 % load (3 I² R α ≥ H)";
+    return "exposure.thermal: thermal runaway at full load (3 I² R α ≥ H)";
   if (!std::isfinite(initial_winding_temp_c) || std::abs(initial_winding_temp_c) > 300.0)
     return "exposure.initial_winding_temp_c: must be finite, within ±300 °C";
   const sequencer::MissionProfile& c = climate;
@@ -111,6 +111,15 @@ std::optional<std::string> ExposureConfig::validate() const {
     return "exposure.level_noise_per_sqrt_exposure: must be >= 0";
   if (!std::isfinite(rate_noise_per_sqrt_exposure) || rate_noise_per_sqrt_exposure < 0.0 || rate_noise_per_sqrt_exposure > 10.0)
     return "exposure.rate_noise_per_sqrt_exposure: must be in [0, 10]";
+  if (!finite_pos(default_noise_std)) return "exposure.default_noise_std: must be > 0";
+  if (!std::isfinite(censor_below_fault_ratio) || censor_below_fault_ratio < 0.0 || censor_below_fault_ratio >= 1.0)
+    return "exposure.censor_below_fault_ratio: must be in [0, 1) (0: the health map's first knot)";
+  if (!finite_pos(rate_prior_median)) return "exposure.rate_prior_median: must be > 0";
+  if (!finite_pos(rate_prior_log_sd) || rate_prior_log_sd > 10.0) return "exposure.rate_prior_log_sd: must be in (0, 10]";
+  if (start_draws_per_particle < 1 || start_draws_per_particle > 1000)
+    return "exposure.start_draws_per_particle: must be in [1, 1000]";
+  if (!std::isfinite(kernel_discount) || kernel_discount < 0.5 || kernel_discount > 1.0)
+    return "exposure.kernel_discount: must be in [0.5, 1]";
   return std::nullopt;
 }
 
@@ -125,8 +134,8 @@ double number(const nlohmann::json& v, const std::string& key) {
   return v.get<double>();
 }
 std::size_t count(const nlohmann::json& v, const std::string& key) {
-  if (!v.is_number_unsigned()) throw KeyError{key + ": must be a non-negative integer"};
-  return v.get<std::size_t>();
+  if (!v.is_number_integer() || v.get<std::int64_t>() < 0) throw KeyError{key + ": must be a non-negative integer"};
+  return static_cast<std::size_t>(v.get<std::int64_t>());
 }
 
 void parse_climate(const nlohmann::json& j, sequencer::MissionProfile& c, const std::string& prefix) {
@@ -183,6 +192,12 @@ ExposureConfigParse parse_exposure_config(const nlohmann::json& j) {
       else if (key == "min_noise_std") c.min_noise_std = number(v, k);
       else if (key == "level_noise_per_sqrt_exposure") c.level_noise_per_sqrt_exposure = number(v, k);
       else if (key == "rate_noise_per_sqrt_exposure") c.rate_noise_per_sqrt_exposure = number(v, k);
+      else if (key == "default_noise_std") c.default_noise_std = number(v, k);
+      else if (key == "censor_below_fault_ratio") c.censor_below_fault_ratio = number(v, k);
+      else if (key == "rate_prior_median") c.rate_prior_median = number(v, k);
+      else if (key == "rate_prior_log_sd") c.rate_prior_log_sd = number(v, k);
+      else if (key == "start_draws_per_particle") c.start_draws_per_particle = count(v, k);
+      else if (key == "kernel_discount") c.kernel_discount = number(v, k);
       else if (key == "thermal") {
         if (!v.is_object()) throw KeyError{k + ": must be an object"};
         for (const auto& [tk, tv] : v.items()) {
@@ -242,7 +257,13 @@ nlohmann::json exposure_config_to_json(const ExposureConfig& c) {
           {"min_fit_points", c.min_fit_points},
           {"min_noise_std", c.min_noise_std},
           {"level_noise_per_sqrt_exposure", c.level_noise_per_sqrt_exposure},
-          {"rate_noise_per_sqrt_exposure", c.rate_noise_per_sqrt_exposure}};
+          {"rate_noise_per_sqrt_exposure", c.rate_noise_per_sqrt_exposure},
+          {"default_noise_std", c.default_noise_std},
+          {"censor_below_fault_ratio", c.censor_below_fault_ratio},
+          {"rate_prior_median", c.rate_prior_median},
+          {"rate_prior_log_sd", c.rate_prior_log_sd},
+          {"start_draws_per_particle", c.start_draws_per_particle},
+          {"kernel_discount", c.kernel_discount}};
 }
 
 std::optional<std::string> check_segments(std::span<const plant::ReportedSegment> segments) {
@@ -253,7 +274,7 @@ std::optional<std::string> check_segments(std::span<const plant::ReportedSegment
     if (s.duration_h > 24.0) return at + "duration over 24 h";
     if (!std::isfinite(s.ambient_start_c) || !std::isfinite(s.ambient_end_c)) return at + "ambient not finite";
     if (std::abs(s.ambient_start_c) > 100.0 || std::abs(s.ambient_end_c) > 100.0) return at + "ambient beyond ±100 °C";
-    if (!std::isfinite(s.load_fraction) || s.load_fraction < 0.0 || s.load_fraction > 1.5) return at + "load not in [0, 1.5]";
+    if (!std::isfinite(s.load_fraction) || s.load_fraction < 0.0 || s.load_fraction > 1.0) return at + "load not in [0, 1]";
   }
   return std::nullopt;
 }
@@ -310,6 +331,22 @@ ExposurePrognoser::ExposurePrognoser(const PrognoserConfig& prognoser, const Exp
                                      std::shared_ptr<const FutureExposure> future)
     : pc_(prognoser), ec_(exposure), future_(std::move(future)), rng_(prognoser.filter.seed) {
   log_eol_ = pc_.to_model(pc_.hazard.upper);
+  if (ec_.censor_below_fault_ratio > 0.0) {
+    log_censor_ = std::log(ec_.censor_below_fault_ratio);
+  } else if (!pc_.health_map.empty()) {
+    log_censor_ = std::log(pc_.health_map.fault_ratio.front());
+  }
+}
+
+double ExposurePrognoser::log_likelihood(double y, double z) const {
+  if (y < log_censor_) {
+    // Censored: P(z + σ_y·N(0, 1) < y_c) = ½ erfc((z − y_c) / (σ_y √2)).
+    const double p = 0.5 * std::erfc((z - log_censor_) / (sigma_y_ * std::sqrt(2.0)));
+    return std::log(std::max(p, 1e-300));
+  }
+  const double nu = pc_.filter.student_t_dof;
+  const double d = y - z;
+  return -0.5 * (nu + 1.0) * std::log1p(d * d / (nu * sigma_y_ * sigma_y_));
 }
 
 double ExposurePrognoser::normal() {
@@ -319,9 +356,21 @@ double ExposurePrognoser::normal() {
 }
 
 void ExposurePrognoser::update_noise_scale() {
-  const LineFit f = fit_line(win_e_, win_y_, win_e_.back());
-  std::vector<double> res(win_e_.size());
-  for (std::size_t i = 0; i < res.size(); ++i) res[i] = std::abs(win_y_[i] - (f.a + f.b * (win_e_[i] - win_e_.back())));
+  // The robust scale (1.4826 · median |residual|) of the window's uncensored samples about their line.
+  std::deque<double> e, y;
+  for (std::size_t i = 0; i < win_e_.size(); ++i) {
+    if (win_y_[i] >= log_censor_) {
+      e.push_back(win_e_[i]);
+      y.push_back(win_y_[i]);
+    }
+  }
+  if (e.size() < 5) {
+    sigma_y_ = std::max(ec_.min_noise_std, ec_.default_noise_std);
+    return;
+  }
+  const LineFit f = fit_line(e, y, e.back());
+  std::vector<double> res(e.size());
+  for (std::size_t i = 0; i < res.size(); ++i) res[i] = std::abs(y[i] - (f.a + f.b * (e[i] - e.back())));
   const std::size_t mid = res.size() / 2;
   std::nth_element(res.begin(), res.begin() + static_cast<std::ptrdiff_t>(mid), res.end());
   double med = res[mid];
@@ -333,46 +382,105 @@ void ExposurePrognoser::update_noise_scale() {
 }
 
 void ExposurePrognoser::start() {
-  // Least-squares posterior of the window's line at its newest exposure: a_n ~ N(â, s²(1/n + ē²/Sxx)),
-  // b ~ N(b̂, s²/Sxx), cov(a_n, b) = −s² ē / Sxx, with ē the mean of (e − e_n).
-  const LineFit f = fit_line(win_e_, win_y_, win_e_.back());
-  const double n = static_cast<double>(f.n);
-  double ssr = 0.0;
-  for (std::size_t i = 0; i < f.n; ++i) {
-    const double r = win_y_[i] - (f.a + f.b * (win_e_[i] - win_e_.back()));
-    ssr += r * r;
-  }
-  const double s2 = std::max(ssr / std::max(1.0, n - 2.0), ec_.min_noise_std * ec_.min_noise_std);
+  // Adaptive importance sampling of (z_n, ln r) | window: the prior (z_n uniform on [ln 1e-5, ln W_f,EOL],
+  // ln r ~ N(ln rate_prior_median, rate_prior_log_sd²)) times the window's likelihoods. Round 0 proposes
+  // from the prior itself; each later round from a Gaussian fitted to the last round's weighted draws
+  // (covariance doubled), its weights prior × likelihood / proposal.
   const int np = pc_.filter.particle_count;
+  const std::size_t m = ec_.start_draws_per_particle * static_cast<std::size_t>(np);
+  const double z_lo = std::log(1e-5), z_hi = log_eol_;
+  const double mu_r = std::log(ec_.rate_prior_median), sd_r = ec_.rate_prior_log_sd;
+  const double e_n = win_e_.back();
+  auto log_prior = [&](double z, double lr) {
+    if (z < z_lo || z > z_hi) return -std::numeric_limits<double>::infinity();
+    const double u = (lr - mu_r) / sd_r;
+    return -0.5 * u * u;
+  };
+  auto log_like = [&](double z, double lr) {
+    const double r = std::exp(lr);
+    double s = 0.0;
+    for (std::size_t k = 0; k < win_e_.size(); ++k) s += log_likelihood(win_y_[k], z - r * (e_n - win_e_[k]));
+    return s;
+  };
+  std::vector<double> dz(m), dl(m), lw(m);
+  double mz = 0.0, ml = 0.0, czz = 0.0, czl = 0.0, cll = 0.0;  // the proposal of the round
+  constexpr int kRounds = 3;
+  for (int round = 0; round < kRounds; ++round) {
+    double l11 = 0.0, l21 = 0.0, l22 = 0.0;
+    if (round > 0) {
+      l11 = std::sqrt(std::max(2.0 * czz, 1e-12));
+      l21 = 2.0 * czl / l11;
+      l22 = std::sqrt(std::max(2.0 * cll - l21 * l21, 1e-12));
+    }
+    double best = -std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < m; ++j) {
+      double log_q = 0.0;
+      if (round == 0) {
+        dz[j] = z_lo + (z_hi - z_lo) * uniform01(rng_);
+        dl[j] = mu_r + sd_r * normal();
+        log_q = log_prior(dz[j], dl[j]);
+      } else {
+        const double x1 = normal(), x2 = normal();
+        dz[j] = mz + l11 * x1;
+        dl[j] = ml + l21 * x1 + l22 * x2;
+        log_q = -0.5 * (x1 * x1 + x2 * x2);  // up to the constant log |L|, the same for every draw
+      }
+      const double lp = log_prior(dz[j], dl[j]);
+      lw[j] = std::isfinite(lp) ? lp + log_like(dz[j], dl[j]) - log_q : -std::numeric_limits<double>::infinity();
+      best = std::max(best, lw[j]);
+    }
+    double sum = 0.0;
+    for (std::size_t j = 0; j < m; ++j) {
+      lw[j] = std::isfinite(lw[j]) ? std::exp(lw[j] - best) : 0.0;
+      sum += lw[j];
+    }
+    mz = ml = czz = czl = cll = 0.0;
+    for (std::size_t j = 0; j < m; ++j) {
+      lw[j] /= sum;
+      mz += lw[j] * dz[j];
+      ml += lw[j] * dl[j];
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      const double a = dz[j] - mz, b = dl[j] - ml;
+      czz += lw[j] * a * a;
+      czl += lw[j] * a * b;
+      cll += lw[j] * b * b;
+    }
+  }
+  // N particles from the last round's weighted draws (systematic resampling).
   z_.resize(np);
   r_.resize(np);
-  w_.setConstant(np, 1.0 / np);
-  constexpr double kRateFloor = 1e-6;
-  if (!f.ok) {
-    for (int i = 0; i < np; ++i) {
-      z_(i) = f.a + std::sqrt(s2) * normal();
-      r_(i) = kRateFloor;
-    }
-  } else {
-    const double var_b = s2 / f.sxx;
-    const double var_a = s2 * (1.0 / n + f.mean_e * f.mean_e / f.sxx);
-    const double cov_ab = -s2 * f.mean_e / f.sxx;
-    // Cholesky of [[var_a, cov], [cov, var_b]].
-    const double l11 = std::sqrt(var_a);
-    const double l21 = l11 > 0.0 ? cov_ab / l11 : 0.0;
-    const double l22 = std::sqrt(std::max(0.0, var_b - l21 * l21));
-    for (int i = 0; i < np; ++i) {
-      double a = f.a, b = -1.0;
-      for (int tries = 0; tries < 64 && !(b > 0.0); ++tries) {
-        const double x1 = normal(), x2 = normal();
-        a = f.a + l11 * x1;
-        b = f.b + l21 * x1 + l22 * x2;
-      }
-      z_(i) = a;
-      r_(i) = std::max(b, kRateFloor);
-    }
+  const double u = uniform01(rng_) / np;
+  double cum = lw[0];
+  std::size_t src = 0;
+  for (int i = 0; i < np; ++i) {
+    const double target = u + static_cast<double>(i) / np;
+    while (cum < target && src < m - 1) cum += lw[++src];
+    z_(i) = dz[src];
+    r_(i) = std::exp(dl[src]);
   }
+  w_.setConstant(np, 1.0 / np);
+  liu_west_kernel();
   active_ = true;
+}
+
+void ExposurePrognoser::liu_west_kernel() {
+  const double delta = ec_.kernel_discount;
+  if (delta >= 1.0) return;
+  const int np = pc_.filter.particle_count;
+  const double a = (3.0 * delta - 1.0) / (2.0 * delta), h2 = 1.0 - a * a;
+  Eigen::ArrayXd lr = r_.log();
+  const double mz = (z_ * w_).sum(), ml = (lr * w_).sum();
+  const double czz = ((z_ - mz).square() * w_).sum(), cll = ((lr - ml).square() * w_).sum();
+  const double czl = ((z_ - mz) * (lr - ml) * w_).sum();
+  const double l11 = std::sqrt(std::max(h2 * czz, 0.0));
+  const double l21 = l11 > 0.0 ? h2 * czl / l11 : 0.0;
+  const double l22 = std::sqrt(std::max(h2 * cll - l21 * l21, 0.0));
+  for (int i = 0; i < np; ++i) {
+    const double x1 = normal(), x2 = normal();
+    z_(i) = a * z_(i) + (1.0 - a) * mz + l11 * x1;
+    r_(i) = std::exp(a * lr(i) + (1.0 - a) * ml + l21 * x1 + l22 * x2);
+  }
 }
 
 void ExposurePrognoser::step(double d_exposure, double y) {
@@ -387,14 +495,11 @@ void ExposurePrognoser::step(double d_exposure, double y) {
       if (sr > 0.0) r_(i) *= std::exp(sr * normal());
     }
   }
-  // Student-t likelihood (Eq. 22), in the log domain relative to the best particle.
-  const double nu = pc_.filter.student_t_dof;
-  const double s2 = sigma_y_ * sigma_y_;
+  // Student-t likelihood (Eq. 22), or the censored one below y_c, in the log domain relative to the best.
   Eigen::ArrayXd logw(np);
   double best = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < np; ++i) {
-    const double d = y - z_(i);
-    logw(i) = std::log(w_(i)) - 0.5 * (nu + 1.0) * std::log1p(d * d / (nu * s2));
+    logw(i) = std::log(w_(i)) + log_likelihood(y, z_(i));
     best = std::max(best, logw(i));
   }
   double sum = 0.0;
@@ -419,10 +524,15 @@ void ExposurePrognoser::step(double d_exposure, double y) {
     z_ = z2;
     r_ = r2;
     w_.setConstant(1.0 / np);
+    liu_west_kernel();
   }
 }
 
-StepResult ExposurePrognoser::observe(double flight_hours, double exposure_h, double feature) {
+void ExposurePrognoser::start_if_ready() {
+  if (!active_ && win_e_.size() >= ec_.min_fit_points) start();
+}
+
+StepResult ExposurePrognoser::observe(double flight_hours, double exposure_h, double feature, bool may_start) {
   StepResult out;
   out.filter_active = active_;
   if (!std::isfinite(flight_hours)) {
@@ -453,7 +563,7 @@ StepResult ExposurePrognoser::observe(double flight_hours, double exposure_h, do
   last_t_ = flight_hours;
   last_e_ = exposure_h;
   has_last_ = true;
-  if (!active_ && win_e_.size() >= ec_.min_fit_points) start();
+  if (may_start) start_if_ready();
   out.accepted = true;
   out.filter_active = active_;
   if (active_) {

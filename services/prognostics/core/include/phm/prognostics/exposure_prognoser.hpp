@@ -5,16 +5,25 @@
 // flown segments (plant_sim/exposure.hpp: Eq. 4 with the actuator's nominal thermal parameters, α a
 // configured nominal value), ln W_f = ln W_f,0 + r·E with r = β e^{α T_ref}: a straight line in exposure,
 // whatever the weather. The prognoser observes y = ln Ŵ_f(feature) (the health map of PrognoserConfig)
-// at the exposure of each check and tracks z = ln W_f and r with a SIR particle filter whose state evolves
+// at the exposure of each check and tracks z = ln W_f and r with a particle filter whose state evolves
 // with exposure, not with flight hours:
 //
 //     z_i ← z_i + r_i·ΔE + σ_z·√ΔE·ξ,      r_i ← r_i·exp(σ_r·√ΔE·η),       ξ, η ~ N(0, 1)
 //     y = z + σ_y·ν,  ν Student-t (ν = student_t_dof),  σ_y: robust residual scale of the window's line
 //
-// σ_z and σ_r only absorb model error (a misspecified α, a thermal model that is not the actuator's): with
-// the true α and the nominal plant the line is exact. The filter starts when the window holds
-// min_fit_points samples, from the least-squares posterior of the window's line (z, r) ~ N(θ̂, s²(XᵀX)⁻¹),
-// r truncated to > 0.
+// The detection limit. Below the health map's first knot (the lowest W_f of the plant grid it was made
+// from) a feature is mostly the healthy actuator's noise: its ln Ŵ_f sits on a floor whatever the true
+// W_f. Such an observation is censored: it says only "z + noise < y_c", with the likelihood
+// Φ((y_c − z)/σ_y) (a Tobit model), instead of pulling the line down to the floor.
+//
+// The start. When the window holds min_fit_points samples (streaming) or at the detection (with the
+// history), the filter's particles are drawn by adaptive importance sampling from the posterior of the
+// window's line: a prior of z uniform on [ln 1e-5, ln W_f,EOL] and of r log-normal (rate_prior_median,
+// rate_prior_log_sd: the fleet's prior, set on the tuning lives), times the window's likelihoods;
+// three rounds, each proposing from a Gaussian fitted to the last. After each resampling a Liu–West
+// kernel (kernel_discount δ: shrink a = (3δ − 1)/(2δ) toward the mean, jitter with (1 − a²) of the
+// covariance, in (z, ln r)) keeps the cloud diverse without widening it: (z, r) is the line's two
+// static parameters seen at the newest exposure.
 //
 // Prediction (Eq. 23, 25 in exposure): particle i needs ΔE_i = (ln W_f,EOL − z_i)/r_i more exposure. A
 // `FutureExposure` holds K sampled futures of the operator's mission climatology (sequencer::MissionPlanner
@@ -35,6 +44,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -58,6 +68,14 @@ struct ExposureConfig {
   double min_noise_std = 0.02;                                // floor of σ_y, ln W_f
   double level_noise_per_sqrt_exposure = 0.0;                 // σ_z, ln W_f per √(exposure hour)
   double rate_noise_per_sqrt_exposure = 0.02;                 // σ_r, log-rate per √(exposure hour)
+  double default_noise_std = 0.2;                             // σ_y while the window has < 5 uncensored samples
+  // y_c = ln of this fault ratio: observations below are censored. 0: the health map's first knot (none
+  // without a map).
+  double censor_below_fault_ratio = 0.0;
+  double rate_prior_median = 0.04;                            // r, ln W_f per exposure hour
+  double rate_prior_log_sd = 1.0;                             // spread of ln r
+  std::size_t start_draws_per_particle = 8;                   // importance draws per particle per round
+  double kernel_discount = 0.99;                              // Liu–West δ; 1: no kernel
 
   [[nodiscard]] std::optional<std::string> validate() const;  // the first invalid setting, with its key
 };
@@ -73,7 +91,7 @@ struct ExposureConfigParse {
 [[nodiscard]] nlohmann::json exposure_config_to_json(const ExposureConfig& c);
 
 // The first impossible segment of a test command, with the reason (negative or non-finite duration, a
-// duration over 24 h, a non-finite or implausible ambient, a load outside [0, 1.5]); nullopt when all are
+// duration over 24 h, a non-finite or implausible ambient, a load outside [0, 1], the fraction of the nominal force); nullopt when all are
 // possible. Nothing of a refused command enters the exposure.
 [[nodiscard]] std::optional<std::string> check_segments(std::span<const plant::ReportedSegment> segments);
 
@@ -108,7 +126,11 @@ class ExposurePrognoser {
   ExposurePrognoser(const PrognoserConfig& prognoser, const ExposureConfig& exposure,
                     std::shared_ptr<const FutureExposure> future);
 
-  StepResult observe(double flight_hours, double exposure_h, double feature);
+  // One check. may_start false: the sample joins the window but the filter does not start on it (a
+  // history before its detection; start_if_ready() then starts on the whole window).
+  StepResult observe(double flight_hours, double exposure_h, double feature, bool may_start = true);
+  void start_if_ready();
+  [[nodiscard]] double censor_log_fault_ratio() const noexcept { return log_censor_; }
   [[nodiscard]] RulEstimate predict() const;
   [[nodiscard]] ExposureEstimate exposure_estimate() const;
   [[nodiscard]] bool active() const noexcept { return active_; }
@@ -125,6 +147,8 @@ class ExposurePrognoser {
   void step(double d_exposure, double y);
   void update_noise_scale();
   double normal();
+  [[nodiscard]] double log_likelihood(double y, double z) const;
+  void liu_west_kernel();
 
   PrognoserConfig pc_;
   ExposureConfig ec_;
@@ -137,6 +161,7 @@ class ExposurePrognoser {
   bool active_ = false;
   double sigma_y_ = 0.0;
   double log_eol_ = 0.0;  // ln W_f at the threshold
+  double log_censor_ = -std::numeric_limits<double>::infinity();  // y_c
   Eigen::ArrayXd z_, r_, w_;
 };
 
