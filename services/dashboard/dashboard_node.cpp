@@ -20,6 +20,9 @@ namespace {
 
 using service::ConfigError;
 
+// How often an idle live connection checks that its peer is still there.
+constexpr std::chrono::milliseconds kAliveCheck{500};
+
 std::optional<std::size_t> parse_count(const std::string& text, std::size_t max) {
   if (text.empty() || text.size() > 9) return std::nullopt;
   std::size_t v = 0;
@@ -355,18 +358,25 @@ struct DashboardNode::Impl {
     }
     res.set_header("Cache-Control", "no-store");
     const auto keepalive = std::chrono::milliseconds(static_cast<int64_t>(o_.sse_keepalive_s * 1000));
+    auto last_write = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
     res.set_chunked_content_provider(
         "text/event-stream",
-        [this, client, keepalive](std::size_t, httplib::DataSink& sink) {
-          auto events = hub_.next(client, keepalive);
+        [this, client, keepalive, last_write](std::size_t, httplib::DataSink& sink) {
+          // Waits at most kAliveCheck at a time, so that a peer that vanished is noticed (and its
+          // slot freed) within about that long even when nothing is published.
+          auto events = hub_.next(client, std::min(keepalive, kAliveCheck));
           if (!events) return false;  // closed: overflow or shutdown
           if (events->empty()) {
+            if (!sink.is_writable()) return false;
+            if (std::chrono::steady_clock::now() - *last_write < keepalive) return true;
             static constexpr char kKeepAlive[] = ": keep-alive\n\n";
-            return sink.write(kKeepAlive, sizeof kKeepAlive - 1);  // also finds a vanished peer
+            *last_write = std::chrono::steady_clock::now();
+            return sink.write(kKeepAlive, sizeof kKeepAlive - 1);
           }
           for (const EventHub::Event& e : *events) {
             if (!sink.write(e->data(), e->size())) return false;
           }
+          *last_write = std::chrono::steady_clock::now();
           return true;
         },
         [this, client](bool) { hub_.unsubscribe(client); });

@@ -5,3 +5,20 @@ include(GoogleTest)
 add_executable(dashboard_core_test fleet_model_test.cpp)
 target_link_libraries(dashboard_core_test PRIVATE phm_dashboard_core GTest::gtest_main)
 gtest_discover_tests(dashboard_core_test PROPERTIES LABELS dashboard)
+
+# phm-dashboard on the bus: the API, live updates, metrics (promtool), bad requests (domain 160).
+find_program(PHM_PROMTOOL promtool)  # Debian package prometheus
+if(NOT PHM_PROMTOOL)
+  set(PHM_PROMTOOL "")
+endif()
+function(phm_add_dashboard_test name domain timeout)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE phm_it_harness GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
+  add_dependencies(${name} phm-dashboard)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "dashboard;integration" TIMEOUT ${timeout}
+                       ENVIRONMENT "PHM_TEST_DOMAIN=${domain}")
+endfunction()
+phm_add_dashboard_test(it_dashboard_bus 160 120 dashboard_bus_test.cpp)
+target_compile_definitions(it_dashboard_bus PRIVATE PHM_PROMTOOL="${PHM_PROMTOOL}")

@@ -185,10 +185,10 @@ TEST(FleetModel, MetricsCarryEveryInstanceAndTheLatestValidPercentilesWithEscape
   EXPECT_NE(t.find("phm_service_received_total" + svc + " 7\n"), std::string::npos);
   EXPECT_NE(t.find("phm_service_rejected_total" + svc + " 2\n"), std::string::npos);
   EXPECT_NE(t.find("phm_service_published_total" + svc + " 5\n"), std::string::npos);
-  EXPECT_NE(t.find("phm_actuator_rul_hours{actuator=\"ema_1\",percentile=\"5\"} 12.5\n"), std::string::npos);
-  EXPECT_NE(t.find("phm_actuator_rul_hours{actuator=\"ema_1\",percentile=\"50\"} 25\n"), std::string::npos);
-  EXPECT_NE(t.find("phm_actuator_rul_hours{actuator=\"ema_1\",percentile=\"95\"} 50\n"), std::string::npos);
-  EXPECT_EQ(t.find("phm_actuator_rul_hours{actuator=\"ema_2\""), std::string::npos);  // not valid
+  EXPECT_NE(t.find("phm_actuator_rul_seconds{actuator=\"ema_1\",percentile=\"5\"} 45000\n"), std::string::npos);
+  EXPECT_NE(t.find("phm_actuator_rul_seconds{actuator=\"ema_1\",percentile=\"50\"} 90000\n"), std::string::npos);
+  EXPECT_NE(t.find("phm_actuator_rul_seconds{actuator=\"ema_1\",percentile=\"95\"} 180000\n"), std::string::npos);
+  EXPECT_EQ(t.find("phm_actuator_rul_seconds{actuator=\"ema_2\""), std::string::npos);  // not valid
   EXPECT_NE(t.find("phm_actuator_rul_valid{actuator=\"ema_2\"} 0\n"), std::string::npos);
   EXPECT_NE(t.find("phm_actuator_anomaly_confidence{actuator=\"ema_1\"} 0.875\n"), std::string::npos);
   EXPECT_NE(t.find("phm_dashboard_http_responses_total{code=\"404\"} 1\n"), std::string::npos);

@@ -413,16 +413,18 @@ std::string FleetModel::metrics_text(Clock::time_point now, const HttpStats& htt
 
   const auto rows = actuators_by_urgency();
   auto act = [](const ActuatorState* a) { return "actuator=\"" + escape_label(a->actuator_id) + "\""; };
-  family("phm_actuator_rul_hours", "gauge", "Latest valid RUL percentile in flight hours (percentile 5, 50, 95)");
+  // Prometheus names carry base units: flight hours are exposed as seconds of operation (x 3600).
+  auto secs = [](double h) { return prom(h * 3600.0); };
+  family("phm_actuator_rul_seconds", "gauge", "Latest valid RUL percentile (5, 50, 95): operating time left, seconds (flight hours x 3600)");
   for (const ActuatorState* a : rows) {
     if (!(a->rul && a->rul->valid)) continue;
-    o << "phm_actuator_rul_hours{" << act(a) << ",percentile=\"5\"} " << prom(a->rul->p05_h) << '\n';
-    o << "phm_actuator_rul_hours{" << act(a) << ",percentile=\"50\"} " << prom(a->rul->p50_h) << '\n';
-    o << "phm_actuator_rul_hours{" << act(a) << ",percentile=\"95\"} " << prom(a->rul->p95_h) << '\n';
+    o << "phm_actuator_rul_seconds{" << act(a) << ",percentile=\"5\"} " << secs(a->rul->p05_h) << '\n';
+    o << "phm_actuator_rul_seconds{" << act(a) << ",percentile=\"50\"} " << secs(a->rul->p50_h) << '\n';
+    o << "phm_actuator_rul_seconds{" << act(a) << ",percentile=\"95\"} " << secs(a->rul->p95_h) << '\n';
   }
-  family("phm_actuator_end_of_life_flight_hours", "gauge", "Latest valid projected end of life (median), flight hours");
+  family("phm_actuator_end_of_life_operating_seconds", "gauge", "Latest valid projected end of life (median): the actuator's operating time then, seconds (flight hours x 3600)");
   for (const ActuatorState* a : rows) {
-    if (a->rul && a->rul->valid && std::isfinite(a->rul->eol_p50_h)) o << "phm_actuator_end_of_life_flight_hours{" << act(a) << "} " << prom(a->rul->eol_p50_h) << '\n';
+    if (a->rul && a->rul->valid && std::isfinite(a->rul->eol_p50_h)) o << "phm_actuator_end_of_life_operating_seconds{" << act(a) << "} " << secs(a->rul->eol_p50_h) << '\n';
   }
   family("phm_actuator_rul_valid", "gauge", "1 when the latest RUL estimate is valid");
   for (const ActuatorState* a : rows) o << "phm_actuator_rul_valid{" << act(a) << "} " << (a->rul && a->rul->valid ? 1 : 0) << '\n';
@@ -432,8 +434,8 @@ std::string FleetModel::metrics_text(Clock::time_point now, const HttpStats& htt
   }
   family("phm_actuator_detected", "gauge", "1 once the detector has declared a fault");
   for (const ActuatorState* a : rows) o << "phm_actuator_detected{" << act(a) << "} " << (a->anomaly && a->anomaly->detected ? 1 : 0) << '\n';
-  family("phm_actuator_flight_hours", "gauge", "Flight hours of the actuator's latest sample");
-  for (const ActuatorState* a : rows) o << "phm_actuator_flight_hours{" << act(a) << "} " << prom(a->flight_hours) << '\n';
+  family("phm_actuator_operating_seconds", "gauge", "Operating time at the actuator's latest sample, seconds (flight hours x 3600)");
+  for (const ActuatorState* a : rows) o << "phm_actuator_operating_seconds{" << act(a) << "} " << secs(a->flight_hours) << '\n';
   family("phm_actuator_last_update_age_seconds", "gauge", "Seconds since the actuator's latest sample arrived");
   for (const ActuatorState* a : rows) o << "phm_actuator_last_update_age_seconds{" << act(a) << "} " << prom(age_s(a->last_update, now)) << '\n';
 
