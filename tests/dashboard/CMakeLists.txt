@@ -22,3 +22,10 @@ function(phm_add_dashboard_test name domain timeout)
 endfunction()
 phm_add_dashboard_test(it_dashboard_bus 160 120 dashboard_bus_test.cpp)
 target_compile_definitions(it_dashboard_bus PRIVATE PHM_PROMTOOL="${PHM_PROMTOOL}")
+
+# A real browser on the pages (domain 161): headless chromium through chromedriver (python3-selenium).
+phm_add_dashboard_test(it_dashboard_browser 161 120 dashboard_browser_test.cpp)
+target_compile_definitions(it_dashboard_browser PRIVATE
+  PHM_BROWSER_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/browser_check.py"
+  PHM_ARTIFACT_DIR="${CMAKE_CURRENT_BINARY_DIR}/artifacts")
+set_tests_properties(it_dashboard_browser PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
