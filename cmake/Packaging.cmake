@@ -31,12 +31,14 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
 "A distributed prognostics and health management system for flight-control
 electro-mechanical actuators over Cyclone DDS: simulated actuators and the test
 sequencer, the feature, anomaly and prognostics services as systemd units
-(phm.target), the operator's watcher phm-watch, phm-probe, and phm-security,
+(phm.target), the operator's watcher phm-watch, the fleet dashboard phm-dashboard
+(a web page, a JSON API and Prometheus metrics), phm-probe, and phm-security,
 which makes DDS Security credentials (CA, identities, governance, permissions).")
 # Shared libraries from dpkg-shlibdeps; the DDS Security plugins are loaded at run time from
-# libddsc0debian, so it is named as well; openssl makes the credentials, systemd runs the units.
+# libddsc0debian, so it is named as well; openssl makes the credentials, systemd runs the units;
+# phm-dashboard serves Chart.js from libjs-chart.js (read at start, not linked).
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "libddsc0debian (>= 0.10), systemd")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libddsc0debian (>= 0.10), systemd, libjs-chart.js")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "openssl")
 
 # Maintainer scripts and the conffiles list.

@@ -44,13 +44,13 @@ grep -q 'systemd-sysusers' "$OUT/control/postinst" || fail "postinst does not cr
 # Files.
 ROOT="$OUT/root"
 dpkg-deb -x "$DEB" "$ROOT"
-for b in phm-ema-sim phm-sequencer phm-feature phm-anomaly phm-prognostics phm-watch phm-probe phm-security; do
+for b in phm-ema-sim phm-sequencer phm-feature phm-anomaly phm-prognostics phm-watch phm-dashboard phm-probe phm-security; do
   [ -f "$ROOT/usr/bin/$b" ] && [ -x "$ROOT/usr/bin/$b" ] || fail "/usr/bin/$b missing or not executable"
 done
-for u in phm-ema-sim@.service phm-sequencer.service phm-feature.service phm-anomaly.service phm-prognostics.service phm.target; do
+for u in phm-ema-sim@.service phm-sequencer.service phm-feature.service phm-anomaly.service phm-prognostics.service phm-dashboard.service phm.target; do
   [ -f "$ROOT/lib/systemd/system/$u" ] || fail "/lib/systemd/system/$u missing"
 done
-for c in cyclone.xml phm.env feature.json anomaly.json prognostics.json sequencer.env ema-sim/ema_l1.env ema-sim/ema_l2.env; do
+for c in cyclone.xml phm.env feature.json anomaly.json prognostics.json dashboard.json sequencer.env ema-sim/ema_l1.env ema-sim/ema_l2.env; do
   [ -f "$ROOT/etc/phm/$c" ] || fail "/etc/phm/$c missing"
 done
 for f in usr/share/phm/dds/cyclone-loopback.xml usr/share/phm/scenarios/demo.scn usr/lib/sysusers.d/phm.conf \
@@ -70,7 +70,7 @@ for u in "$ROOT"/lib/systemd/system/*.service; do
   case "$exe" in /usr/bin/phm-*) [ -x "$ROOT$exe" ] || fail "$(basename "$u"): $exe not in the package" ;;
                  *) fail "$(basename "$u"): ExecStart '$exe' is not /usr/bin/phm-*" ;; esac
   for p in $(grep -v '^#' "$u" | grep -o '/etc/phm/[A-Za-z0-9_./%-]*' | sed 's/%i/ema_l1/g' | sort -u); do
-    case "$p" in /etc/phm/feature.env|/etc/phm/anomaly.env|/etc/phm/prognostics.env|/etc/phm/security/*) continue ;; esac
+    case "$p" in /etc/phm/feature.env|/etc/phm/anomaly.env|/etc/phm/prognostics.env|/etc/phm/dashboard.env|/etc/phm/security/*) continue ;; esac
     [ -e "$ROOT$p" ] || fail "$(basename "$u") names $p, which the package does not ship"
   done
 done
@@ -84,7 +84,7 @@ VROOT="$OUT/verify-root"
 cp -a "$ROOT" "$VROOT"
 cp -n /lib/systemd/system/*.target "$VROOT/lib/systemd/system/" 2>/dev/null
 err="$(cd "$OUT" && systemd-analyze verify --root="$VROOT" --man=no phm-feature.service phm-anomaly.service \
-       phm-prognostics.service phm-sequencer.service phm-ema-sim@ema_l1.service phm.target 2>&1 >/dev/null)"; rc=$?
+       phm-prognostics.service phm-sequencer.service phm-ema-sim@ema_l1.service phm-dashboard.service phm.target 2>&1 >/dev/null)"; rc=$?
 [ "$rc" -eq 0 ] && [ -z "$err" ] || { printf '%s\n' "$err" >&2; fail "systemd-analyze verify --root (rc $rc)"; }
 
 awk -v a="$t0" -v b="$t1" -v c="$(date +%s.%N)" 'BEGIN { printf "cpack %.1f s, checks %.1f s\n", b - a, c - b }'

@@ -14,13 +14,13 @@ if ! cmake --install "$BUILD" --prefix "$STAGE" >"$STAGE.log" 2>&1; then
   cat "$STAGE.log" >&2; echo "FAIL: cmake --install" >&2; exit 1
 fi
 
-for b in phm-ema-sim phm-sequencer phm-feature phm-anomaly phm-prognostics phm-watch phm-probe phm-security; do
+for b in phm-ema-sim phm-sequencer phm-feature phm-anomaly phm-prognostics phm-watch phm-dashboard phm-probe phm-security; do
   [ -f "$STAGE/bin/$b" ] && [ -x "$STAGE/bin/$b" ] || fail "bin/$b missing or not executable"
 done
-UNITS="phm-ema-sim@.service phm-sequencer.service phm-feature.service phm-anomaly.service phm-prognostics.service phm.target"
+UNITS="phm-ema-sim@.service phm-sequencer.service phm-feature.service phm-anomaly.service phm-prognostics.service phm-dashboard.service phm.target"
 for u in $UNITS; do [ -f "$STAGE/lib/systemd/system/$u" ] || fail "lib/systemd/system/$u missing"; done
-[ "$(ls "$STAGE/lib/systemd/system" | wc -l)" -eq 6 ] || fail "unexpected files in lib/systemd/system: $(ls "$STAGE/lib/systemd/system")"
-for c in cyclone.xml phm.env feature.json anomaly.json prognostics.json sequencer.env ema-sim/ema_l1.env ema-sim/ema_l2.env; do
+[ "$(ls "$STAGE/lib/systemd/system" | wc -l)" -eq 7 ] || fail "unexpected files in lib/systemd/system: $(ls "$STAGE/lib/systemd/system")"
+for c in cyclone.xml phm.env feature.json anomaly.json prognostics.json dashboard.json sequencer.env ema-sim/ema_l1.env ema-sim/ema_l2.env; do
   [ -f "$STAGE/etc/phm/$c" ] || fail "etc/phm/$c missing"
 done
 for d in share/phm/dds/cyclone-loopback.xml share/phm/scenarios/demo.scn lib/sysusers.d/phm.conf share/doc/phm/operations.md; do
@@ -34,9 +34,12 @@ for u in $UNITS; do
   f="$STAGE/lib/systemd/system/$u"
   grep -n '@[A-Z_]*@' "$f" && fail "$u: unsubstituted placeholder"
 done
-for u in phm-ema-sim@.service phm-sequencer.service phm-feature.service phm-anomaly.service phm-prognostics.service; do
+for u in phm-ema-sim@.service phm-sequencer.service phm-feature.service phm-anomaly.service phm-prognostics.service \
+         phm-dashboard.service; do
   f="$STAGE/lib/systemd/system/$u"
-  for want in 'Type=notify' 'NotifyAccess=main' 'Restart=on-failure' 'RestartPreventExitStatus=78' 'StateDirectory=phm' \
+  # phm-dashboard keeps no state: no StateDirectory.
+  [ "$u" = phm-dashboard.service ] || grep -qxF 'StateDirectory=phm' "$f" || fail "$u: no line 'StateDirectory=phm'"
+  for want in 'Type=notify' 'NotifyAccess=main' 'Restart=on-failure' 'RestartPreventExitStatus=78' \
               'User=phm' 'NoNewPrivileges=yes' 'PrivateTmp=yes' 'ProtectSystem=strict' 'ProtectHome=yes' \
               'RestrictAddressFamilies=AF_UNIX AF_INET AF_INET6 AF_NETLINK' 'SystemCallFilter=@system-service' \
               'CapabilityBoundingSet=' 'PartOf=phm.target' 'WantedBy=phm.target'; do
@@ -77,7 +80,11 @@ for s in feature anomaly prognostics; do
     --dds-config "$LOOP" --instance "stage" --log-level warn >"$STAGE/$s.log" 2>&1 &
   PIDS+=("$!")
 done
-for s in feature anomaly prognostics; do
+# The dashboard on a free port: 8080, its default, may be taken on a build machine.
+"$STAGE/bin/phm-dashboard" --config "$STAGE/etc/phm/dashboard.json" --http-port 0 --domain "$DOMAIN" \
+  --dds-config "$LOOP" --instance "stage" --log-level warn >"$STAGE/dashboard.log" 2>&1 &
+PIDS+=("$!")
+for s in feature anomaly prognostics dashboard; do
   if ! "$STAGE/bin/phm-probe" --domain "$DOMAIN" --dds-config "$LOOP" --log-level warn expect --topic phm_service_status \
        --timeout 15 --match "{\"service\":\"phm-$s\",\"instance\":\"stage\",\"state\":2}" >/dev/null 2>&1; then
     fail "phm-$s with etc/phm/$s.json never became ACTIVE"; cat "$STAGE/$s.log" >&2

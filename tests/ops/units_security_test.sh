@@ -27,11 +27,11 @@ echo "self-check: without the hardening block phm-feature scores $bare"
 
 ln -s "$UNITDIR/phm-ema-sim@.service" "$SCRATCH/phm-ema-sim@ema_l1.service"
 for u in "$SCRATCH/phm-ema-sim@ema_l1.service" "$UNITDIR/phm-sequencer.service" "$UNITDIR/phm-feature.service" \
-         "$UNITDIR/phm-anomaly.service" "$UNITDIR/phm-prognostics.service"; do
+         "$UNITDIR/phm-anomaly.service" "$UNITDIR/phm-prognostics.service" "$UNITDIR/phm-dashboard.service"; do
   s="$(score "$u")" || { fail "$(basename "$u"): no score"; continue; }
   if le "$s" "$MAX"; then echo "ok   $(basename "$u") $s"; else fail "$(basename "$u") scores $s > $MAX"; fi
 done
 # Every service unit of the stage was rated.
 n="$(ls "$UNITDIR"/*.service | wc -l)"
-[ "$n" -eq 5 ] || fail "expected 5 service units, found $n: add the new one to this test"
+[ "$n" -eq 6 ] || fail "expected 6 service units, found $n: add the new one to this test"
 [ "$FAILED" -eq 0 ] && echo PASS || exit 1

@@ -28,7 +28,7 @@ fi
 
 t0=$(date +%s.%N)
 for u in phm-ema-sim@.service phm-ema-sim@ema_l1.service phm-sequencer.service phm-feature.service \
-         phm-anomaly.service phm-prognostics.service phm.target; do
+         phm-anomaly.service phm-prognostics.service phm-dashboard.service phm.target; do
   if verify "$UNITDIR/$u"; then echo "ok   $u"; else fail "systemd-analyze verify $u"; fi
 done
 # All together, as systemd loads them.
