@@ -2,13 +2,15 @@
 # demo.sh BIN_DIR [options]: the simulated fleet on loopback (called by ./phm demo).
 #
 # One surface, two actuators (one with a growing turn-to-turn short), the sequencer flying missions,
-# the feature, anomaly and prognostics services, and phm-watch showing the live state, until the
-# monitored fault reaches end of life. Everything on the loopback interface, multicast off.
+# the feature, anomaly and prognostics services, phm-watch showing the live state and phm-dashboard
+# serving the fleet page on http://127.0.0.1:PORT/, until the monitored fault reaches end of life.
+# Everything on the loopback interface, multicast off; HTTP on 127.0.0.1 only.
 set -euo pipefail
 BIN="$1"; shift
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 RATE="max"; SCENARIO="$ROOT/deploy/scenarios/demo.scn"; DOMAIN=0; HOURS=0; STATE=""; SECURE=0; WATCH=1
+DASHBOARD=1; DASH_PORT=8080; HOLD=auto
 usage() {
   cat <<USAGE
 ./phm demo [options]
@@ -19,6 +21,10 @@ usage() {
   --state-dir DIR   keep the services' state here (default: a fresh temporary directory)
   --secure          run with DDS Security (identities, governance, permissions made for this run)
   --no-watch        no live view; print the summary only
+  --dashboard-port N  the fleet dashboard's port on 127.0.0.1 (default: 8080, or any free one if taken)
+  --no-dashboard    no fleet dashboard
+  --hold | --no-hold  after the end of life keep the dashboard's page up until Ctrl-C (default: hold
+                    when the output is a terminal)
   -h, --help        this text
 USAGE
 }
@@ -31,6 +37,10 @@ while [ $# -gt 0 ]; do
     --state-dir) STATE="$2"; shift 2 ;;
     --secure) SECURE=1; shift ;;
     --no-watch) WATCH=0; shift ;;
+    --dashboard-port) DASH_PORT="$2"; shift 2 ;;
+    --no-dashboard) DASHBOARD=0; shift ;;
+    --hold) HOLD=1; shift ;;
+    --no-hold) HOLD=0; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -52,7 +62,7 @@ dds_config() {  # $1: participant name
 }
 if [ "$SECURE" -eq 1 ]; then
   "$ROOT/deploy/security/phm-security" init --out "$RUN/security" \
-    --participants ema_l1 ema_l2 sequencer feature anomaly prognostics watch >"$RUN/logs/security.log" 2>&1 \
+    --participants ema_l1 ema_l2 sequencer feature anomaly prognostics watch fleetdash >"$RUN/logs/security.log" 2>&1 \
     || { echo "creating the DDS Security credentials failed: see $RUN/logs/security.log" >&2; exit 1; }
 fi
 
@@ -68,6 +78,21 @@ start anomaly "$BIN/phm-anomaly" --state-dir "$STATE" --config "$ROOT/deploy/con
 start prognostics "$BIN/phm-prognostics" --state-dir "$STATE" --config "$ROOT/deploy/config/prognostics.json"
 start ema_l1 "$BIN/phm-ema-sim" --actuator ema_l1 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE"
 start ema_l2 "$BIN/phm-ema-sim" --actuator ema_l2 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE"
+if [ "$DASHBOARD" -eq 1 ]; then
+  # 8080 taken (another demo, another server): any free port, printed below.
+  if (exec 3<>"/dev/tcp/127.0.0.1/$DASH_PORT") 2>/dev/null; then
+    echo "phm demo: port $DASH_PORT on 127.0.0.1 is in use; the dashboard takes a free one"
+    DASH_PORT=0
+  fi
+  start fleetdash "$BIN/phm-dashboard" --http-address 127.0.0.1 --http-port "$DASH_PORT" --port-file "$RUN/dashboard.port"
+  for _ in $(seq 100); do [ -s "$RUN/dashboard.port" ] && break; sleep 0.1; done
+  if [ -s "$RUN/dashboard.port" ]; then
+    DASH_URL="http://127.0.0.1:$(cat "$RUN/dashboard.port")/"
+    echo "phm demo: fleet dashboard on $DASH_URL"
+  else
+    echo "phm demo: the dashboard did not start: see $RUN/logs/fleetdash.log" >&2
+  fi
+fi
 SEED="$(sed -n 's/^seed *= *\([0-9]*\).*/\1/p' "$SCENARIO" | head -1)"
 "$BIN/phm-sequencer" --surface aileron_l --actuators ema_l1 ema_l2 --seed "${SEED:-1}" --rate "$RATE" \
   --hours "$HOURS" --state-dir "$STATE" --domain "$DOMAIN" --dds-config "$(dds_config sequencer)" \
@@ -89,4 +114,15 @@ echo
 echo "=== phm demo summary ($(( $(date +%s) - T0 )) s wall time, sequencer exit $SEQ_RC) ==="
 grep -h "run complete" "$RUN/logs/sequencer.log" | sed 's/.*info: //' || true
 "$BIN/phm-watch" --once --wait 2 --domain "$DOMAIN" --dds-config "$(dds_config watch)" --log-level warn
+if [ "$HOLD" = auto ]; then if [ -t 1 ]; then HOLD=1; else HOLD=0; fi; fi
+if [ -n "${DASH_URL:-}" ] && [ "$HOLD" -eq 1 ]; then
+  echo "phm demo: the life has ended; the fleet dashboard stays on $DASH_URL until Ctrl-C"
+  # The other services keep running too, so the services' table stays up. `wait` on a background
+  # sleep, not a foreground one: bash runs the INT/TERM trap (cleanup) only once a foreground child ends.
+  while :; do
+    sleep 3600 &
+    PIDS+=("$!")  # cleanup ends it too
+    wait "$!" || break
+  done
+fi
 exit "$SEQ_RC"

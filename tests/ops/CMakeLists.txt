@@ -54,4 +54,6 @@ phm_add_ops_test(ops_dds_security 152 dds_security_test.cpp)
 
 phm_add_ops_test(ops_demo_secure 153 demo_secure_test.cpp)
 target_compile_definitions(ops_demo_secure PRIVATE PHM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PHM_DEMO_HOURS="3")
+target_include_directories(ops_demo_secure PRIVATE ${PROJECT_SOURCE_DIR}/tests/dashboard)  # http_client.hpp
+add_dependencies(ops_demo_secure phm-dashboard)
 set_tests_properties(ops_demo_secure PROPERTIES TIMEOUT 150)

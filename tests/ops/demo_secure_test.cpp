@@ -1,9 +1,12 @@
 // demo_secure_test.cpp: `./phm demo --secure` (tools/demo.sh --secure) runs the whole fleet with
 // DDS Security: while it runs, phm-watch with the run's own `watch` identity sees both actuators'
 // feature series and every service ACTIVE on the bus, and phm-watch without credentials sees
-// nothing at all; the demo ends with exit 0. Observed as phm-watch --once --json output (the fleet
-// as read from DDS), never from the demo's logs.
+// nothing at all; phm-dashboard with the run's read-only `fleetdash` identity serves both actuators
+// on /api/fleet; the demo ends with exit 0. Observed as phm-watch --once --json output (the fleet
+// as read from DDS) and the dashboard's API, never from the demo's logs (but for its URL).
 #include "ops_support.hpp"
+
+#include "http_client.hpp"  // tests/dashboard/
 
 #include <regex>
 #include <set>
@@ -55,7 +58,7 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
   ScratchDir dir("demo");
   const auto t0 = std::chrono::steady_clock::now();
   procs_.emplace_back("demo", std::vector<std::string>{"/bin/bash", (std::filesystem::path(PHM_SOURCE_DIR) / "tools/demo.sh").string(),
-                                                       bin_dir().string(), "--secure", "--no-watch", "--hours", PHM_DEMO_HOURS,
+                                                       bin_dir().string(), "--secure", "--no-watch", "--dashboard-port", "0", "--hours", PHM_DEMO_HOURS,
                                                        "--rate", "0.2",  // at least 15 s: time to look at it
                                                        "--domain", std::to_string(test_domain()), "--state-dir",
                                                        (dir.path() / "state").string()},
@@ -75,6 +78,21 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
   ASSERT_FALSE(run.empty()) << "no 'logs and state in' line";
   const std::string watch_config = file_uri(run / "security" / "watch" / "cyclone.xml");
   ASSERT_TRUE(std::filesystem::exists(run / "security" / "watch" / "cyclone.xml"));
+
+  // The dashboard's URL, printed before the sequencer starts.
+  int port = 0;
+  for (auto deadline = std::chrono::steady_clock::now() + 30s; port == 0 && std::chrono::steady_clock::now() < deadline;) {
+    std::smatch url;
+    const std::string log = demo.log();
+    if (std::regex_search(log, url, std::regex("fleet dashboard on http://127\\.0\\.0\\.1:([0-9]+)/"))) {
+      port = std::stoi(url[1].str());
+    } else {
+      std::this_thread::sleep_for(100ms);
+    }
+  }
+  ASSERT_GT(port, 0) << "no 'fleet dashboard on' line";
+  nlohmann::json fleet;
+  bool dashboard_both = false;
 
   // Secured view: both actuators with features, the six services ACTIVE. Each round, a watcher
   // without credentials listens on the same bus at the same time.
@@ -103,8 +121,17 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
       }
     }
     complete = actuators.count("ema_l1") && actuators.count("ema_l2") && active == services && sims == 2;
+    // The dashboard, secured with its read-only identity, shows both actuators' features.
+    if (auto r = http::raw(port, http::request("GET", "/api/fleet")); r && r->status == 200) {
+      fleet = nlohmann::json::parse(r->body);
+      int with_feature = 0;
+      for (const auto& a : fleet.at("actuators")) with_feature += a.at("feature_value").is_number();
+      dashboard_both = dashboard_both || with_feature == 2;
+    }
+    complete = complete && dashboard_both;
   }
-  ASSERT_TRUE(complete) << "the secured watch never saw the whole fleet; last view: " << seen.dump();
+  ASSERT_TRUE(complete) << "the secured watch (or dashboard) never saw the whole fleet; last view: " << seen.dump()
+                        << "\nthe dashboard's: " << fleet.dump();
 
   // Without credentials, at the same time: the bus is empty (but for the watcher's own heartbeat).
   EXPECT_TRUE(blind.at("actuators").empty()) << blind.dump();

@@ -39,6 +39,7 @@ const std::vector<Role>& roles() {
       {"anomaly", {"phm_anomaly", "phm_service_status"}, {"phm_feature"}},
       {"prognostics", {"phm_rul", "phm_service_status"}, {"phm_feature", "phm_anomaly"}},
       {"watch", {"phm_service_status"}, {"phm_rul", "phm_anomaly", "phm_service_status", "phm_feature"}},
+      {"fleetdash", {"phm_service_status"}, {"phm_rul", "phm_anomaly", "phm_feature", "phm_service_status", "phm_test_command"}},
       {"dashboard", {}, {"phm_rul", "phm_anomaly", "phm_service_status"}},
       {"probe", {"phm_service_status"}, all_topics()},
   };

@@ -92,6 +92,6 @@ expect_rc 1 "$TOOL" init --out "$D" --participants anomaly
 expect_rc 1 "$TOOL" add --out "$D" --participants feature
 expect_rc 1 "$TOOL" add --out "$OUT/nothing-here" --participants feature
 # roles lists every role of the mapping.
-[ "$("$TOOL" roles | wc -l)" -eq 8 ] || fail "roles does not list 8 roles"
+[ "$("$TOOL" roles | wc -l)" -eq 9 ] || fail "roles does not list 9 roles"
 
 [ "$FAILED" -eq 0 ] && echo PASS || exit 1
