@@ -227,7 +227,8 @@ struct DashboardNode::Impl {
     return true;
   }
 
-  // The actuator of a path, checked: 400 for a malformed id, 404 for an unknown one.
+  // The actuator of a path (percent-decoded: an id with '/' is reached as %2F), checked: 400 for a
+  // malformed id, 404 for an unknown one.
   bool known_actuator(const std::string& id, httplib::Response& res) {
     if (!valid_actuator_id(id)) {
       json_error(res, 400, "malformed actuator id");
@@ -276,7 +277,7 @@ struct DashboardNode::Impl {
     server_.Get("/", [this](const Request& req, Response& res) {
       if (only_params(req, res, {})) serve_asset(res, "fleet.html");
     });
-    server_.Get(R"(/actuators/([^/]+))", [this](const Request& req, Response& res) {
+    server_.Get(R"(/actuators/(.+))", [this](const Request& req, Response& res) {
       if (only_params(req, res, {}) && known_actuator(req.matches[1], res)) serve_asset(res, "actuator.html");
     });
     server_.Get(R"(/static/(dashboard\.js|dashboard\.css))", [this](const Request& req, Response& res) {
@@ -298,7 +299,7 @@ struct DashboardNode::Impl {
       res.set_header("Cache-Control", "no-store");
       res.set_content(body, "application/json");
     });
-    server_.Get(R"(/api/actuators/([^/]+))", [this](const Request& req, Response& res) {
+    server_.Get(R"(/api/actuators/(.+))", [this](const Request& req, Response& res) {
       if (!only_params(req, res, {"feature", "points"})) return;
       std::string feature;
       if (req.has_param("feature")) {

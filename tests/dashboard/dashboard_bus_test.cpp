@@ -280,11 +280,13 @@ TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
   in.rul.write(s::rul("ema_k", 2, 2.0, 30.0, 20.0, 10.0));
   in.status.write(s::status("phm-x", "i\xff\xfe", phm_ACTIVE, 1, 0, 0, "\xc3("));
   in.feature.write(s::feature("ema_k", 3, 3.0, 0.03));
+  in.feature.write(s::feature("ema/s", 1, 1.0, 0.01));  // valid: reached as ema%2Fs
   const auto fleet = poll_json(port, "/api/fleet", [](const nlohmann::json& j) {
     const auto* r = find_row(j, "ema_k");
-    return r && (*r)["last_test_id"] == 3;
+    return r && (*r)["last_test_id"] == 3 && find_row(j, "ema/s");
   });
-  EXPECT_EQ(fleet["actuators"].size(), 1u) << fleet.dump();
+  EXPECT_EQ(fleet["actuators"].size(), 2u) << fleet.dump();
+  EXPECT_EQ(http::get(port, "/api/actuators/ema%2Fs").status, 200);
   EXPECT_EQ(find_row(fleet, "ema_k")->at("confidence"), nullptr);
   EXPECT_EQ(find_row(fleet, "ema_k")->at("rul_valid"), false);
   dds::Subscription<phm_ServiceStatus> status(bus.participant());

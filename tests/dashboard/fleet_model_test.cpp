@@ -99,7 +99,6 @@ TEST(FleetModel, RejectsBadSamplesWithAReasonAndKeepsItsState) {
   bad.push_back(m.apply(s::feature("ema\x01x", 6, 10.0, 0.01), kT0));
   bad.push_back(m.apply(s::feature("ema\xff", 6, 10.0, 0.01), kT0));
   bad.push_back(m.apply(s::feature("ema 1", 6, 10.0, 0.01), kT0));
-  bad.push_back(m.apply(s::feature("ema/1", 6, 10.0, 0.01), kT0));
   bad.push_back(m.apply(s::feature("ema_1", 6, NAN, 0.01), kT0));
   bad.push_back(m.apply(s::feature("ema_1", 6, -1.0, 0.01), kT0));
   bad.push_back(m.apply(s::feature("ema_1", 5, 11.0, 0.01), kT0));  // a duplicate test id
@@ -120,6 +119,8 @@ TEST(FleetModel, RejectsBadSamplesWithAReasonAndKeepsItsState) {
     EXPECT_TRUE(bad[i].event.is_null()) << i;
   }
   EXPECT_EQ(m.actuator_count(), 2u);
+  EXPECT_TRUE(valid_actuator_id("ema/1"));  // printable ASCII, as the processing services accept
+  EXPECT_FALSE(valid_actuator_id(std::string(65, 'a')));
   const ActuatorState* a = m.find("ema_1");
   EXPECT_EQ(a->features.size(), 1u);
   EXPECT_EQ(a->anomalies.size(), 1u);

@@ -2,7 +2,9 @@
 #include "phm/dashboard/fleet_model.hpp"
 
 #include "phm/common/idl_util.hpp"
+#include "phm/common/input_checks.hpp"
 #include "phm/common/json_io.hpp"
+#include "phm/common/urgency.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -24,11 +26,10 @@ double age_s(Clock::time_point then, Clock::time_point now) {
   return std::max(0.0, std::chrono::duration<double>(now - then).count());
 }
 
-// Validates what every per-actuator sample carries; empty when acceptable. Ids are printable ASCII:
-// they go into paths, JSON and metric labels.
+// Validates what every per-actuator sample carries; empty when acceptable. Ids follow the processing
+// services' rule (phm/common/input_checks.hpp): they go into paths, JSON and metric labels.
 std::string check_common(const std::string& actuator_id, double flight_hours) {
-  if (actuator_id.empty()) return "empty actuator_id";
-  if (!valid_actuator_id(actuator_id)) return "actuator_id not printable ASCII";
+  if (auto refusal = checks::check_actuator_id(actuator_id, {})) return refusal->why;
   if (!std::isfinite(flight_hours) || flight_hours < 0.0) return "flight_hours not finite and >= 0";
   return {};
 }
@@ -56,11 +57,7 @@ std::string prom(double v) {
 }  // namespace
 
 bool valid_actuator_id(std::string_view id) {
-  if (id.empty() || id.size() > kMaxActuatorIdLength) return false;
-  for (char c : id) {
-    if (c <= 0x20 || c >= 0x7f || c == '/') return false;
-  }
-  return true;
+  return id.size() <= kMaxActuatorIdLength && !checks::check_actuator_id(id, {});
 }
 
 std::string dump_json(const nlohmann::json& j) {
@@ -290,11 +287,10 @@ std::vector<const ActuatorState*> FleetModel::actuators_by_urgency() const {
   std::vector<const ActuatorState*> rows;
   rows.reserve(actuators_.size());
   for (const auto& [id, a] : actuators_) rows.push_back(&a);
-  // The order of phm-watch (services/watch/core): lowest valid median RUL first, then detected.
+  // phm-watch's order (phm/common/urgency.hpp).
   auto rank = [](const ActuatorState* a) {
-    if (a->rul && a->rul->valid && std::isfinite(a->rul->p50_h)) return std::make_pair(0, a->rul->p50_h);
-    if (a->anomaly && a->anomaly->detected) return std::make_pair(1, 0.0);
-    return std::make_pair(2, 0.0);
+    return urgency::rank(a->rul && a->rul->valid, a->rul ? finite(a->rul->p50_h) : std::nullopt,
+                         a->anomaly && a->anomaly->detected);
   };
   std::stable_sort(rows.begin(), rows.end(), [&](const ActuatorState* x, const ActuatorState* y) {
     const auto rx = rank(x), ry = rank(y);

@@ -1,6 +1,8 @@
 // fleet_view.cpp: see fleet_view.hpp.
 #include "phm/watch/fleet_view.hpp"
 
+#include "phm/common/urgency.hpp"
+
 #include "phm/common/idl_util.hpp"
 #include "phm/common/json_io.hpp"
 
@@ -86,11 +88,7 @@ void FleetView::remove_service(const std::string& service, const std::string& in
 std::vector<ActuatorRow> FleetView::actuators_by_urgency() const {
   std::vector<ActuatorRow> rows;
   for (const auto& [id, r] : actuators_) rows.push_back(r);
-  auto rank = [](const ActuatorRow& r) {
-    if (r.rul_valid && r.rul_p50_h) return std::make_pair(0, *r.rul_p50_h);
-    if (r.detected) return std::make_pair(1, 0.0);
-    return std::make_pair(2, 0.0);
-  };
+  auto rank = [](const ActuatorRow& r) { return urgency::rank(r.rul_valid, r.rul_p50_h, r.detected); };
   std::stable_sort(rows.begin(), rows.end(), [&](const ActuatorRow& a, const ActuatorRow& b) {
     const auto ra = rank(a), rb = rank(b);
     if (ra != rb) return ra < rb;

@@ -157,8 +157,8 @@ std::optional<double> feature_value(const FeaturePoint& p, const std::string& na
 
 // The longest actuator id a bounded IDL id holds (idl/phm.idl, string<kMaxIdLength>).
 inline constexpr std::size_t kMaxActuatorIdLength = 64;
-// An actuator id the dashboard accepts, on the bus and in a path: 1 to 64 printable ASCII characters,
-// no space and no '/'.
+// An actuator id the dashboard accepts, on the bus and in a path: 1 to 64 printable ASCII characters
+// without space (the processing services' rule, phm/common/input_checks.hpp).
 bool valid_actuator_id(std::string_view id);
 
 // nlohmann::json::dump that replaces invalid UTF-8 instead of throwing.
