@@ -29,3 +29,8 @@ target_compile_definitions(it_dashboard_browser PRIVATE
   PHM_BROWSER_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/browser_check.py"
   PHM_ARTIFACT_DIR="${CMAKE_CURRENT_BINARY_DIR}/artifacts")
 set_tests_properties(it_dashboard_browser PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# ./phm demo --surfaces 3 --hold: the URL, the fleet, the page after the run (domain 162).
+phm_add_dashboard_test(it_dashboard_demo 162 200 dashboard_demo_test.cpp)
+target_compile_definitions(it_dashboard_demo PRIVATE PHM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(it_dashboard_demo phm-ema-sim phm-sequencer phm-feature phm-anomaly phm-prognostics phm-watch)
