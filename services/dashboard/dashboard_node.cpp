@@ -6,7 +6,6 @@
 
 #include <httplib.h>
 
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <fstream>
