@@ -21,7 +21,11 @@ function(phm_add_dashboard_test name domain timeout)
                        ENVIRONMENT "PHM_TEST_DOMAIN=${domain}")
 endfunction()
 phm_add_dashboard_test(it_dashboard_bus 160 120 dashboard_bus_test.cpp)
-target_compile_definitions(it_dashboard_bus PRIVATE PHM_PROMTOOL="${PHM_PROMTOOL}")
+find_program(PHM_PROMETHEUS prometheus)
+if(NOT PHM_PROMETHEUS)
+  set(PHM_PROMETHEUS "")
+endif()
+target_compile_definitions(it_dashboard_bus PRIVATE PHM_PROMTOOL="${PHM_PROMTOOL}" PHM_PROMETHEUS="${PHM_PROMETHEUS}")
 
 # A real browser on the pages (domain 161): headless chromium through chromedriver (python3-selenium).
 phm_add_dashboard_test(it_dashboard_browser 161 120 dashboard_browser_test.cpp)

@@ -4,7 +4,8 @@
 //    (transient-local), with the values published;
 //  - /api/fleet and /api/actuators/{id} carry the published values, the history bounded by history_size;
 //  - a sample published while a live stream (/events) is open reaches it within a second;
-//  - /metrics passes `promtool check metrics` and carries the published percentiles;
+//  - /metrics passes `promtool check metrics` and carries the published percentiles, and a real
+//    Prometheus server scraping it on loopback answers a query with the published median;
 //  - bad requests (unknown or malformed ids, bad queries, other methods, a huge path or header, a
 //    request that is not HTTP, clients that vanish mid-stream) get a 4xx or a closed connection, are
 //    counted, and the dashboard keeps serving; bad samples on the bus are counted as rejected;
@@ -185,6 +186,58 @@ TEST(DashboardBus, MetricsPassPromtoolAndCarryThePublishedPercentilesAndServiceC
   }
   // promtool itself fails on a broken exposition (the check can fail).
   EXPECT_NE(promtool_check(bus.dir(), "phm_x{a=\"1} 1\n").first, 0);
+}
+
+// A free TCP port on 127.0.0.1 (bound and released: another process could take it in between).
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST(DashboardBus, APrometheusServerScrapesItOnLoopbackAndAnswersWithThePublishedPercentile) {
+  if (std::string(PHM_PROMETHEUS).empty()) GTEST_SKIP() << "prometheus not found (Debian package prometheus; ./phm deps installs it)";
+  TestBus bus;
+  BusInputs in(bus.participant());
+  const int port = start_dashboard(bus);
+  ASSERT_GT(port, 0);
+  ASSERT_TRUE(in.matched());
+  in.rul.write(s::rul("ema_prom", 9, 90.0, 12.0, 24.0, 48.0));
+  poll_json(port, "/api/fleet", [](const nlohmann::json& j) { return find_row(j, "ema_prom") != nullptr; });
+  // The scrape configuration of docs/services/dashboard.md, on this dashboard's port.
+  const auto config = bus.dir() / "prometheus.yml";
+  std::ofstream(config) << "global:\n  scrape_interval: 1s\nscrape_configs:\n  - job_name: phm\n    static_configs:\n"
+                        << "      - targets: [\"127.0.0.1:" << port << "\"]\n";
+  const int prom_port = free_port();
+  ChildProcess prom("prometheus", {PHM_PROMETHEUS, "--config.file=" + config.string(),
+                                   "--storage.tsdb.path=" + (bus.dir() / "tsdb").string(),
+                                   "--web.listen-address=127.0.0.1:" + std::to_string(prom_port), "--log.level=warn"},
+                    bus.dir());
+  const std::string query = "/api/v1/query?query=phm_actuator_rul_seconds%7Bactuator%3D%22ema_prom%22%2Cpercentile%3D%2250%22%7D";
+  nlohmann::json answer;
+  for (auto deadline = std::chrono::steady_clock::now() + 30s; std::chrono::steady_clock::now() < deadline;) {
+    try {
+      const http::Response r = http::get(prom_port, query, 2000ms);
+      if (r.status == 200) {
+        answer = nlohmann::json::parse(r.body);
+        if (!answer["data"]["result"].empty()) break;
+      }
+    } catch (const std::exception&) {  // not listening yet
+    }
+    ASSERT_TRUE(prom.running()) << prom.log();
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_FALSE(answer["data"]["result"].empty()) << answer.dump() << "\n" << prom.log();
+  const auto& r = answer["data"]["result"][0];
+  EXPECT_EQ(r["metric"]["job"], "phm");
+  EXPECT_EQ(r["value"][1], "86400");  // 24 flight hours as seconds of operation
+  EXPECT_EQ(prom.stop(SIGTERM, 10000ms), 0) << prom.log();
 }
 
 TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
