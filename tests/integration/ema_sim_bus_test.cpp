@@ -135,7 +135,9 @@ TEST(EmaSimBus, KilledPartnerAbortsTheTestCleanly) {
 TEST(EmaSimBus, PairAndSequencerRunFourTestsPerMission) {
   TestBus bus;
   start_pair(bus, write_scenario(bus.dir(), 0.01));
-  dds::Subscription<phm_TestCommand> commands(bus.participant());
+  // Transient-local, as phm-prognostics reads them: the writer's history reaches this reader even when
+  // the sequencer publishes its first command before it has discovered the reader (a loaded machine).
+  dds::Subscription<phm_TestCommand> commands(bus.participant(), dds::qos::command_log_reader());
   dds::Subscription<phm_PhaseCurrentWindow> windows(bus.participant());
   ChildProcess& seq = bus.start("phm-sequencer", {"--surface", "srf", "--actuators", "ema_a", "ema_b", "--hours", "3",
                                                   "--seed", "8", "--log-level", "warn"});

@@ -37,7 +37,7 @@ const std::vector<Role>& roles() {
       {"sequencer", {"phm_test_command", "phm_service_status"}, {"phm_sim_truth", "phm_service_status"}},
       {"feature", {"phm_feature", "phm_service_status"}, {"phm_phase_currents"}},
       {"anomaly", {"phm_anomaly", "phm_service_status"}, {"phm_feature"}},
-      {"prognostics", {"phm_rul", "phm_service_status"}, {"phm_feature", "phm_anomaly"}},
+      {"prognostics", {"phm_rul", "phm_service_status"}, {"phm_feature", "phm_anomaly", "phm_test_command"}},
       {"watch", {"phm_service_status"}, {"phm_rul", "phm_anomaly", "phm_service_status", "phm_feature"}},
       {"fleetdash", {"phm_service_status"}, {"phm_rul", "phm_anomaly", "phm_feature", "phm_service_status", "phm_test_command"}},
       {"dashboard", {}, {"phm_rul", "phm_anomaly", "phm_service_status"}},
