@@ -9,6 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -164,5 +167,106 @@ void BM_InitializeFromHistory(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(p.initialize(history, threads));
 }
 BENCHMARK(BM_InitializeFromHistory)->Args({200, 1, 0})->Args({200, 2, 0})->Args({200, 1, 1})->Args({200, 2, 1})->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+// ---- The exposure model (issue 22): the deployed fv configuration, 500 particles, the §5.1 climate ----
+
+#include "phm/prognostics/exposure_prognoser.hpp"
+
+namespace {
+
+using phm::prognostics::ExposureConfig;
+using phm::prognostics::ExposurePrognoser;
+using phm::prognostics::FutureExposure;
+
+struct ExposureSetup {
+  PrognoserConfig pc;
+  ExposureConfig ec;
+  std::shared_ptr<const FutureExposure> future;
+  std::vector<double> hours, exposure, feature;  // checks every 0.75 h, fv from the health map of W_f
+};
+
+const ExposureSetup& exposure_setup() {
+  static const ExposureSetup s = [] {
+    ExposureSetup x;
+    std::ifstream f(PHM_DEPLOYED_PROGNOSTICS_CONFIG);
+    const nlohmann::json j = nlohmann::json::parse(f);
+    auto parsed = parse_prognoser_config(j.at("prognoser"));
+    if (!parsed.config) throw std::runtime_error(parsed.error);
+    x.pc = *parsed.config;
+    x.pc.with_threshold(j.at("threshold").get<double>());
+    auto e = phm::prognostics::parse_exposure_config(j.at("exposure"));
+    if (!e.config) throw std::runtime_error(e.error);
+    x.ec = *e.config;
+    x.future = std::make_shared<const FutureExposure>(x.ec);
+    // ln W_f = ln 1e-4 + 0.05·E, E at 0.55 per flight hour; fv the map's feature at W_f with 20 % noise.
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> g(0.0, 0.2);
+    for (int k = 0; k < 800; ++k) {
+      const double h = 0.75 * k, e = 0.55 * h;
+      x.hours.push_back(h);
+      x.exposure.push_back(e);
+      x.feature.push_back(x.pc.health_map.feature_at_log(std::log(1e-4) + 0.05 * e) * std::exp(g(rng)));
+    }
+    return x;
+  }();
+  return s;
+}
+
+ExposurePrognoser warmed(std::size_t upto) {
+  const ExposureSetup& s = exposure_setup();
+  ExposurePrognoser p(s.pc, s.ec, s.future);
+  for (std::size_t k = 0; k < upto; ++k) p.observe(s.hours[k], s.exposure[k], s.feature[k]);
+  return p;
+}
+
+// One observe() (propagation in exposure, the censored or Student-t update, resampling and the kernel when
+// due) from a filter started 100 checks before.
+void BM_ExposureFilterUpdate(benchmark::State& state) {
+  const ExposureSetup& s = exposure_setup();
+  const std::size_t start = 340;
+  const ExposurePrognoser warm = warmed(start);
+  ExposurePrognoser p = warm;
+  std::size_t k = start;
+  for (auto _ : state) {
+    if (k == s.hours.size()) {
+      state.PauseTiming();
+      p = warm;
+      k = start;
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(p.observe(s.hours[k], s.exposure[k], s.feature[k]));
+    ++k;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ExposureFilterUpdate)->Unit(benchmark::kMicrosecond);
+
+// One predict() to end of life through the sampled future missions.
+void BM_ExposurePredictToEol(benchmark::State& state) {
+  const ExposurePrognoser p = warmed(static_cast<std::size_t>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(p.predict());
+}
+BENCHMARK(BM_ExposurePredictToEol)->Arg(300)->Arg(500)->Unit(benchmark::kMicrosecond);
+
+// The start at a detection: 50-sample window, adaptive importance sampling (3 rounds × 8 draws per particle).
+void BM_ExposureStart(benchmark::State& state) {
+  const ExposureSetup& s = exposure_setup();
+  for (auto _ : state) {
+    ExposurePrognoser p(s.pc, s.ec, s.future);
+    for (std::size_t k = 200; k < 260; ++k) p.observe(s.hours[k], s.exposure[k], s.feature[k], false);
+    p.start_if_ready();
+    benchmark::DoNotOptimize(p.active());
+  }
+}
+BENCHMARK(BM_ExposureStart)->Unit(benchmark::kMillisecond);
+
+// The futures, built once per process (128 futures × 1024 missions).
+void BM_ExposureFutures(benchmark::State& state) {
+  const ExposureSetup& s = exposure_setup();
+  for (auto _ : state) benchmark::DoNotOptimize(FutureExposure(s.ec).mean_exposure_per_hour());
+}
+BENCHMARK(BM_ExposureFutures)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -25,6 +25,7 @@ endfunction()
 
 phm_add_integration_test(it_bus_roundtrip SOURCES bus_roundtrip_test.cpp)
 phm_add_integration_test(it_services_lifecycle SOURCES services_lifecycle_test.cpp)
+target_compile_definitions(it_services_lifecycle PRIVATE PHM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 phm_add_integration_test(it_ema_sim_bus SOURCES ema_sim_bus_test.cpp TIMEOUT 300)
 target_link_libraries(it_ema_sim_bus PRIVATE phm_plant_sim)
 phm_add_integration_test(it_prognostics_bus SOURCES prognostics_bus_test.cpp TIMEOUT 240)

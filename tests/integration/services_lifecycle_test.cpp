@@ -115,6 +115,25 @@ TEST(Services, ExitCodes) {
     ChildProcess& c = bus.start(exe, {"--config", wrong.string()});
     EXPECT_EQ(c.wait(std::chrono::seconds(5)), std::optional<int>(78)) << exe << " with an unknown feature";
   }
+  // The exposure model's thermal and climate settings: a bad one exits 78 and names its key.
+  const std::pair<const char*, const char*> exposure_errors[] = {
+      {R"({"model": "exposure", "exposure": {"climate": {"ground_min_c": 30, "ground_max_c": 10}}})", "exposure.climate.ground_min_c"},
+      {R"({"model": "exposure", "exposure": {"climate": {"ground_mn_c": 3}}})", "exposure.climate.ground_mn_c: unknown key"},
+      {R"({"model": "exposure", "exposure": {"thermal": {"conductance_w_per_k": -1}}})", "exposure.thermal.conductance_w_per_k"},
+      {R"({"model": "exposure", "exposure": {"climate_file": "absent-climate.json"}})", "exposure.climate_file: cannot read"},
+      {R"({"model": "hours"})", "model"},
+  };
+  int n = 0;
+  for (const auto& [text, key] : exposure_errors) {
+    // Over the deployed file (its fv threshold and health map), so that only the exposure setting is wrong.
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(std::string(PHM_SOURCE_DIR) + "/deploy/config/prognostics.json"));
+    j.merge_patch(nlohmann::json::parse(text));
+    const std::filesystem::path f = bus.dir() / ("exposure" + std::to_string(n++) + ".json");
+    std::ofstream(f) << j.dump();
+    ChildProcess& c = bus.start("phm-prognostics", {"--config", f.string()});
+    EXPECT_EQ(c.wait(std::chrono::seconds(10)), std::optional<int>(78)) << text;
+    EXPECT_NE(c.log().find(key), std::string::npos) << text << ": " << c.log();
+  }
   ChildProcess& rate = bus.start("phm-sequencer", {"--rate", "fast"});
   EXPECT_EQ(rate.wait(std::chrono::seconds(5)), std::optional<int>(78));
   ChildProcess& level = bus.start("phm-feature", {"--log-level", "loud"});

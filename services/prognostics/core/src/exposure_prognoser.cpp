@@ -355,6 +355,14 @@ double ExposurePrognoser::normal() {
   return u * polar_factor(s);
 }
 
+void ExposurePrognoser::normal_pair(double& a, double& b) {
+  double u = 0.0, v = 0.0, s = 0.0;
+  polar_pair(rng_, u, v, s);
+  const double f = polar_factor(s);
+  a = u * f;
+  b = v * f;
+}
+
 void ExposurePrognoser::update_noise_scale() {
   // The robust scale (1.4826 · median |residual|) of the window's uncensored samples about their line.
   std::deque<double> e, y;
@@ -420,7 +428,8 @@ void ExposurePrognoser::start() {
         dl[j] = mu_r + sd_r * normal();
         log_q = log_prior(dz[j], dl[j]);
       } else {
-        const double x1 = normal(), x2 = normal();
+        double x1 = 0.0, x2 = 0.0;
+        normal_pair(x1, x2);
         dz[j] = mz + l11 * x1;
         dl[j] = ml + l21 * x1 + l22 * x2;
         log_q = -0.5 * (x1 * x1 + x2 * x2);  // up to the constant log |L|, the same for every draw
@@ -477,7 +486,8 @@ void ExposurePrognoser::liu_west_kernel() {
   const double l21 = l11 > 0.0 ? h2 * czl / l11 : 0.0;
   const double l22 = std::sqrt(std::max(h2 * cll - l21 * l21, 0.0));
   for (int i = 0; i < np; ++i) {
-    const double x1 = normal(), x2 = normal();
+    double x1 = 0.0, x2 = 0.0;
+    normal_pair(x1, x2);
     z_(i) = a * z_(i) + (1.0 - a) * mz + l11 * x1;
     r_(i) = std::exp(a * lr(i) + (1.0 - a) * ml + l21 * x1 + l22 * x2);
   }
@@ -491,8 +501,23 @@ void ExposurePrognoser::step(double d_exposure, double y) {
     const double sr = ec_.rate_noise_per_sqrt_exposure * sq;
     for (int i = 0; i < np; ++i) {
       z_(i) += r_(i) * d_exposure;
-      if (sz > 0.0) z_(i) += sz * normal();
-      if (sr > 0.0) r_(i) *= std::exp(sr * normal());
+      if (sz > 0.0 && sr > 0.0) {
+        double a = 0.0, b = 0.0;
+        normal_pair(a, b);
+        z_(i) += sz * a;
+        r_(i) *= std::exp(sr * b);
+      } else if (sz > 0.0) {
+        z_(i) += sz * normal();
+      }
+    }
+    if (sz <= 0.0 && sr > 0.0) {
+      // The rate's random walk alone: both variates of each polar pair, two particles at a time.
+      for (int i = 0; i < np; i += 2) {
+        double a = 0.0, b = 0.0;
+        normal_pair(a, b);
+        r_(i) *= std::exp(sr * a);
+        if (i + 1 < np) r_(i + 1) *= std::exp(sr * b);
+      }
     }
   }
   // Student-t likelihood (Eq. 22), or the censored one below y_c, in the log domain relative to the best.

@@ -147,6 +147,7 @@ class ExposurePrognoser {
   void step(double d_exposure, double y);
   void update_noise_scale();
   double normal();
+  void normal_pair(double& a, double& b);  // both variates of one polar pair
   [[nodiscard]] double log_likelihood(double y, double z) const;
   void liu_west_kernel();
 
