@@ -151,6 +151,44 @@ TEST(EvalSummary, ExactStateReferenceIsExactForAConstantGrowthRate) {
   EXPECT_DOUBLE_EQ(ref[1].rul_p95_h, ref[1].rul_p50_h);
 }
 
+TEST(EvalSummary, ExposureStateReferenceIsExactForAConstantClimate) {
+  // Every hour one segment at a constant ambient and load, the winding at its steady state: the exposure
+  // grows by the same amount each hour, and W_f = 1e-4 e^{0.002 E}. The futures have no spread, so the
+  // reference's band is a point: the hours the futures take to accumulate the exposure still needed.
+  prognostics::ExposureConfig x;
+  x.climate.takeoff_spread_h = x.climate.landing_spread_h = x.climate.cruise_spread_h = 0.0;
+  x.climate.takeoff_load_spread = x.climate.cruise_load_spread = x.climate.landing_load_spread = 0.0;
+  x.climate.ground_min_c = x.climate.ground_max_c = 10.0;
+  x.future_paths = 4;
+  x.future_missions = 256;
+  const double ambient = 10.0, load = 0.3;
+  x.initial_winding_temp_c = plant::segment_winding_temperature(x.params, 1e7, ambient,
+                                                                plant::phase_current_rms_for_load(x.params, load), ambient)
+                                 .final_winding_temp_c;
+  const prognostics::FutureExposure future(x);
+  const double per_hour = std::exp(x.law.alpha_per_c * (x.initial_winding_temp_c - x.law.reference_temp_c));
+  LifeResult l = make_life("a", 1000.0);
+  for (int k = 0; k <= 200; ++k) {
+    TestRecord t;
+    t.test_id = static_cast<std::uint64_t>(k + 1);
+    t.flight_hours = k;
+    if (k > 0) t.segments.push_back(ema_sim::SegmentInput{1.0, ambient, ambient, load, static_cast<std::uint32_t>(k)});
+    t.wf_true = {1e-4 * std::exp(0.002 * per_hour * k), 0.0};
+    l.tests.push_back(t);
+  }
+  const std::vector<prognostics::RulPrediction> at{{100.0, 0, 0, 0, true}, {150.0, 0, 0, 0, true}};
+  const auto ref = exposure_state_reference(l, 0, at, 0.6, x, future);
+  ASSERT_EQ(ref.size(), 2u);
+  for (const prognostics::RulPrediction& r : ref) {
+    ASSERT_TRUE(r.valid);
+    const double need = (std::log(0.6) - std::log(1e-4 * std::exp(0.002 * per_hour * r.t_h))) / 0.002;
+    EXPECT_NEAR(r.rul_p50_h, future.hours_to(0, need), 1e-6 * r.rul_p50_h);
+    EXPECT_DOUBLE_EQ(r.rul_p05_h, r.rul_p50_h);
+    EXPECT_DOUBLE_EQ(r.rul_p95_h, r.rul_p50_h);
+  }
+  EXPECT_GT(ref[0].rul_p50_h, ref[1].rul_p50_h);
+}
+
 TEST(EvalSummary, ExactStateReferenceUsesTheMeanRateSoFarAndStartsFromTheLatestValue) {
   // The rate doubles at 50 h: at 80 h the reference's rate is the least-squares slope of ln W_f over the
   // 81 checks 0..80 h, computed here independently, and its start the true value at 80 h.

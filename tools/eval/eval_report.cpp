@@ -148,6 +148,11 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
                                   {"mean_ra_lambda_grid", json_number(s.reference_mean_ra_lambda_grid)},
                                   {"mean_cra_at_end", json_number(s.reference_mean_cra)},
                                   {"alpha_lambda_fraction", json_number(s.reference_alpha_lambda_fraction)}};
+    c["exposure_state_reference"] = {{"mean_ra", json_number(s.xref_mean_ra)},
+                                     {"mean_ra_lambda_grid", json_number(s.xref_mean_ra_lambda_grid)},
+                                     {"mean_cra_at_end", json_number(s.xref_mean_cra)},
+                                     {"alpha_lambda_fraction", json_number(s.xref_alpha_lambda_fraction)},
+                                     {"coverage_5_95", json_number(s.xref_coverage)}};
     nlohmann::json pl = nlohmann::json::array();
     for (const LifeMetrics& m : s.per_life) {
       pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", json_number(m.wf_at_detection)},
@@ -223,6 +228,11 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
                     "", pct(s.reference_mean_ra).c_str(), pct(s.reference_mean_cra).c_str(),
                     pct(s.reference_alpha_lambda_fraction, 0).c_str(), pct(s.reference_mean_ra_lambda_grid).c_str());
       out << line;
+      std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s %9s %9s   (exposure ref.; RA(λ) %s)\n", "", "expos.", "", "",
+                    "", pct(s.xref_mean_ra).c_str(), pct(s.xref_mean_cra).c_str(),
+                    pct(s.xref_alpha_lambda_fraction, 0).c_str(), "", pct(s.xref_coverage, 0).c_str(),
+                    pct(s.xref_mean_ra_lambda_grid).c_str());
+      out << line;
     }
   }
   if (study) {
@@ -234,7 +244,7 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
     }
   }
   out << "(type I: false detections / series; type II: faulty series missed by W_f 0.2; PH: α-λ cone band, α = 0.2;"
-         " exact: a predictor that sees the true W_f, Eq. 7 rate so far; definitions in docs/eval.md)\n";
+         " exact: a predictor that sees the true W_f, Eq. 7 rate so far; exposure ref.: the true W_f against the flown exposure, the climatology's futures; definitions in docs/eval.md)\n";
 }
 
 std::vector<double> cra_versus_lambda(const LifeMetrics& m, const std::vector<double>& lambdas) {

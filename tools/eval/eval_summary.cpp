@@ -71,6 +71,59 @@ std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& 
   return out;
 }
 
+std::vector<prognostics::RulPrediction> exposure_state_reference(const LifeResult& life, int faulty,
+                                                                 const std::vector<prognostics::RulPrediction>& at,
+                                                                 double eol_fault_ratio,
+                                                                 const prognostics::ExposureConfig& exposure,
+                                                                 const prognostics::FutureExposure& future) {
+  std::vector<prognostics::RulPrediction> out;
+  out.reserve(at.size());
+  const double y_eol = std::log(eol_fault_ratio);
+  plant::ExposureClock clock;
+  clock.winding_temp_c = exposure.initial_winding_temp_c;
+  double n = 0.0, se = 0.0, sy = 0.0, see = 0.0, sey = 0.0, y_last = kNaN;
+  std::size_t next = 0;
+  double t_prev = -std::numeric_limits<double>::infinity();
+  std::vector<double> hours(future.paths());
+  for (const prognostics::RulPrediction& p : at) {
+    prognostics::RulPrediction r{p.t_h, kNaN, kNaN, kNaN, false};
+    if (p.t_h < t_prev) {
+      out.push_back(r);
+      continue;
+    }
+    t_prev = p.t_h;
+    for (; next < life.tests.size() && life.tests[next].flight_hours <= p.t_h; ++next) {
+      const TestRecord& t = life.tests[next];
+      clock.apply_missions(exposure.params, exposure.law, t.segments);
+      const double w = t.wf_true[static_cast<std::size_t>(faulty)];
+      if (!(w > 0.0) || !std::isfinite(t.flight_hours)) continue;
+      const double x = clock.exposure_h, y = std::log(w);
+      n += 1.0;
+      se += x;
+      sy += y;
+      see += x * x;
+      sey += x * y;
+      y_last = y;
+    }
+    const double var_e = see - se * se / n;
+    if (n >= 2.0 && var_e > 1e-12 * std::max(1.0, see)) {
+      const double rate = (sey - se * sy / n) / var_e;  // ln W_f per exposure hour so far
+      if (rate > 0.0) {
+        const double need = std::max(0.0, (y_eol - y_last) / rate);
+        for (std::size_t k = 0; k < hours.size(); ++k) hours[k] = future.hours_to(k, need);
+        std::sort(hours.begin(), hours.end());
+        auto q = [&](double f) {
+          const std::size_t i = static_cast<std::size_t>(std::ceil(f * static_cast<double>(hours.size()))) - 1;
+          return hours[std::min(i, hours.size() - 1)];
+        };
+        r = prognostics::RulPrediction{p.t_h, q(0.05), q(0.5), q(0.95), true};
+      }
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
 AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul, const prognostics::GroundTruth& truth,
                                  double alpha) {
   AccuracyFigures f;
@@ -92,7 +145,7 @@ AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& 
   return f;
 }
 
-LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o) {
+LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o, const ExposureReferenceModel* xref) {
   LifeMetrics m;
   m.dataset = life.dataset;
   m.t_eol_h = life.t_eol_h;
@@ -123,6 +176,13 @@ LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOpt
     if (p.valid) times.push_back(p);
   }
   m.reference = accuracy_figures(exact_state_reference(life, faulty, times, o.eol_fault_ratio), truth, o.alpha);
+  if (xref && xref->future) {
+    const auto x = exposure_state_reference(life, faulty, times, o.eol_fault_ratio, xref->config, *xref->future);
+    m.exposure_reference = accuracy_figures(x, truth, o.alpha);
+    const auto xc = prognostics::interval_coverage(x, truth);
+    m.exposure_reference_covered = xc.inside;
+    m.exposure_reference_total = xc.total;
+  }
   const auto ph = prognostics::prognostic_horizon(m.rul, truth, o.alpha, prognostics::HorizonBand::kAlphaTimesEol);
   const auto phc = prognostics::prognostic_horizon(m.rul, truth, o.alpha, prognostics::HorizonBand::kAlphaTimesTrueRul);
   m.ph_reached = ph.reached;
@@ -154,7 +214,11 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
       cone_n += f.in_scope;
     }
     double cone() const { return cone_n > 0 ? static_cast<double>(cone_in) / static_cast<double>(cone_n) : kNaN; }
-  } ours, ref;
+  } ours, ref, xr;
+  // The exposure-state reference: the configuration's nominal model, the futures of its climatology.
+  ExposureReferenceModel xref{config.prognostics.exposure, config.prognostics.future};
+  if (!xref.future) xref.future = std::make_shared<const prognostics::FutureExposure>(xref.config);
+  std::size_t xcov_in = 0, xcov_n = 0;
   std::vector<double> wf_det, h_det, ph, phc, phrel;
   std::size_t al05 = 0, cov_in = 0, cov_n = 0;
   const std::size_t baseline = config.anomaly.detector.baseline_size;
@@ -186,11 +250,14 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
         }
       }
     }
-    LifeMetrics m = life_metrics(life, c, o);
+    LifeMetrics m = life_metrics(life, c, o, &xref);
     if (m.scored) {
       ++s.scored_lives;
       ours.add(m.accuracy);
       ref.add(m.reference);
+      xr.add(m.exposure_reference);
+      xcov_in += m.exposure_reference_covered;
+      xcov_n += m.exposure_reference_total;
       al05 += m.alpha_lambda_05 ? 1 : 0;
       ph.push_back(m.ph_h);
       phc.push_back(m.ph_cone_h);
@@ -223,6 +290,11 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   s.reference_mean_ra_lambda_grid = finite_mean(ref.grid);
   s.reference_mean_cra = finite_mean(ref.cra);
   s.reference_alpha_lambda_fraction = ref.cone();
+  s.xref_mean_ra = finite_mean(xr.ra);
+  s.xref_mean_ra_lambda_grid = finite_mean(xr.grid);
+  s.xref_mean_cra = finite_mean(xr.cra);
+  s.xref_alpha_lambda_fraction = xr.cone();
+  s.xref_coverage = xcov_n > 0 ? static_cast<double>(xcov_in) / static_cast<double>(xcov_n) : kNaN;
   return s;
 }
 

@@ -16,7 +16,10 @@
 #pragma once
 
 #include "eval_pipeline.hpp"
+#include "phm/prognostics/exposure_prognoser.hpp"
 #include "phm/prognostics/metrics.hpp"
+
+#include <memory>
 
 #include <string>
 #include <vector>
@@ -40,6 +43,19 @@ struct SummaryOptions {
 std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& life, int faulty,
                                                               const std::vector<prognostics::RulPrediction>& at,
                                                               double eol_fault_ratio);
+
+// The exposure-state reference (docs/eval.md "Exposure-state reference"): a predictor that saw the true
+// fault ratio at every check and the flown exposure (the configuration's nominal thermal model and α over
+// the recorded segments), and predicts through the climatology's futures. At each time t of `at`, ln W_f
+// of the checks up to t is fitted by least squares against the exposure (ln W_f = ln W_f,0 + r·E), the
+// exposure still needed is ΔE = (ln W_eol − ln W_f(t)) / r, and RUL_q are the 5/50/95 % points of the
+// flight hours the K futures take to accumulate ΔE. Its error is what the future weather alone costs
+// (with a nominal α equal to the simulator's, ln W_f is a line in E).
+std::vector<prognostics::RulPrediction> exposure_state_reference(const LifeResult& life, int faulty,
+                                                                 const std::vector<prognostics::RulPrediction>& at,
+                                                                 double eol_fault_ratio,
+                                                                 const prognostics::ExposureConfig& exposure,
+                                                                 const prognostics::FutureExposure& future);
 
 // The accuracy figures of one series of predictions against the truth.
 struct AccuracyFigures {
@@ -73,6 +89,14 @@ struct LifeMetrics {
   std::size_t covered = 0, covered_total = 0;
   std::vector<prognostics::RulPrediction> rul;  // the faulty actuator's predictions
   AccuracyFigures reference;                     // exact_state_reference at the valid times of `rul`
+  AccuracyFigures exposure_reference;            // exposure_state_reference at the same times
+  std::size_t exposure_reference_covered = 0, exposure_reference_total = 0;
+};
+
+// What the exposure-state reference needs: the nominal model and the futures (built once per summary).
+struct ExposureReferenceModel {
+  prognostics::ExposureConfig config;
+  std::shared_ptr<const prognostics::FutureExposure> future;
 };
 
 struct ConfigSummary {
@@ -95,11 +119,16 @@ struct ConfigSummary {
   // The exact-state reference at the same prediction times, same definitions.
   double reference_mean_ra = kNaN, reference_mean_cra = kNaN, reference_mean_ra_lambda_grid = kNaN;
   double reference_alpha_lambda_fraction = kNaN;
+  // The exposure-state reference, same definitions, and its 5–95 % coverage.
+  double xref_mean_ra = kNaN, xref_mean_cra = kNaN, xref_mean_ra_lambda_grid = kNaN;
+  double xref_alpha_lambda_fraction = kNaN, xref_coverage = kNaN;
   std::vector<LifeMetrics> per_life;
 };
 
 // Metrics of one life's faulty actuator for configuration c.
-LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o);
+// `xref`: also the exposure-state reference (nullptr: not computed).
+LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o,
+                         const ExposureReferenceModel* xref = nullptr);
 ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, const Configuration& config,
                         const SummaryOptions& o);
 
