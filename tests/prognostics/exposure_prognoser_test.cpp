@@ -249,3 +249,56 @@ TEST(ExposureSegments, ImpossibleSegmentsAreNamed) {
 
 }  // namespace
 }  // namespace phm::prognostics
+
+namespace phm::prognostics {
+namespace {
+
+// Every mission flown at one constant temperature (ground = cruise ambient, one load, the winding at its
+// steady state): the exposure is flight hours times c = e^{α (T_w − T_ref)}, and the exposure model's RUL
+// is that of the same filter run on flight hours (α = 0), with its rate settings expressed per hour
+// (the prior median × c, the random walks × √c).
+TEST(ExposurePrognoser, AtOneConstantTemperatureItIsTheSameFilterOnFlightHours) {
+  ExposureConfig a;
+  sequencer::MissionProfile& m = a.climate;
+  m.takeoff_spread_h = m.landing_spread_h = m.cruise_spread_h = 0.0;
+  m.takeoff_load = m.cruise_load = m.landing_load = 0.3;
+  m.takeoff_load_spread = m.cruise_load_spread = m.landing_load_spread = 0.0;
+  m.ground_min_c = m.ground_max_c = m.cruise_c = 5.0;
+  a.future_paths = 8;
+  a.future_missions = 128;
+  a.initial_winding_temp_c = plant::segment_winding_temperature(a.params, 1e7, 5.0, plant::phase_current_rms_for_load(a.params, 0.3), 5.0)
+                                 .final_winding_temp_c;
+  const double c = std::exp(a.law.alpha_per_c * (a.initial_winding_temp_c - a.law.reference_temp_c));
+  ExposureConfig b = a;
+  b.law.alpha_per_c = 0.0;
+  b.rate_prior_median = a.rate_prior_median * c;
+  b.rate_noise_per_sqrt_exposure = a.rate_noise_per_sqrt_exposure * std::sqrt(c);
+  auto fa = std::make_shared<const FutureExposure>(a);
+  auto fb = std::make_shared<const FutureExposure>(b);
+  ASSERT_NEAR(fa->mean_exposure_per_hour(), c, 1e-9 * c);
+  ASSERT_NEAR(fb->mean_exposure_per_hour(), 1.0, 1e-12);
+  // The same feature series at the same flight hours; A sees E = c·h, B sees h.
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> g(0.0, 0.1);
+  ExposurePrognoser pa(log_config(), a, fa), pb(log_config(), b, fb);
+  int compared = 0;
+  for (int k = 0; k < 150; ++k) {
+    const double h = 1.5 * k;
+    const double feature = std::exp(std::log(0.01) + 0.012 * h + g(rng));
+    ASSERT_TRUE(pa.observe(h, c * h, feature).accepted);
+    ASSERT_TRUE(pb.observe(h, h, feature).accepted);
+    if (!pa.active()) continue;
+    const RulEstimate ra = pa.predict(), rb = pb.predict();
+    ASSERT_EQ(ra.status, rb.status) << k;
+    EXPECT_NEAR(ra.rul_p50_h, rb.rul_p50_h, 1e-6 * rb.rul_p50_h + 1e-9) << k;
+    EXPECT_NEAR(ra.rul_p05_h, rb.rul_p05_h, 1e-6 * rb.rul_p05_h + 1e-9) << k;
+    EXPECT_NEAR(ra.rul_p95_h, rb.rul_p95_h, 1e-6 * rb.rul_p95_h + 1e-9) << k;
+    EXPECT_NEAR(pa.exposure_estimate().rate_per_exposure_h * c, pb.exposure_estimate().rate_per_exposure_h,
+                1e-6 * pb.exposure_estimate().rate_per_exposure_h);
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
+
+}  // namespace
+}  // namespace phm::prognostics
