@@ -66,4 +66,17 @@ if(TARGET phm_plant_sim)
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/feature_isa_identity.sh $<TARGET_FILE:feature_isa_dump>
                    $<TARGET_FILE:feature_isa_dump_baseline>)
   set_tests_properties(feature_isa_identity PROPERTIES LABELS feature SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+  # Nor on the optimisation level: the core's sources (with their AVX2 clones) compiled at -O0, as in a
+  # Debug build, against the library of this build (-O2 in Release). Only the five core sources and the
+  # dump are compiled again, without optimisation (cheap).
+  add_executable(feature_isa_dump_O0 feature_isa_dump.cpp ${_isa_sources})
+  target_compile_options(feature_isa_dump_O0 PRIVATE -O0)
+  target_include_directories(feature_isa_dump_O0 PRIVATE ${_isa_include})
+  target_compile_features(feature_isa_dump_O0 PRIVATE cxx_std_20)
+  target_link_libraries(feature_isa_dump_O0 PRIVATE phm_plant_sim nlohmann_json::nlohmann_json Eigen3::Eigen)
+  add_test(NAME feature_opt_level_identity
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/feature_opt_level_identity.sh $<TARGET_FILE:feature_isa_dump>
+                   $<TARGET_FILE:feature_isa_dump_O0>)
+  set_tests_properties(feature_opt_level_identity PROPERTIES LABELS feature TIMEOUT 120)
 endif()

@@ -12,9 +12,10 @@
 #include <cstring>
 #include <span>
 
-// The v4d helpers and the lambdas of the files including this header are inlined; GCC's note that a
-// 32-byte vector argument changes the ABI without AVX concerns calls across object files, which do not
-// happen, so it is off for the rest of the including (internal) file.
+// Every function here that takes or returns a v4d is always-inline (also at -O0), and the files
+// including this header pass no v4d to anything else (no lambdas, no function objects): GCC's note
+// that a 32-byte vector argument changes the ABI without AVX concerns real calls, which do not happen,
+// so it is off for the rest of the including (internal) file.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 // The O(n) loops that take and return v4d are compiled for AVX2 and for the x86-64 baseline, chosen
@@ -44,29 +45,46 @@ inline __attribute__((always_inline)) v4d load4(const double* p) {
 }
 inline __attribute__((always_inline)) double total(v4d v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
-// sum_k f(x_pk) of three channels p of one length in one pass, f applied lane-wise: lane l takes the
+// What reduce3 sums of each sample x: x itself or x^2. A compile-time choice, not a function object:
+// a lambda's call operator is a function of its own, compiled without the AVX2 target; at -O2 it is
+// inlined, but at -O0 (a Debug build) the AVX2 clone called it with the v4d in a register where the
+// baseline code reads it from memory, and the sums were garbage (f1 = 0.00057 for 0.7307). Inside a
+// cloned function a v4d goes only through the vector operators and the always-inline helpers here.
+enum class Term { kValue, kSquare };
+
+template <Term kTerm>
+inline __attribute__((always_inline)) v4d term(v4d v) {
+  if constexpr (kTerm == Term::kSquare) {
+    return v * v;
+  } else {
+    return v;
+  }
+}
+
+// sum_k term(x_pk) of three channels p of one length in one pass, lane-wise: lane l takes the
 // samples k = l (mod 4), the tail (n mod 4) is summed apart and added to lane 0, the lanes are summed
 // in a fixed order. Each channel has a chain of its own, so that one addition's latency does not bound
 // the loop as in a pass per channel (docs/performance.md, "Ninth pass"); a channel's sum is the one such
 // a pass gives, to the bit.
-template <class F>
-inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<const float> x0, std::span<const float> x1, std::span<const float> x2, F f) {
+template <Term kTerm>
+inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<const float> x0, std::span<const float> x1,
+                                                                    std::span<const float> x2) {
   v4d a0 = {0.0, 0.0, 0.0, 0.0}, a1 = a0, a2 = a0;
   const std::size_t n = x0.size();
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
-    a0 += f(load4(x0.data() + k));
-    a1 += f(load4(x1.data() + k));
-    a2 += f(load4(x2.data() + k));
+    a0 += term<kTerm>(load4(x0.data() + k));
+    a1 += term<kTerm>(load4(x1.data() + k));
+    a2 += term<kTerm>(load4(x2.data() + k));
   }
   double t0 = 0.0, t1 = 0.0, t2 = 0.0;
   for (; k < n; ++k) {
     const v4d one0 = {static_cast<double>(x0[k]), 0.0, 0.0, 0.0};
     const v4d one1 = {static_cast<double>(x1[k]), 0.0, 0.0, 0.0};
     const v4d one2 = {static_cast<double>(x2[k]), 0.0, 0.0, 0.0};
-    t0 += f(one0)[0];
-    t1 += f(one1)[0];
-    t2 += f(one2)[0];
+    t0 += term<kTerm>(one0)[0];
+    t1 += term<kTerm>(one1)[0];
+    t2 += term<kTerm>(one2)[0];
   }
   a0[0] += t0;
   a1[0] += t1;
@@ -75,11 +93,11 @@ inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<co
 }
 
 inline __attribute__((always_inline)) std::array<double, 3> sum3(std::span<const float> x0, std::span<const float> x1, std::span<const float> x2) {
-  return reduce3(x0, x1, x2, [](v4d v) { return v; });
+  return reduce3<Term::kValue>(x0, x1, x2);
 }
 inline __attribute__((always_inline)) std::array<double, 3> sum_of_squares3(std::span<const float> x0, std::span<const float> x1,
                                              std::span<const float> x2) {
-  return reduce3(x0, x1, x2, [](v4d v) { return v * v; });
+  return reduce3<Term::kSquare>(x0, x1, x2);
 }
 // sum_k (x_pk - y_pk)^2 of three pairs of channels, all of one length.
 inline __attribute__((always_inline)) std::array<double, 3> sum_of_squared_differences3(const std::span<const float> x[3],
