@@ -12,7 +12,9 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -177,7 +179,8 @@ std::vector<Case> cases() {
       {"log scale, 50-point window", log_scale, test::make_series(curve, 2, 0.3, 149.5)},
       {"odd batch (333 particles), resampling every step", config_with(333, 1.0),
        test::make_series(curve, 4, 0.3, 200.0)},
-      {"7 particles", config_with(7, 0.5), test::make_series(curve, 5, 0.3, 100.0)},
+      // Few particles (odd, the fewest validate() accepts is 10): a variate chunk spans many filter cycles.
+      {"11 particles", config_with(11, 0.5), test::make_series(curve, 5, 0.3, 100.0)},
       {"bad samples in the history", config_with(500, 0.5), with_bad},
       {"fewer samples than the filter's start", config_with(500, 0.5), test::make_series(curve, 6, 0.3, 15.0)},
       {"empty", config_with(500, 0.5), {}},
@@ -192,6 +195,8 @@ TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
     Case c = base;
     c.config.filter.seed = ++seed;
     SCOPED_TRACE(c.name + (table == 0 ? ", no table" : table == 1 ? ", a short table" : ", a full table"));
+    // A Prognoser is only ever made from a configuration validate() accepts (its constructor asserts it).
+    ASSERT_FALSE(c.config.validate().has_value()) << *c.config.validate();
     if (table == 1) Prognoser::prepare_history_start(c.config, c.history.size() / 3);
     if (table == 2) Prognoser::prepare_history_start(c.config, c.history.size());
     HistoryResult hs;
