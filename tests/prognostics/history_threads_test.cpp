@@ -4,6 +4,7 @@
 #include "phm/prognostics/random.hpp"
 
 #include "synthetic_series.hpp"
+#include "history_helper.hpp"  // services/prognostics/core/src (internal)
 #include "variate_stream.hpp"  // services/prognostics/core/src (internal)
 
 #include <gtest/gtest.h>
@@ -226,6 +227,30 @@ TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
     }
    }
   }
+}
+
+// What a job throws on the helper thread does not end the process (std::terminate, as it did): failed()
+// turns true for the caller to stop waiting for it, finish() hands the exception over, to be rethrown on the
+// caller's thread (Prognoser::initialize does), and the helper takes the next job.
+TEST(HistoryHelper, AJobThatThrowsIsHandedToTheCallerAndTheHelperGoesOn) {
+  detail::HistoryHelper helper(2);
+  ASSERT_TRUE(helper.try_reserve());
+  EXPECT_FALSE(helper.try_reserve()) << "one job at a time";
+  helper.start([](void*) { throw std::runtime_error("the model chain failed"); }, nullptr);
+  const std::exception_ptr e = helper.finish();
+  ASSERT_NE(e, nullptr);
+  EXPECT_TRUE(helper.failed());
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::runtime_error& x) {
+    EXPECT_STREQ(x.what(), "the model chain failed");
+  }
+  ASSERT_TRUE(helper.try_reserve());
+  EXPECT_FALSE(helper.failed());
+  std::atomic<int> ran{0};
+  helper.start([](void* count) { ++*static_cast<std::atomic<int>*>(count); }, &ran);
+  EXPECT_EQ(helper.finish(), nullptr);
+  EXPECT_EQ(ran.load(), 1);
 }
 
 TEST(PrognoserTwoThreads, TwoCallersAtOnceBothGetTheSerialResult) {

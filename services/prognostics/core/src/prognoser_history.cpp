@@ -10,7 +10,8 @@
 // caller's history) makes this the serial loop.
 //
 // The helper is one thread per process, started on first use and kept, with its variate chunks, so that a
-// first estimate pays neither a thread's creation nor page faults.
+// first estimate pays neither a thread's creation nor page faults (history_helper.hpp). What it throws is
+// rethrown here, on the caller's thread.
 //
 // The variates themselves are made before any history comes: every start resets the filter to its seed's
 // engine, so every start reads the same first words. prepare_history_start() makes them once per process
@@ -18,19 +19,19 @@
 // later start reads it, from any thread, with the polar method's test and transform already done.
 #include "phm/prognostics/prognoser.hpp"
 
+#include "history_helper.hpp"
 #include "variate_stream.hpp"
-
-#include <pthread.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <condition_variable>
+#include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <numbers>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace phm::prognostics {
@@ -68,82 +69,12 @@ class TableCache {
   std::map<std::uint64_t, std::shared_ptr<const detail::VariateTable>> tables_;
 };
 
-// One helper thread running one job at a time.
-class HistoryHelper {
- public:
-  static HistoryHelper& instance() {
-    static HistoryHelper helper;
-    return helper;
-  }
-  HistoryHelper(const HistoryHelper&) = delete;
-  HistoryHelper& operator=(const HistoryHelper&) = delete;
-  ~HistoryHelper() {
-    {
-      const std::lock_guard<std::mutex> lock(mu_);
-      stopping_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
-
-  // Reserves the helper and its stream for one job; false if another caller has them.
-  bool try_reserve() {
-    const std::lock_guard<std::mutex> lock(mu_);
-    if (reserved_ || stopping_) return false;
-    reserved_ = true;
-    return true;
-  }
-  [[nodiscard]] detail::VariateStream& stream() noexcept { return stream_; }
-  // Runs fn(ctx) on the helper thread (reserved first).
-  void start(void (*fn)(void*), void* ctx) {
-    {
-      const std::lock_guard<std::mutex> lock(mu_);
-      fn_ = fn;
-      ctx_ = ctx;
-    }
-    wake_.notify_one();
-  }
-  // Waits for the job to return and releases the reservation.
-  void finish() {
-    std::unique_lock<std::mutex> lock(mu_);
-    done_.wait(lock, [this] { return fn_ == nullptr && !running_; });
-    reserved_ = false;
-  }
-
- private:
-  HistoryHelper() : stream_(kChunksAhead), thread_([this] { run(); }) {}
-
-  void run() {
-    pthread_setname_np(pthread_self(), "phm-history");
-    std::unique_lock<std::mutex> lock(mu_);
-    for (;;) {
-      wake_.wait(lock, [this] { return stopping_ || fn_ != nullptr; });
-      if (stopping_) return;
-      void (*fn)(void*) = fn_;
-      void* ctx = ctx_;
-      fn_ = nullptr;
-      running_ = true;
-      lock.unlock();
-      fn(ctx);
-      lock.lock();
-      running_ = false;
-      done_.notify_all();
-    }
-  }
-
-  std::mutex mu_;
-  std::condition_variable wake_;
-  std::condition_variable done_;
-  void (*fn_)(void*) = nullptr;
-  void* ctx_ = nullptr;
-  bool reserved_ = false;
-  bool running_ = false;
-  bool stopping_ = false;
-  detail::VariateStream stream_;
-  std::thread thread_;  // last: starts once everything above exists
-};
-
 }  // namespace
+
+detail::HistoryHelper& detail::HistoryHelper::instance() {
+  static HistoryHelper helper(kChunksAhead);
+  return helper;
+}
 
 std::size_t Prognoser::history_start_chunks(const PrognoserConfig& config, std::size_t history_size) {
   // Per accepted sample at most one filter call: two batches of N normals ((N + 1) / 2 polar points each,
@@ -183,7 +114,7 @@ HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> h
     ready.store(done, std::memory_order_release);
   };
 
-  HistoryHelper* const helper = helper_wanted ? &HistoryHelper::instance() : nullptr;
+  detail::HistoryHelper* const helper = helper_wanted ? &detail::HistoryHelper::instance() : nullptr;
   const bool with_helper = helper != nullptr && helper->try_reserve();
   std::optional<detail::VariateStream> own_stream;  // without the helper: the caller produces everything
   detail::VariateStream& stream = with_helper ? helper->stream() : own_stream.emplace(kChunksAhead);
@@ -212,19 +143,23 @@ HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> h
   };
   using HelperSide = decltype(helper_side);
   struct Finish {  // on every exit, exceptions included: the helper stops before the locals it uses go
-    HistoryHelper* helper;  // null without it
+    detail::HistoryHelper* helper;  // null without it, or once finished
     detail::VariateStream& stream;
     std::atomic<bool>& abandon;
-    ~Finish() {
+    // What the helper threw (null if nothing).
+    std::exception_ptr now() {
       abandon.store(true, std::memory_order_relaxed);
       stream.close();
-      if (helper != nullptr) helper->finish();
+      return helper != nullptr ? std::exchange(helper, nullptr)->finish() : nullptr;
     }
+    ~Finish() { now(); }  // the caller is leaving with an exception of its own: the helper's is dropped
   } finish{with_helper ? helper : nullptr, stream, abandon};
   if (with_helper) helper->start([](void* side) { (*static_cast<HelperSide*>(side))(); }, &helper_side);
 
   detail::VariateReader& reader = stream.reader();
   for (std::size_t i = 0; i < n; ++i) {
+    // The helper threw (it may have left the sample it was on half done): stop and rethrow its exception.
+    if (with_helper && helper->failed()) break;
     filter_at.store(i, std::memory_order_relaxed);
     if (ready.load(std::memory_order_acquire) <= i) advance_to(i + 1);
     const FilterCall& c = calls[i];
@@ -236,6 +171,7 @@ HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> h
     }
   }
   filter_.set_engine(reader.engine());
+  if (const std::exception_ptr helper_error = finish.now()) std::rethrow_exception(helper_error);
 
   HistoryResult out;
   for (const char a : accepted) ++(a != 0 ? out.accepted : out.rejected);
