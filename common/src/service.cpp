@@ -6,13 +6,19 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <systemd/sd-daemon.h>
 
+#include <poll.h>
 #include <pthread.h>
+#include <sys/eventfd.h>
+#include <sys/signalfd.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cassert>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <system_error>
 
 namespace phm::service {
 
@@ -94,44 +100,91 @@ void setup_logging(const std::string& service, const std::string& level) {
 // --- ShutdownSignals ---------------------------------------------------------------------------
 
 namespace {
-sigset_t shutdown_set() {
+// The signals the thread takes: the two that stop the service, and the two user signals, which mean
+// nothing to a phm service and are logged and ignored (their default action would end the process).
+sigset_t taken_set() {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
-  sigaddset(&set, SIGUSR1);  // internal: wakes the thread for destruction
+  sigaddset(&set, SIGUSR1);
+  sigaddset(&set, SIGUSR2);
   return set;
+}
+
+int checked_fd(int fd, const char* what) {
+  if (fd < 0) throw std::system_error(errno, std::generic_category(), what);
+  return fd;
 }
 }  // namespace
 
 ShutdownSignals::ShutdownSignals() {
-  const sigset_t set = shutdown_set();
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  thread_ = std::thread([this] { loop(); });
+  const sigset_t set = taken_set();
+  if (const int rc = pthread_sigmask(SIG_BLOCK, &set, nullptr); rc != 0) {
+    throw std::system_error(rc, std::generic_category(), "pthread_sigmask");
+  }
+  signal_fd_ = checked_fd(signalfd(-1, &set, SFD_CLOEXEC), "signalfd");
+  try {
+    wake_fd_ = checked_fd(eventfd(0, EFD_CLOEXEC), "eventfd");
+    thread_ = std::thread([this] { loop(); });
+  } catch (...) {
+    if (wake_fd_ >= 0) close(wake_fd_);
+    close(signal_fd_);
+    throw;
+  }
 }
 
 ShutdownSignals::~ShutdownSignals() {
-  pthread_kill(thread_.native_handle(), SIGUSR1);
+  const uint64_t one = 1;
+  while (write(wake_fd_, &one, sizeof one) < 0 && errno == EINTR) {
+  }
   thread_.join();
+  close(wake_fd_);
+  close(signal_fd_);
 }
 
-void ShutdownSignals::on_signal(std::function<void(int)> fn) {
+ShutdownSignals::Subscription ShutdownSignals::on_signal(std::function<void(int)> fn) {
   std::lock_guard lock(mutex_);
+  assert(!callback_ && "one subscription at a time");
   callback_ = std::move(fn);
-  // A signal that arrived before the callback was set is delivered now.
-  if (received_.load() && callback_) callback_(pending_signal_.load());
+  // A signal that arrived before the subscription is delivered now, once.
+  if (signal_ != 0 && !delivered_ && callback_) {
+    delivered_ = true;
+    callback_(signal_);
+  }
+  return Subscription(this);
+}
+
+void ShutdownSignals::unsubscribe() noexcept {
+  std::lock_guard lock(mutex_);
+  callback_ = nullptr;
+}
+
+ShutdownSignals::Subscription::~Subscription() {
+  if (owner_ != nullptr) owner_->unsubscribe();
 }
 
 void ShutdownSignals::loop() {
-  const sigset_t set = shutdown_set();
+  pollfd fds[2] = {{signal_fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
   for (;;) {
-    int sig = 0;
-    if (sigwait(&set, &sig) != 0) continue;
-    if (sig == SIGUSR1) return;
-    if (received_.exchange(true)) continue;  // the first signal counts
-    pending_signal_ = sig;
+    if (poll(fds, 2, -1) < 0) continue;  // EINTR
+    if (fds[1].revents != 0) return;      // the destructor: nobody outside the process can write it
+    if ((fds[0].revents & POLLIN) == 0) continue;
+    signalfd_siginfo info{};
+    if (read(signal_fd_, &info, sizeof info) != static_cast<ssize_t>(sizeof info)) continue;
+    const int sig = static_cast<int>(info.ssi_signo);
+    if (sig != SIGINT && sig != SIGTERM) {
+      spdlog::info("signal {} from pid {} ignored (only SIGINT and SIGTERM stop the service)", sig, info.ssi_pid);
+      continue;
+    }
     std::lock_guard lock(mutex_);
-    if (callback_) callback_(sig);
+    if (signal_ != 0) continue;  // the first signal counts
+    signal_ = sig;
+    received_ = true;
+    if (callback_) {
+      delivered_ = true;
+      callback_(sig);
+    }
   }
 }
 
@@ -166,26 +219,26 @@ ServiceRuntime::ServiceRuntime(std::string service, const CommonOptions& options
     : service_(std::move(service)),
       instance_(options.instance.empty() ? host_name() : options.instance),
       options_(options),
-      signals_(signals),
       participant_(options.domain, service_dds_config(options)),
       status_topic_(participant_),
       status_writer_(participant_, status_topic_),
       stop_guard_(participant_),
       waitset_(participant_),
-      started_(std::chrono::steady_clock::now()) {
+      started_(std::chrono::steady_clock::now()),
+      // Last member: it ends first, before anything the callback touches, also when the body below
+      // throws (members are then destroyed without the destructor's body running).
+      signal_subscription_(signals.on_signal([this](int sig) {
+        spdlog::info("signal {} received, shutting down", sig);
+        request_stop(kExitOk);
+      })) {
   if (instance_.size() >= phm_kMaxIdLength) throw ConfigError("instance name longer than 63 characters");
   waitset_.attach(stop_guard_.handle(), 0);
-  signals_.on_signal([this](int sig) {
-    spdlog::info("signal {} received, shutting down", sig);
-    request_stop(kExitOk);
-  });
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
   state_ = phm_INACTIVE;
   publish_status();
 }
 
 ServiceRuntime::~ServiceRuntime() {
-  signals_.on_signal(nullptr);  // no callback into a destroyed runtime
   state_ = phm_FINALIZED;
   try {
     publish_status();

@@ -4,7 +4,10 @@
 
 #include "phm/common/idl_util.hpp"
 
+#include <signal.h>
+
 #include <fstream>
+#include <optional>
 #include <set>
 
 namespace phm::testing {
@@ -77,6 +80,34 @@ TEST(Services, SigintAlsoStopsCleanly) {
   }, bus.participant());
   ASSERT_FALSE(got.empty());
   EXPECT_EQ(p.stop(SIGINT, std::chrono::milliseconds(1000)), std::optional<int>(0));
+}
+
+// A SIGUSR1 from outside means nothing to a service: it keeps running, and a SIGTERM afterwards still
+// stops it cleanly within a second (the signal thread is woken for its end by a descriptor of its
+// own, not by a signal anyone can send).
+TEST(Services, AnOutsideSigusr1NeitherKillsNorDisablesShutdown) {
+  TestBus bus;
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  ChildProcess& p = bus.start("phm-feature", {"--instance", "usr1"});
+  const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(10), [](const auto& v) {
+    for (const auto& j : v) if (j.at("instance") == "usr1" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
+    return false;
+  }, bus.participant());
+  ASSERT_FALSE(got.empty());
+  ASSERT_EQ(::kill(p.pid(), SIGUSR1), 0);
+  ASSERT_EQ(::kill(p.pid(), SIGUSR2), 0);
+  // Still alive and still beating after the user signals.
+  const auto beats = collect<phm_ServiceStatus>(status, std::chrono::seconds(5), [](const auto& v) {
+    int n = 0;
+    for (const auto& j : v) n += j.at("instance") == "usr1";
+    return n >= 2;
+  }, bus.participant());
+  EXPECT_TRUE(p.running()) << "phm-feature died of SIGUSR1";
+  EXPECT_GE(beats.size(), 2u);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(p.stop(SIGTERM, std::chrono::milliseconds(1000)), std::optional<int>(0))
+      << "phm-feature did not exit 0 within 1 s of a SIGTERM that followed a SIGUSR1";
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1000));
 }
 
 TEST(Services, HeartbeatRepeatsAtTheConfiguredPeriod) {

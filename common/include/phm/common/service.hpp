@@ -3,8 +3,8 @@
 // A service is a class whose constructor does the wiring (ROS 2 style) around a ServiceRuntime:
 // the runtime owns the participant, the waitset, the shutdown guard condition and the ServiceStatus
 // heartbeat, and runs the one loop of the process. Shutdown: SIGINT/SIGTERM are blocked in every
-// thread (ShutdownSignals must be created before any other thread exists) and a sigwait thread
-// triggers the waitset's guard condition, so no DDS call happens in a signal handler and the loop
+// thread (ShutdownSignals must be created before any other thread exists) and a signal thread
+// (signalfd) triggers the waitset's guard condition, so no DDS call happens in a signal handler and the loop
 // wakes at once. systemd integration (Type=notify): READY=1 once ready() is called, WATCHDOG=1
 // from the loop, STOPPING=1 on shutdown. Exit codes: 0 ok, 1 runtime failure, 78 configuration.
 #pragma once
@@ -25,7 +25,9 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace phm::service {
@@ -105,25 +107,50 @@ T config_value(const nlohmann::json& config, const std::string& key, T fallback)
 // Sets up spdlog (stderr, with the service name) at the given level; ConfigError on a bad level.
 void setup_logging(const std::string& service, const std::string& level);
 
-// Blocks SIGINT and SIGTERM in the calling thread (and so in every thread created after it) and
-// waits for them on a thread of its own. Create it first thing in main.
+// Blocks SIGINT, SIGTERM, SIGUSR1 and SIGUSR2 in the calling thread (and so in every thread created
+// after it) and takes them on a thread of its own, from a signalfd. SIGINT and SIGTERM stop the
+// service; the user signals mean nothing to it and are logged and ignored. The thread is woken for
+// the destructor through an eventfd of its own, which nothing outside the process can write, so no
+// outside signal can end it. Create it first thing in main. Throws std::system_error when the
+// descriptors cannot be made.
 class ShutdownSignals {
  public:
+  // While it lives, the callback given to on_signal may be called; its destructor waits for a call in
+  // progress to end, and none follows. A member of the subscriber, declared after everything the
+  // callback touches.
+  class [[nodiscard]] Subscription {
+   public:
+    Subscription(Subscription&& other) noexcept : owner_(std::exchange(other.owner_, nullptr)) {}
+    Subscription& operator=(Subscription&&) = delete;
+    Subscription(const Subscription&) = delete;
+    ~Subscription();
+
+   private:
+    friend class ShutdownSignals;
+    explicit Subscription(ShutdownSignals* owner) : owner_(owner) {}
+    ShutdownSignals* owner_;
+  };
+
   ShutdownSignals();
   ~ShutdownSignals();
   ShutdownSignals(const ShutdownSignals&) = delete;
   ShutdownSignals& operator=(const ShutdownSignals&) = delete;
 
-  // Called (on the signal thread) when a shutdown signal arrives; at most once.
-  void on_signal(std::function<void(int)> fn);
+  // `fn(signal)` is called once, on the signal thread, for the first SIGINT or SIGTERM: when it
+  // arrives, or here at once if it came before. One subscription at a time; `fn` must not subscribe.
+  Subscription on_signal(std::function<void(int)> fn);
   bool received() const noexcept { return received_.load(); }
 
  private:
   void loop();
-  std::mutex mutex_;
+  void unsubscribe() noexcept;
+  int signal_fd_ = -1;
+  int wake_fd_ = -1;
+  std::mutex mutex_;  // guards the three below and every call of the callback
   std::function<void(int)> callback_;
+  int signal_ = 0;         // the first stop signal, 0 before it
+  bool delivered_ = false;  // the callback has been called for it
   std::atomic<bool> received_{false};
-  std::atomic<int> pending_signal_{0};
   std::thread thread_;
 };
 
@@ -193,7 +220,6 @@ class ServiceRuntime {
   std::string service_;
   std::string instance_;
   CommonOptions options_;
-  ShutdownSignals& signals_;
   dds::Participant participant_;
   dds::Topic<phm_ServiceStatus> status_topic_;
   dds::Writer<phm_ServiceStatus> status_writer_;
@@ -212,6 +238,7 @@ class ServiceRuntime {
   std::atomic<bool> stop_requested_{false};
   std::atomic<int> exit_code_{kExitOk};
   uint64_t watchdog_usec_ = 0;
+  ShutdownSignals::Subscription signal_subscription_;  // last: see the constructor
 };
 
 // Logs why and ends the process with kExitHeldBack at once (_exit: no destructors, which could wait for
