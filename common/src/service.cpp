@@ -339,6 +339,15 @@ int ServiceRuntime::run() {
   return exit_code_.load();
 }
 
+void quarantine_state_row(ServiceRuntime& rt, state::StateStore& store, std::string_view ns, const std::string& key,
+                          const std::string& why) {
+  spdlog::error("state store '{}': the {} row of '{}' cannot be read back ({}): moved to the quarantine table, "
+                "'{}' starts without its history",
+                store.path().string(), ns, key, why, key);
+  store.quarantine(ns, key, why);
+  rt.count_rejected("corrupt_state: '" + key + "': " + why);
+}
+
 int guarded_main(const std::string& service, const std::function<int()>& body) {
   try {
     return body();

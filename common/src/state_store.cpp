@@ -4,19 +4,22 @@
 #include <sqlite3.h>
 
 #include <array>
+#include <memory>
 #include <string>
 
 namespace phm::state {
 
 namespace {
 
-constexpr std::array<const char*, 9> kSql = {
+constexpr std::array<const char*, 10> kSql = {
     "SELECT value FROM kv WHERE ns = ?1 AND key = ?2",
     "INSERT INTO kv (ns, key, value) VALUES (?1, ?2, ?3) ON CONFLICT (ns, key) DO UPDATE SET value = excluded.value",
     "DELETE FROM kv WHERE ns = ?1 AND key = ?2",
     "SELECT key, value FROM kv WHERE ns = ?1 ORDER BY key",
     "SELECT 1 FROM processed WHERE ns = ?1 AND actuator = ?2 AND test_id = ?3",
     "INSERT OR IGNORE INTO processed (ns, actuator, test_id) VALUES (?1, ?2, ?3)",
+    "DELETE FROM processed WHERE ns = ?1 AND actuator = ?2 AND test_id < (SELECT test_id FROM processed"
+    " WHERE ns = ?1 AND actuator = ?2 ORDER BY test_id DESC LIMIT 1 OFFSET ?3)",
     "BEGIN IMMEDIATE",
     "COMMIT",
     "ROLLBACK",
@@ -75,6 +78,8 @@ StateStore::StateStore(const std::filesystem::path& file) : path_(file) {
     exec(db_, "PRAGMA synchronous=NORMAL");
     exec(db_, "CREATE TABLE IF NOT EXISTS kv (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB NOT NULL,"
               " PRIMARY KEY (ns, key)) WITHOUT ROWID");
+    exec(db_, "CREATE TABLE IF NOT EXISTS quarantine (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB, reason TEXT NOT NULL,"
+              " quarantined_at TEXT NOT NULL DEFAULT CURRENT_TIMESTAMP)");
     exec(db_, "CREATE TABLE IF NOT EXISTS processed (ns TEXT NOT NULL, actuator TEXT NOT NULL, test_id INTEGER NOT NULL,"
               " PRIMARY KEY (ns, actuator, test_id)) WITHOUT ROWID");
   } catch (...) {
@@ -166,6 +171,44 @@ std::vector<std::pair<std::string, std::string>> StateStore::list(std::string_vi
   return out;
 }
 
+void StateStore::quarantine(std::string_view ns, std::string_view key, std::string_view reason) {
+  transaction([&] {
+    for (const char* sql : {"INSERT INTO quarantine (ns, key, value, reason) SELECT ns, key, value, ?3 FROM kv"
+                            " WHERE ns = ?1 AND key = ?2",
+                            "DELETE FROM kv WHERE ns = ?1 AND key = ?2"}) {
+      sqlite3_stmt* raw = nullptr;
+      if (sqlite3_prepare_v2(db_, sql, -1, &raw, nullptr) != SQLITE_OK) {
+        throw StateStoreError(std::string("prepare '") + sql + "': " + sqlite3_errmsg(db_));
+      }
+      const std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> s(raw, sqlite3_finalize);
+      bind_text(db_, s.get(), 1, ns);
+      bind_text(db_, s.get(), 2, key);
+      if (std::string_view(sql).find("?3") != std::string_view::npos) bind_text(db_, s.get(), 3, reason);
+      step_done(db_, s.get());
+    }
+  });
+}
+
+std::vector<std::pair<std::string, std::string>> StateStore::quarantined(std::string_view ns) const {
+  sqlite3_stmt* raw = nullptr;
+  const char* sql = "SELECT key, reason FROM quarantine WHERE ns = ?1 ORDER BY rowid";
+  if (sqlite3_prepare_v2(db_, sql, -1, &raw, nullptr) != SQLITE_OK) {
+    throw StateStoreError(std::string("prepare '") + sql + "': " + sqlite3_errmsg(db_));
+  }
+  const std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> s(raw, sqlite3_finalize);
+  bind_text(db_, s.get(), 1, ns);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (;;) {
+    const int rc = sqlite3_step(s.get());
+    if (rc == SQLITE_DONE) break;
+    if (rc != SQLITE_ROW) throw StateStoreError(std::string("quarantined: ") + sqlite3_errmsg(db_));
+    const auto* k = reinterpret_cast<const char*>(sqlite3_column_text(s.get(), 0));
+    const auto* r = reinterpret_cast<const char*>(sqlite3_column_text(s.get(), 1));
+    out.emplace_back(k ? k : "", r ? r : "");
+  }
+  return out;
+}
+
 bool StateStore::processed(std::string_view ns, std::string_view actuator, uint64_t test_id) const {
   const Use s(statement(kProcessed));
   bind_text(db_, s.get(), 1, ns);
@@ -182,6 +225,15 @@ void StateStore::mark_processed(std::string_view ns, std::string_view actuator, 
   bind_text(db_, s.get(), 1, ns);
   bind_text(db_, s.get(), 2, actuator);
   sqlite3_bind_int64(s.get(), 3, static_cast<sqlite3_int64>(test_id));
+  step_done(db_, s.get());
+}
+
+void StateStore::prune_processed(std::string_view ns, std::string_view actuator, std::size_t keep) {
+  if (keep == 0) return;
+  const Use s(statement(kPruneProcessed));
+  bind_text(db_, s.get(), 1, ns);
+  bind_text(db_, s.get(), 2, actuator);
+  sqlite3_bind_int64(s.get(), 3, static_cast<sqlite3_int64>(keep - 1));
   step_done(db_, s.get());
 }
 

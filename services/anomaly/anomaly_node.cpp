@@ -58,14 +58,23 @@ AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig con
     store_ = std::make_unique<state::StateStore>(db);
     writer_ = std::make_unique<state::StateWriter>(db, config_.max_uncommitted);
     for (const auto& [actuator, blob] : store_->list(kNs)) {
-      const nlohmann::json j = nlohmann::json::parse(blob);
-      Result<std::unique_ptr<Detector>> d = deserialize_detector(j.at("detector").get<std::string>());
-      if (!d) throw std::runtime_error("state store: corrupt detector of '" + actuator + "': " + d.error);
-      Track t;
-      t.detector = std::move(*d.value);
-      t.last_test_id = j.at("last_test_id").get<uint64_t>();
-      t.last_flight_hours = j.at("last_flight_hours").get<double>();
-      tracks_.emplace(actuator, std::move(t));
+      std::string why;
+      try {
+        const nlohmann::json j = nlohmann::json::parse(blob);
+        Result<std::unique_ptr<Detector>> d = deserialize_detector(j.at("detector").get<std::string>());
+        if (d) {
+          Track t;
+          t.detector = std::move(*d.value);
+          t.last_test_id = j.at("last_test_id").get<uint64_t>();
+          t.last_flight_hours = j.at("last_flight_hours").get<double>();
+          tracks_.emplace(actuator, std::move(t));
+        } else {
+          why = "corrupt detector: " + d.error;
+        }
+      } catch (const nlohmann::json::exception& e) {
+        why = e.what();
+      }
+      if (!why.empty()) service::quarantine_state_row(rt_, *store_, kNs, actuator, why);
     }
     if (!tracks_.empty()) spdlog::info("restored the detectors of {} actuators", tracks_.size());
   }

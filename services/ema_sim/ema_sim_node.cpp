@@ -75,10 +75,20 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
   if (!config_.state_dir.empty()) {
     store_ = std::make_unique<state::StateStore>(std::filesystem::path(config_.state_dir) /
                                                  ("ema_sim_" + config_.actuator_id + ".db"));
-    if (auto saved = store_->get(kNs, config_.actuator_id)) {
-      const nlohmann::json j = nlohmann::json::parse(*saved);
-      health_ = ActuatorHealth::deserialize(j.at("health").get<std::string>());
-      last_test_id_ = j.at("last_test_id").get<uint64_t>();
+    std::optional<std::string> saved = store_->get(kNs, config_.actuator_id);
+    if (saved) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(*saved);
+        health_ = ActuatorHealth::deserialize(j.at("health").get<std::string>());
+        last_test_id_ = j.at("last_test_id").get<uint64_t>();
+      } catch (const std::exception& e) {  // JSON errors and bad numbers
+        health_ = ActuatorHealth::initial(config_.scenario);
+        last_test_id_ = 0;
+        service::quarantine_state_row(rt_, *store_, kNs, config_.actuator_id, e.what());
+        saved.reset();
+      }
+    }
+    if (saved) {
       spdlog::info("restored '{}' after {:.1f} operated hours (W_f = {:.4g}, {:.4g}, {:.4g})", config_.actuator_id,
                    health_.operated_h, health_.health.fault_ratio[0], health_.health.fault_ratio[1],
                    health_.health.fault_ratio[2]);

@@ -109,7 +109,10 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
     move_document_to_rows(*store_);
     for (const auto& [actuator, text] : store_->list(kIdsNs)) {
       const std::optional<std::uint64_t> id = decode_test_id(text);
-      if (!id) throw std::runtime_error("state store: corrupt last test id of '" + actuator + "': '" + text + "'");
+      if (!id) {
+        service::quarantine_state_row(rt_, *store_, kIdsNs, actuator, "corrupt last test id '" + text.substr(0, 64) + "'");
+        continue;
+      }
       tracker_.restore(actuator, *id);
     }
     if (tracker_.size() > 0) spdlog::info("restored the last test ids of {} actuators", tracker_.size());

@@ -98,7 +98,10 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     for (const auto& [actuator, blob] : store_->list(kNs)) {
       std::string err;
       std::optional<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob, &err);
-      if (!t) throw std::runtime_error("state store: corrupt track of '" + actuator + "': " + err);
+      if (!t) {
+        service::quarantine_state_row(rt_, *store_, kNs, actuator, "corrupt track: " + err);
+        continue;
+      }
       tracks_.emplace(actuator, std::move(*t));
     }
     if (!tracks_.empty()) spdlog::info("restored {} actuators", tracks_.size());

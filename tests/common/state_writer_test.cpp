@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <string>
+#include <tuple>
 
 namespace phm::state {
 namespace {
@@ -131,6 +132,46 @@ TEST_F(StateWriterTest, BatchesShareATransactionUntilFlushTheBoundOrTheDestructo
   }
   EXPECT_EQ(reader.get("ns", "a"), "last");
   for (uint64_t k = 1; k <= 20; ++k) EXPECT_TRUE(reader.processed("ns", "a", k)) << k;
+}
+
+// A long life: many more test ids per actuator than the replay can redeliver. The marks the replay can
+// no longer ask for are pruned, so the table stays bounded per actuator; the newest kKeptMarks of each
+// actuator (at least twice the replay depth) are all still there, across a reopen and a second writer.
+TEST_F(StateWriterTest, ProcessedMarksStayBoundedPerActuatorAndTheNewestAreKept) {
+  constexpr uint64_t kIds = 3 * StateWriter::kKeptMarks + 37;
+  static_assert(StateWriter::kKeptMarks >= static_cast<std::size_t>(dds::qos::kReplayDepth));
+  for (int life = 0; life < 2; ++life) {  // a restart in the middle
+    StateWriter writer(db());
+    const uint64_t first = life == 0 ? 1 : kIds / 2 + 1;
+    const uint64_t last = life == 0 ? kIds / 2 : kIds;
+    for (uint64_t k = first; k <= last;) {
+      StateWriter::Batch b;
+      for (int n = 0; n < 10 && k <= last; ++n, ++k) {
+        b.mark_processed("ns", "a", k);
+        b.mark_processed("ns", "b", 2 * k);  // another actuator, sparse ids
+        b.mark_processed("other", "a", k);   // another service's namespace
+      }
+      writer.commit(std::move(b));
+    }
+    writer.flush();
+  }
+  StateStore reader(db());
+  const auto count = [&](const std::string& ns, const std::string& actuator, uint64_t stride) {
+    std::size_t kept = 0;
+    for (uint64_t k = 1; k <= kIds; ++k) kept += reader.processed(ns, actuator, stride * k);
+    return kept;
+  };
+  for (const auto& [ns, actuator, stride] : {std::tuple<std::string, std::string, uint64_t>{"ns", "a", 1},
+                                             {"ns", "b", 2}, {"other", "a", 1}}) {
+    SCOPED_TRACE(ns + "/" + actuator);
+    const std::size_t kept = count(ns, actuator, stride);
+    EXPECT_GE(kept, StateWriter::kKeptMarks);
+    EXPECT_LT(kept, StateWriter::kKeptMarks + StateWriter::kPruneEvery);
+    // The newest kKeptMarks are all there: whatever the replay can redeliver is recognised.
+    for (uint64_t k = kIds - StateWriter::kKeptMarks + 1; k <= kIds; ++k) {
+      ASSERT_TRUE(reader.processed(ns, actuator, stride * k)) << k;
+    }
+  }
 }
 
 }  // namespace

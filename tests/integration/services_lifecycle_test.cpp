@@ -3,10 +3,12 @@
 #include "harness.hpp"
 
 #include "phm/common/idl_util.hpp"
+#include "phm/common/state_store.hpp"
 
 #include <signal.h>
 
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <set>
 
@@ -108,6 +110,80 @@ TEST(Services, AnOutsideSigusr1NeitherKillsNorDisablesShutdown) {
   EXPECT_EQ(p.stop(SIGTERM, std::chrono::milliseconds(1000)), std::optional<int>(0))
       << "phm-feature did not exit 0 within 1 s of a SIGTERM that followed a SIGUSR1";
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1000));
+}
+
+// A state row that cannot be read back is quarantined, not a restart loop: phm-anomaly starts, names
+// the actuator in its heartbeat's rejection (counted), moves the row to the store's quarantine table,
+// keeps the other actuators' history and starts the bad one afresh.
+TEST(Services, ACorruptStateRowIsQuarantinedAndTheServiceRuns) {
+  TestBus bus;
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  dds::Subscription<phm_AnomalyStatus> anomaly(bus.participant());
+  dds::Publisher<phm_FeatureSample> features(bus.participant());
+  const std::vector<std::string> args{"--instance", "quar", "--state-dir", bus.dir().string(), "--heartbeat", "0.2"};
+  const auto feature = [](const std::string& actuator, uint64_t test_id) {
+    phm_FeatureSample f{};
+    idl::set_string(f.actuator_id, actuator);
+    f.test_id = test_id;
+    f.flight_hours = static_cast<double>(test_id);
+    f.fv = 0.01;
+    return f;
+  };
+  const auto status_of = [&](const std::function<bool(const nlohmann::json&)>& done) {
+    const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(15), [&](const auto& v) {
+      for (const auto& j : v) if (j.at("instance") == "quar" && done(j)) return true;
+      return false;
+    }, bus.participant());
+    for (const auto& j : got) if (j.at("instance") == "quar" && done(j)) return std::optional<nlohmann::json>(j);
+    return std::optional<nlohmann::json>();
+  };
+  const auto active = [](const nlohmann::json& j) { return j.at("state") == static_cast<int>(phm_ACTIVE); };
+  {
+    ChildProcess& first = bus.start("phm-anomaly", args);
+    ASSERT_TRUE(status_of(active));
+    for (const char* a : {"ema_q1", "ema_q2"}) features.write(feature(a, 1));
+    ASSERT_EQ(collect_n(anomaly, 2, std::chrono::seconds(15), bus.participant()).size(), 2u);
+    ASSERT_EQ(first.stop(SIGTERM), std::optional<int>(0));
+  }
+  const std::filesystem::path db = bus.dir() / "anomaly.db";
+  {
+    state::StateStore store(db);
+    ASSERT_TRUE(store.get("anomaly", "ema_q1").has_value());
+    ASSERT_TRUE(store.get("anomaly", "ema_q2").has_value());
+    store.put("anomaly", "ema_q1", "{\"detector\": ");  // a torn row
+  }
+  ChildProcess& second = bus.start("phm-anomaly", args);
+  const std::optional<nlohmann::json> up = status_of([&](const nlohmann::json& j) { return active(j) && j.at("rejected") == 1; });
+  ASSERT_TRUE(up) << "phm-anomaly did not come up with one rejection";
+  const std::string why = up->at("last_rejection").get<std::string>();
+  EXPECT_NE(why.find("corrupt_state"), std::string::npos) << why;
+  EXPECT_NE(why.find("ema_q1"), std::string::npos) << why;
+  EXPECT_TRUE(second.running());
+  {
+    const state::StateStore store(db);
+    const auto quarantined = store.quarantined("anomaly");
+    ASSERT_EQ(quarantined.size(), 1u);
+    EXPECT_EQ(quarantined[0].first, "ema_q1");
+    EXPECT_FALSE(store.get("anomaly", "ema_q1").has_value());
+    EXPECT_TRUE(store.get("anomaly", "ema_q2").has_value());
+  }
+  // ema_q2 kept its history (test 1 again is out of order); ema_q1 starts afresh and is processed.
+  features.write(feature("ema_q2", 1));
+  features.write(feature("ema_q1", 2));
+  const auto after = collect<phm_AnomalyStatus>(anomaly, std::chrono::seconds(15), [](const auto& v) {
+    for (const auto& j : v) if (j.at("actuator_id") == "ema_q1" && j.at("test_id") == 2) return true;
+    return false;
+  }, bus.participant());
+  bool q1 = false;
+  for (const auto& j : after) {
+    q1 |= j.at("actuator_id") == "ema_q1" && j.at("test_id") == 2;
+    EXPECT_FALSE(j.at("actuator_id") == "ema_q2" && j.at("test_id") == 1) << "ema_q2's test 1 processed twice";
+  }
+  EXPECT_TRUE(q1) << "no output for ema_q1 after its row was quarantined";
+  EXPECT_TRUE(status_of([](const nlohmann::json& j) {
+    return j.at("rejected") == 2 && j.at("last_rejection").get<std::string>().find("repeated_test_id") != std::string::npos;
+  })) << "ema_q2's repeated test 1 was not rejected";
+  EXPECT_EQ(second.stop(SIGTERM), std::optional<int>(0));
 }
 
 TEST(Services, HeartbeatRepeatsAtTheConfiguredPeriod) {

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "phm/common/dds.hpp"
+#include "phm/common/state_store.hpp"
 #include "phm/common/topics.hpp"
 
 #include <CLI/CLI.hpp>
@@ -240,6 +241,14 @@ class ServiceRuntime {
   uint64_t watchdog_usec_ = 0;
   ShutdownSignals::Subscription signal_subscription_;  // last: see the constructor
 };
+
+// A state row the service cannot read back at start-up (`why`: the parse or validation error) is
+// quarantined instead of ending the process (which its supervisor would restart into the same row):
+// logged at error level naming the actuator (`key`), counted as a rejection "corrupt_state: ..." in the
+// heartbeat, and moved to the store's quarantine table (StateStore::quarantine). The service goes on
+// without that actuator's history.
+void quarantine_state_row(ServiceRuntime& rt, state::StateStore& store, std::string_view ns, const std::string& key,
+                          const std::string& why);
 
 // Logs why and ends the process with kExitHeldBack at once (_exit: no destructors, which could wait for
 // the very Cyclone thread that is stuck). What was published and not yet recorded comes back after the

@@ -30,6 +30,7 @@
 #pragma once
 
 #include "phm/common/state_store.hpp"
+#include "phm/common/topics.hpp"
 
 #include <chrono>
 #include <condition_variable>
@@ -51,6 +52,14 @@ namespace phm::state {
 class StateWriter {
  public:
   using Value = std::function<std::string()>;  // run on the writer thread
+
+  // The processed marks kept per (namespace, actuator): the newest by test id. The transient-local
+  // replay redelivers at most an actuator's newest kReplayDepth samples, so an older mark is never
+  // asked for again; twice that is kept for margin. An actuator's older marks are deleted in the
+  // transaction of every kPruneEvery-th mark of it (and of its first after the start), so its marks
+  // stay below kKeptMarks + kPruneEvery.
+  static constexpr std::size_t kKeptMarks = 2 * static_cast<std::size_t>(dds::qos::kReplayDepth);
+  static constexpr std::size_t kPruneEvery = 64;
 
   // One loop batch's consequences.
   struct Batch {
@@ -150,6 +159,13 @@ class StateWriter {
         store_.transaction([&] {
           for (const auto& [key, value] : values) store_.put(key->first, key->second, value);
           for (const auto& [ns, actuator, test_id] : work.marks) store_.mark_processed(ns, actuator, test_id);
+          for (const auto& [ns, actuator, test_id] : work.marks) {
+            std::size_t& since = marks_since_prune_.try_emplace({ns, actuator}, kPruneEvery).first->second;
+            if (++since >= kPruneEvery) {
+              store_.prune_processed(ns, actuator, kKeptMarks);
+              since = 0;
+            }
+          }
         });
       } catch (...) {
         failure = std::current_exception();
@@ -167,6 +183,7 @@ class StateWriter {
   }
 
   StateStore store_;  // used by the writer thread only
+  std::map<std::pair<std::string, std::string>, std::size_t> marks_since_prune_;  // writer thread only
   const std::size_t max_pending_marks_;
   const std::chrono::milliseconds commit_interval_;
   mutable std::mutex mutex_;
