@@ -15,6 +15,7 @@ namespace {
 constexpr const char* kNs = "ema_sim";
 using Clock = std::chrono::steady_clock;
 constexpr auto kResendAfter = std::chrono::milliseconds(100);
+constexpr const char* kNonFinitePartner = "non_finite_partner_force";
 dds::Qos force_reader_qos() {
   dds::Qos q = dds::qos::lockstep();  // reliable, volatile, KEEP_ALL
   q.ignore_local_participant();
@@ -51,7 +52,8 @@ struct EmaSimNode::Lockstep {
   // first): test id → actuator → steps. Bounded to a few tests; older ones are dropped.
   std::map<uint64_t, std::map<std::string, std::vector<plant::Exchange>>> early;
   uint64_t newest_started = 0;
-  std::string error;
+  std::string error;          // set: the test is aborted with this reason
+  bool rejected_input = false;  // the abort is a rejected partner sample (counted)
   bool write_pending = false;  // `out` is not written yet: the writer was throttled
   uint64_t throttled = 0;
   Clock::time_point progress_at;
@@ -120,11 +122,23 @@ EmaSimNode::~EmaSimNode() {
   dds_delete_listener(force_listener_);
 }
 
-void EmaSimNode::on_force_available(dds_entity_t, void* self) {
+void EmaSimNode::on_force_available(dds_entity_t, void* self) noexcept {
+  // On Cyclone's receive thread: nothing may leave it (an exception would end in std::terminate).
+  // pump_lockstep turns the plant's failures into the test's abort; what is left (an allocation
+  // failure) aborts the test the same way.
   auto* node = static_cast<EmaSimNode*>(self);
   std::lock_guard<std::mutex> lock(node->lockstep_->mutex);
-  ++node->lockstep_->wakeups;
-  node->pump_lockstep();
+  Lockstep& ls = *node->lockstep_;
+  ++ls.wakeups;
+  try {
+    node->pump_lockstep();
+  } catch (const std::exception& e) {
+    if (ls.error.empty()) ls.error = std::string("lockstep failure: ") + e.what();
+    ls.changed.notify_all();
+  } catch (...) {
+    if (ls.error.empty()) ls.error = "lockstep failure: unknown exception";
+    ls.changed.notify_all();
+  }
 }
 
 void EmaSimNode::pump_lockstep() {
@@ -158,8 +172,28 @@ void EmaSimNode::pump_lockstep() {
   // Advance as far as the partner's steps allow; after step k, publish step k+1.
   bool moved = false;
   for (auto it = ls.inbox.find(ls.next); it != ls.inbox.end() && ls.next < ls.steps; it = ls.inbox.find(ls.next)) {
+    const plant::Exchange& partner = it->second;
+    if (!(std::isfinite(partner.force_sensor_n) && std::isfinite(partner.rod_position_m) &&
+          std::isfinite(partner.rod_velocity_mps))) {
+      ls.error = std::string(kNonFinitePartner) + ": partner '" + ls.partner + "' sent a non-finite force, rod position or "
+                 "rod velocity at step " + std::to_string(ls.next);
+      ls.rejected_input = true;
+      break;
+    }
     const auto t0 = Clock::now();
-    ls.sim->advance(ls.next, it->second);
+    plant::Exchange mine;
+    try {
+      // The plant's solver can fail (an expected outcome, counted by phm-eval): the test is aborted.
+      ls.sim->advance(ls.next, partner);
+      if (ls.next + 1 < ls.steps) mine = ls.sim->local_output(ls.next + 1);
+    } catch (const std::exception& e) {
+      ls.error = "plant failure at step " + std::to_string(ls.next) + ": " + e.what();
+      break;
+    }
+    if (!(std::isfinite(mine.force_sensor_n) && std::isfinite(mine.rod_position_m) && std::isfinite(mine.rod_velocity_mps))) {
+      ls.error = "plant failure at step " + std::to_string(ls.next) + ": non-finite force or rod state";
+      break;
+    }
     ls.inbox.erase(it);
     ++ls.next;
     moved = true;
@@ -167,7 +201,6 @@ void EmaSimNode::pump_lockstep() {
       ls.t_plant += Clock::now() - t0;
       break;
     }
-    const plant::Exchange mine = ls.sim->local_output(ls.next);
     const auto t1 = Clock::now();
     ls.prev_out = ls.out;
     ls.has_prev = true;
@@ -238,6 +271,7 @@ void EmaSimNode::on_command(const phm_TestCommand& c) {
   const std::string reason = run_test(c, is_monitored ? plant::ActuatorRole::kMonitored : plant::ActuatorRole::kOpposing,
                                       is_monitored ? opposing : monitored, window, truth);
   if (!reason.empty()) {
+    if (lockstep_->rejected_input) rt_.count_rejected(reason);  // set while the test ran; it is over
     spdlog::warn("test {} aborted: {}", c.test_id, reason);
     publish_truth(c, nullptr, reason);
     return;
@@ -293,6 +327,7 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   ls.h = plant::macro_step_s(config_.params);
   ls.inbox.clear();
   ls.error.clear();
+  ls.rejected_input = false;
   ls.t_plant = ls.t_write = Clock::duration{};
   ls.takes = ls.wakeups = 0;
   // What the partner sent before this process had the command.

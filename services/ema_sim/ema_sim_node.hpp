@@ -56,8 +56,10 @@ class EmaSimNode {
   void publish_truth(const phm_TestCommand& c, const plant::AcquisitionWindow* window, const std::string& abort_reason);
   void persist();
   struct Lockstep;
-  static void on_force_available(dds_entity_t reader, void* self);
-  void pump_lockstep();  // with lockstep_->mutex held
+  static void on_force_available(dds_entity_t reader, void* self) noexcept;
+  // With lockstep_->mutex held. A failure of the plant, or a partner sample that is not finite, sets
+  // the lockstep's error (the test is aborted with it on phm_sim_truth); nothing throws from the plant.
+  void pump_lockstep();
 
   service::ServiceRuntime& rt_;
   EmaSimConfig config_;

@@ -13,8 +13,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
+#include <thread>
 
 namespace phm::testing {
 namespace {
@@ -130,6 +132,72 @@ TEST(EmaSimBus, KilledPartnerAbortsTheTestCleanly) {
   // (2 s) has not expired (measured: 0.98-1.00 s; 0.11 s with the linger set to 100 ms). A 1 s limit
   // here failed once in a loaded clean-clone run.
   EXPECT_EQ(bus.children()[0].stop(SIGTERM), std::optional<int>(0));
+}
+
+// The test process plays ema_b. A partner sample that is not finite aborts ema_a's test with a
+// counted reason on phm_sim_truth; a finite partner rod position the plant cannot integrate (1e300 m: the
+// attachment force overflows and its solver fails in the
+// force reader's listener, on Cyclone's thread) aborts the test the same way instead of ending the
+// process in std::terminate. ema_a stays up and stops cleanly.
+TEST(EmaSimBus, ABadPartnerSampleAbortsTheTestWithAReason) {
+  TestBus bus;
+  ChildProcess& sim = bus.start("phm-ema-sim", {"--actuator", "ema_a", "--surface", "srf", "--scenario",
+                                                write_scenario(bus.dir(), 1e-4).string(), "--partner-timeout", "10",
+                                                "--log-level", "warn"});
+  wait_active(bus, {"ema_a"});
+  dds::Subscription<phm_SimTruth> truth(bus.participant());
+  dds::Subscription<phm_ServiceStatus> status(bus.participant());
+  dds::Publisher<phm_ForceSample> force(bus.participant());
+  dds::Publisher<phm_TestCommand> pub(bus.participant());
+  const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (force.writer().matched_readers() < 1 && std::chrono::steady_clock::now() < match_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_GE(force.writer().matched_readers(), 1u);
+  struct Case {
+    uint64_t test_id;
+    double force_n;
+    double position_m;
+    double velocity_m_s;
+    const char* reason;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Case& k : {Case{1, 0.0, 0.0, nan, "non_finite_partner_force"}, Case{2, 0.0, 1e300, 0.0, "plant failure"}}) {
+    SCOPED_TRACE(k.reason);
+    command(pub, k.test_id, 7, 10.0);
+    phm_ForceSample f{};
+    idl::set_string(f.actuator_id, "ema_b");
+    idl::set_string(f.surface_id, "srf");
+    f.test_id = k.test_id;
+    f.step = 0;
+    f.force_n = k.force_n;
+    f.rod_position_m = k.position_m;
+    f.rod_velocity_m_s = k.velocity_m_s;
+    std::vector<nlohmann::json> got;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (got.empty() && std::chrono::steady_clock::now() < deadline) {
+      force.write(f);  // again and again: a sample before the command's test began may be missed
+      got = collect_n(truth, 1, std::chrono::milliseconds(100), bus.participant());
+    }
+    ASSERT_EQ(got.size(), 1u) << "no phm_sim_truth from ema_a";
+    EXPECT_EQ(got[0].at("test_id"), k.test_id);
+    EXPECT_EQ(got[0].at("aborted"), true);
+    EXPECT_NE(got[0].at("abort_reason").get<std::string>().find(k.reason), std::string::npos)
+        << got[0].at("abort_reason");
+    EXPECT_TRUE(sim.running()) << "phm-ema-sim died";
+  }
+  // The non-finite sample is counted as a rejection in ema_a's heartbeat.
+  const auto beats = collect<phm_ServiceStatus>(status, std::chrono::seconds(5), [](const auto& v) {
+    for (const auto& j : v) if (j.at("instance") == "ema_a" && j.at("rejected").template get<uint64_t>() >= 1) return true;
+    return false;
+  }, bus.participant());
+  bool counted = false;
+  for (const auto& j : beats) {
+    counted |= j.at("instance") == "ema_a" && j.at("rejected").get<uint64_t>() == 1 &&
+               j.at("last_rejection").get<std::string>().find("non_finite_partner_force") != std::string::npos;
+  }
+  EXPECT_TRUE(counted) << "the rejected partner sample is not in ema_a's heartbeat";
+  EXPECT_EQ(sim.stop(SIGTERM), std::optional<int>(0));
 }
 
 TEST(EmaSimBus, PairAndSequencerRunFourTestsPerMission) {
