@@ -188,8 +188,8 @@ std::set<std::pair<std::string, uint64_t>> features_after(dds::Subscription<phm_
 
 // The last test id of every actuator survives a restart, and a state directory of an older build, with
 // the ids in one JSON document, is moved to one row per actuator: repeated and older ids stay rejected
-// across the move and across the restart. A corrupt row stops the service at start-up (exit 1) rather
-// than let it forget ids.
+// across the move and across the restart. A corrupt row is quarantined (counted, named, kept aside): the
+// service runs and that actuator starts afresh, its replayed windows still recognised as processed.
 TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   TestBus bus;
   const std::filesystem::path dir = bus.dir() / "state";
@@ -263,15 +263,35 @@ TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   EXPECT_EQ(rejected_by(second, 3), 3u);
   ASSERT_EQ(second.stop(), std::optional<int>(0)) << second.log();
 
-  // 3. A corrupt row: the service refuses to start and says which.
+  // 3. A corrupt row is quarantined, not a restart loop: the service runs, counts it in its heartbeat
+  // naming the actuator, moves the row to the quarantine table, keeps the other actuators' ids and
+  // starts the bad one afresh (its replayed windows 9 and 10 are still marked processed).
   {
     state::StateStore store(dir / "feature.db");
     EXPECT_EQ(store.get("feature/last_test_id", "ema_it1"), std::optional<std::string>("7"));
     store.put("feature/last_test_id", "ema_it3", "1O");
   }
-  ChildProcess& third = bus.start("phm-feature", {"--instance", "rst", "--state-dir", dir.string(), "--log-level", "info"});
-  EXPECT_EQ(third.wait(10s), std::optional<int>(1));
-  EXPECT_NE(third.log().find("corrupt last test id of 'ema_it3'"), std::string::npos) << third.log();
+  ChildProcess& third = start();
+  nlohmann::json last;
+  const auto third_pid = static_cast<uint64_t>(third.pid());
+  ASSERT_TRUE(wait_status(status, bus, "rst", 10s, [&](const nlohmann::json& j) {
+    return j.at("pid").get<uint64_t>() == third_pid && j.at("rejected").get<uint64_t>() >= 1;
+  }, &last)) << "last status: " << last.dump();
+  EXPECT_EQ(last.at("rejected").get<uint64_t>(), 1u);
+  const std::string why = last.at("last_rejection").get<std::string>();
+  EXPECT_NE(why.find("corrupt_state"), std::string::npos) << why;
+  EXPECT_NE(why.find("ema_it3"), std::string::npos) << why;
+  {
+    const state::StateStore store(dir / "feature.db");
+    const auto quarantined = store.quarantined("feature/last_test_id");
+    ASSERT_EQ(quarantined.size(), 1u);
+    EXPECT_EQ(quarantined[0].first, "ema_it3");
+    EXPECT_FALSE(store.get("feature/last_test_id", "ema_it3").has_value());
+  }
+  for (const Window& w : {window("ema_it1", 7), window("ema_it3", 2)}) windows.write(w.to_sample());
+  const std::set<std::pair<std::string, uint64_t>> expected3{{"ema_it3", 2}};
+  EXPECT_EQ(features_after(features, bus, expected3), expected3);
+  ASSERT_EQ(third.stop(), std::optional<int>(0)) << third.log();
 }
 
 }  // namespace
