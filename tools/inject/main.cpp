@@ -633,6 +633,7 @@ class Injector {
     std::string ok = w_actuators_[0];
     Window base = malformed_base(ok, 256);
     std::vector<float>* ch = base.ch;
+    // The sample points into `actuator` and `surface`: both must outlive its writes.
     auto wide_window = [&](const std::string& actuator, const std::string& surface) {
       phm_wide_PhaseCurrentWindow s{};
       s.actuator_id = const_cast<char*>(actuator.c_str());
@@ -653,8 +654,9 @@ class Injector {
         ++sent.write_timeouts;
       }
     };
+    const std::string surface = "inj_surface";  // outlives the samples that point into it
     {
-      auto s = wide_window(mega, "inj_surface");
+      auto s = wide_window(mega, surface);
       put(ww, &s, W);
       auto s2 = wide_window(ok, big);
       put(ww, &s2, W);
