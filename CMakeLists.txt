@@ -11,10 +11,16 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
-option(PHM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# PHM_SANITIZE: OFF, address (ASan + UBSan; ON means the same) or thread (TSan). `./phm test --sanitize
+# address|thread` builds into build-asan / build-tsan and runs the suite with tests/sanitizers/ options.
+set(PHM_SANITIZE OFF CACHE STRING "OFF, address (ASan + UBSan) or thread (TSan)")
+set_property(CACHE PHM_SANITIZE PROPERTY STRINGS OFF address thread)
 option(PHM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 add_compile_options(-Wall -Wextra)
-if(PHM_SANITIZE)
+if(PHM_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(PHM_SANITIZE STREQUAL "address" OR PHM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
