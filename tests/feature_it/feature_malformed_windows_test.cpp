@@ -189,7 +189,7 @@ std::set<std::pair<std::string, uint64_t>> features_after(dds::Subscription<phm_
 // The last test id of every actuator survives a restart, and a state directory of an older build, with
 // the ids in one JSON document, is moved to one row per actuator: repeated and older ids stay rejected
 // across the move and across the restart. A corrupt row is quarantined (counted, named, kept aside): the
-// service runs and that actuator starts afresh, its replayed windows still recognised as processed.
+// service runs and that actuator starts afresh.
 TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   TestBus bus;
   const std::filesystem::path dir = bus.dir() / "state";
@@ -264,8 +264,10 @@ TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   ASSERT_EQ(second.stop(), std::optional<int>(0)) << second.log();
 
   // 3. A corrupt row is quarantined, not a restart loop: the service runs, counts it in its heartbeat
-  // naming the actuator, moves the row to the quarantine table, keeps the other actuators' ids and
-  // starts the bad one afresh (its replayed windows 9 and 10 are still marked processed).
+  // naming the actuator, moves the row to the quarantine table and keeps the other actuators' ids. The
+  // quarantined actuator starts without its last id, so its windows replayed to the new reader (9 and
+  // 10) are processed and published again, as after a crash between publishing and recording (the
+  // consumers recognise them by (actuator, test id)); then its id is 10 again. ema_it1's stay skipped.
   {
     state::StateStore store(dir / "feature.db");
     EXPECT_EQ(store.get("feature/last_test_id", "ema_it1"), std::optional<std::string>("7"));
@@ -281,16 +283,18 @@ TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   const std::string why = last.at("last_rejection").get<std::string>();
   EXPECT_NE(why.find("corrupt_state"), std::string::npos) << why;
   EXPECT_NE(why.find("ema_it3"), std::string::npos) << why;
+  const std::set<std::pair<std::string, uint64_t>> expected3{{"ema_it3", 9}, {"ema_it3", 10}};
+  EXPECT_EQ(features_after(features, bus, expected3), expected3);
+  windows.write(window("ema_it1", 7).to_sample());  // still a repeat: ema_it1 kept its id
+  EXPECT_EQ(rejected_by(third, 2), 2u);
   {
     const state::StateStore store(dir / "feature.db");
     const auto quarantined = store.quarantined("feature/last_test_id");
     ASSERT_EQ(quarantined.size(), 1u);
     EXPECT_EQ(quarantined[0].first, "ema_it3");
-    EXPECT_FALSE(store.get("feature/last_test_id", "ema_it3").has_value());
+    EXPECT_EQ(store.get("feature/last_test_id", "ema_it3"), std::optional<std::string>("10"));
+    EXPECT_EQ(store.get("feature/last_test_id", "ema_it1"), std::optional<std::string>("7"));
   }
-  for (const Window& w : {window("ema_it1", 7), window("ema_it3", 2)}) windows.write(w.to_sample());
-  const std::set<std::pair<std::string, uint64_t>> expected3{{"ema_it3", 2}};
-  EXPECT_EQ(features_after(features, bus, expected3), expected3);
   ASSERT_EQ(third.stop(), std::optional<int>(0)) << third.log();
 }
 
