@@ -4,6 +4,7 @@
 #include "phm/prognostics/random.hpp"
 
 #include "synthetic_series.hpp"
+#include "history_helper.hpp"  // services/prognostics/core/src (internal)
 #include "variate_stream.hpp"  // services/prognostics/core/src (internal)
 
 #include <gtest/gtest.h>
@@ -12,7 +13,9 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -177,7 +180,8 @@ std::vector<Case> cases() {
       {"log scale, 50-point window", log_scale, test::make_series(curve, 2, 0.3, 149.5)},
       {"odd batch (333 particles), resampling every step", config_with(333, 1.0),
        test::make_series(curve, 4, 0.3, 200.0)},
-      {"7 particles", config_with(7, 0.5), test::make_series(curve, 5, 0.3, 100.0)},
+      // Few particles (odd, the fewest validate() accepts is 10): a variate chunk spans many filter cycles.
+      {"11 particles", config_with(11, 0.5), test::make_series(curve, 5, 0.3, 100.0)},
       {"bad samples in the history", config_with(500, 0.5), with_bad},
       {"fewer samples than the filter's start", config_with(500, 0.5), test::make_series(curve, 6, 0.3, 15.0)},
       {"empty", config_with(500, 0.5), {}},
@@ -192,6 +196,8 @@ TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
     Case c = base;
     c.config.filter.seed = ++seed;
     SCOPED_TRACE(c.name + (table == 0 ? ", no table" : table == 1 ? ", a short table" : ", a full table"));
+    // A Prognoser is only ever made from a configuration validate() accepts (its constructor asserts it).
+    ASSERT_FALSE(c.config.validate().has_value()) << *c.config.validate();
     if (table == 1) Prognoser::prepare_history_start(c.config, c.history.size() / 3);
     if (table == 2) Prognoser::prepare_history_start(c.config, c.history.size());
     HistoryResult hs;
@@ -221,6 +227,30 @@ TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
     }
    }
   }
+}
+
+// What a job throws on the helper thread does not end the process (std::terminate, as it did): failed()
+// turns true for the caller to stop waiting for it, finish() hands the exception over, to be rethrown on the
+// caller's thread (Prognoser::initialize does), and the helper takes the next job.
+TEST(HistoryHelper, AJobThatThrowsIsHandedToTheCallerAndTheHelperGoesOn) {
+  detail::HistoryHelper helper(2);
+  ASSERT_TRUE(helper.try_reserve());
+  EXPECT_FALSE(helper.try_reserve()) << "one job at a time";
+  helper.start([](void*) { throw std::runtime_error("the model chain failed"); }, nullptr);
+  const std::exception_ptr e = helper.finish();
+  ASSERT_NE(e, nullptr);
+  EXPECT_TRUE(helper.failed());
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::runtime_error& x) {
+    EXPECT_STREQ(x.what(), "the model chain failed");
+  }
+  ASSERT_TRUE(helper.try_reserve());
+  EXPECT_FALSE(helper.failed());
+  std::atomic<int> ran{0};
+  helper.start([](void* count) { ++*static_cast<std::atomic<int>*>(count); }, &ran);
+  EXPECT_EQ(helper.finish(), nullptr);
+  EXPECT_EQ(ran.load(), 1);
 }
 
 TEST(PrognoserTwoThreads, TwoCallersAtOnceBothGetTheSerialResult) {
