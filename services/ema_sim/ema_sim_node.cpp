@@ -255,12 +255,12 @@ void EmaSimNode::on_command(const phm_TestCommand& c) {
   std::vector<SegmentInput> segs;
   for (uint32_t i = 0; c.segments._buffer != nullptr && i < c.segments._length; ++i) {
     const phm_MissionSegment& m = c.segments._buffer[i];
-    if (!(std::isfinite(m.duration_h) && m.duration_h >= 0.0 && m.duration_h < 24.0 && std::isfinite(m.ambient_start_c) &&
-          std::isfinite(m.ambient_end_c) && std::isfinite(m.load_fraction) && m.load_fraction >= 0.0 && m.load_fraction <= 1.0)) {
-      rt_.count_rejected("bad_segment: mission segment out of range");
+    const SegmentInput seg{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission};
+    if (const char* why = plant::segment_problem(seg.flight())) {
+      rt_.count_rejected(std::string("bad_segment: ") + why);
       continue;
     }
-    segs.push_back(SegmentInput{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission});
+    segs.push_back(seg);
   }
   apply_missions(health_, config_.scenario, config_.law, config_.params, segs);
   persist();

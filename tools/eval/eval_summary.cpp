@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace phm::eval {
 
@@ -27,6 +28,28 @@ DetectionClass classify_detection(bool faulty, bool detected, double wf, const S
   return DetectionClass::kTimely;
 }
 
+namespace {
+
+// Running least-squares line y = a + b x over the points added so far.
+struct RunningLine {
+  double n = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  void add(double x, double y) {
+    n += 1.0;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  // The slope, or nullopt with fewer than two points or no spread in x (relative to `scale`²).
+  [[nodiscard]] std::optional<double> slope(double scale = 0.0) const {
+    const double var = sxx - sx * sx / n;
+    if (!(n >= 2.0 && var > scale)) return std::nullopt;
+    return (sxy - sx * sy / n) / var;
+  }
+};
+
+}  // namespace
+
 std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& life, int faulty,
                                                               const std::vector<prognostics::RulPrediction>& at,
                                                               double eol_fault_ratio) {
@@ -35,7 +58,8 @@ std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& 
   const double y_eol = std::log(eol_fault_ratio);
   // Running sums of the least-squares line through (t, ln W_f); t is centred on the first check for
   // conditioning.
-  double n = 0.0, st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0, y_last = kNaN, t0 = kNaN;
+  RunningLine line;
+  double y_last = kNaN, t0 = kNaN;
   std::size_t next = 0;
   double t_prev = -std::numeric_limits<double>::infinity();
   for (const prognostics::RulPrediction& p : at) {
@@ -50,19 +74,12 @@ std::vector<prognostics::RulPrediction> exact_state_reference(const LifeResult& 
       const double w = t.wf_true[static_cast<std::size_t>(faulty)];
       if (!(w > 0.0) || !std::isfinite(t.flight_hours)) continue;
       if (std::isnan(t0)) t0 = t.flight_hours;
-      const double x = t.flight_hours - t0, y = std::log(w);
-      n += 1.0;
-      st += x;
-      sy += y;
-      stt += x * x;
-      sty += x * y;
-      y_last = y;
+      y_last = std::log(w);
+      line.add(t.flight_hours - t0, y_last);
     }
-    const double var_t = stt - st * st / n;
-    if (n >= 2.0 && var_t > 0.0) {
-      const double gamma = (sty - st * sy / n) / var_t;  // Eq. 7: the mean growth rate so far, 1/h
-      if (gamma > 0.0) {
-        const double rul = std::max(0.0, (y_eol - y_last) / gamma);
+    if (const std::optional<double> gamma = line.slope()) {  // Eq. 7: the mean growth rate so far, 1/h
+      if (*gamma > 0.0) {
+        const double rul = std::max(0.0, (y_eol - y_last) / *gamma);
         r = prognostics::RulPrediction{p.t_h, rul, rul, rul, true};
       }
     }
@@ -81,7 +98,8 @@ std::vector<prognostics::RulPrediction> exposure_state_reference(const LifeResul
   const double y_eol = std::log(eol_fault_ratio);
   plant::ExposureClock clock;
   clock.winding_temp_c = exposure.initial_winding_temp_c;
-  double n = 0.0, se = 0.0, sy = 0.0, see = 0.0, sey = 0.0, y_last = kNaN;
+  RunningLine line;
+  double y_last = kNaN;
   std::size_t next = 0;
   double t_prev = -std::numeric_limits<double>::infinity();
   std::vector<double> hours(future.paths());
@@ -97,19 +115,12 @@ std::vector<prognostics::RulPrediction> exposure_state_reference(const LifeResul
       clock.apply_missions(exposure.params, exposure.law, t.segments);
       const double w = t.wf_true[static_cast<std::size_t>(faulty)];
       if (!(w > 0.0) || !std::isfinite(t.flight_hours)) continue;
-      const double x = clock.exposure_h, y = std::log(w);
-      n += 1.0;
-      se += x;
-      sy += y;
-      see += x * x;
-      sey += x * y;
-      y_last = y;
+      y_last = std::log(w);
+      line.add(clock.exposure_h, y_last);
     }
-    const double var_e = see - se * se / n;
-    if (n >= 2.0 && var_e > 1e-12 * std::max(1.0, see)) {
-      const double rate = (sey - se * sy / n) / var_e;  // ln W_f per exposure hour so far
-      if (rate > 0.0) {
-        const double need = std::max(0.0, (y_eol - y_last) / rate);
+    if (const std::optional<double> rate = line.slope(1e-12 * std::max(1.0, line.sxx))) {  // ln W_f per exposure hour
+      if (*rate > 0.0) {
+        const double need = std::max(0.0, (y_eol - y_last) / *rate);
         for (std::size_t k = 0; k < hours.size(); ++k) hours[k] = future.hours_to(k, need);
         std::sort(hours.begin(), hours.end());
         auto q = [&](double f) {

@@ -56,6 +56,18 @@ struct ReportedSegment {
   [[nodiscard]] FlightSegment flight() const { return {duration_h, ambient_start_c, ambient_end_c, load_fraction}; }
 };
 
+// Why a reported segment is impossible, or nullptr: a negative, non-finite or over-24-h duration, a
+// non-finite ambient or one beyond ±100 °C, a load outside [0, 1] (the fraction of the nominal force).
+// The one rule of every reader of phm_test_command's segments (ema-sim, phm-prognostics).
+[[nodiscard]] inline const char* segment_problem(const FlightSegment& s) {
+  if (!std::isfinite(s.duration_h) || s.duration_h < 0.0) return "duration not finite or negative";
+  if (s.duration_h > 24.0) return "duration over 24 h";
+  if (!std::isfinite(s.ambient_start_c) || !std::isfinite(s.ambient_end_c)) return "ambient not finite";
+  if (std::abs(s.ambient_start_c) > 100.0 || std::abs(s.ambient_end_c) > 100.0) return "ambient beyond ±100 °C";
+  if (!std::isfinite(s.load_fraction) || s.load_fraction < 0.0 || s.load_fraction > 1.0) return "load not in [0, 1]";
+  return nullptr;
+}
+
 struct SegmentExposure {
   double exposure_h = 0.0;              // Σ ΔE_k
   double mean_winding_temp_c = 0.0;     // mean of the sub-segments' mean temperatures

@@ -20,13 +20,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 bool finite_pos(double v) { return std::isfinite(v) && v > 0.0; }
 
 // Least-squares line y = a + b (e − e_ref) over the window.
@@ -268,13 +261,7 @@ nlohmann::json exposure_config_to_json(const ExposureConfig& c) {
 
 std::optional<std::string> check_segments(std::span<const plant::ReportedSegment> segments) {
   for (std::size_t i = 0; i < segments.size(); ++i) {
-    const plant::ReportedSegment& s = segments[i];
-    const std::string at = "segment " + std::to_string(i) + ": ";
-    if (!std::isfinite(s.duration_h) || s.duration_h < 0.0) return at + "duration not finite or negative";
-    if (s.duration_h > 24.0) return at + "duration over 24 h";
-    if (!std::isfinite(s.ambient_start_c) || !std::isfinite(s.ambient_end_c)) return at + "ambient not finite";
-    if (std::abs(s.ambient_start_c) > 100.0 || std::abs(s.ambient_end_c) > 100.0) return at + "ambient beyond ±100 °C";
-    if (!std::isfinite(s.load_fraction) || s.load_fraction < 0.0 || s.load_fraction > 1.0) return at + "load not in [0, 1]";
+    if (const char* why = plant::segment_problem(segments[i].flight())) return "segment " + std::to_string(i) + ": " + why;
   }
   return std::nullopt;
 }

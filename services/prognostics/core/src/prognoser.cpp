@@ -3,6 +3,7 @@
 
 #include "f64_base64.hpp"
 #include "hex_float.hpp"
+#include "phm/prognostics/random.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -36,14 +37,6 @@ Eigen::ArrayXd decode_array(const nlohmann::json& j) {
   Eigen::ArrayXd out(static_cast<Eigen::Index>(j.size()));
   for (std::size_t i = 0; i < j.size(); ++i) out(static_cast<Eigen::Index>(i)) = unhex(j[i]);
   return out;
-}
-
-// SplitMix64 finaliser: decorrelates the prediction seed from the filter seed.
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
 }
 
 }  // namespace

@@ -12,6 +12,14 @@
 
 namespace phm::prognostics {
 
+// SplitMix64 finaliser: decorrelates derived seeds (a prediction's from the filter's, a future's from its index).
+inline std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
 // 53 random bits → [0, 1).
 inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
