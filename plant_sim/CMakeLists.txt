@@ -14,6 +14,8 @@ add_library(phm_plant_sim STATIC
   src/actuator_model.cpp
   src/sundials_solvers.cpp
   src/exponential_partition.cpp
+  src/exponential_rk.cpp
+  src/normal_variate.cpp
   src/plant_system.cpp
   src/pair_test.cpp
   src/cosim.cpp)

@@ -53,6 +53,13 @@ void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::
 void BM_PairTestAveragedMonolithicExpMri(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kExponentialMri);
 }
+// The fast path (issue 23): kExponentialRk at its defaults, reference noise and ziggurat noise.
+void BM_PairTestAveragedMonolithicExpRk(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kExponentialRk);
+}
+void BM_PairTestAveragedCoSimExpRk(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0, true, AveragedIntegrator::kExponentialRk);
+}
 void BM_PairTestAveragedCoSim(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0); }
 void BM_PairTestAveragedInterTurn03(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3); }
 void BM_PairTestSwitchingMonolithic(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kMonolithic, 0.0); }
@@ -171,6 +178,8 @@ void BM_FloorPairPwmPeriodStart(benchmark::State& state) {
   }
 }
 
+BENCHMARK(BM_PairTestAveragedMonolithicExpRk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PairTestAveragedCoSimExpRk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedMonolithic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedCvode)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedCvodeRtol1e3)->Unit(benchmark::kMillisecond)->MinTime(2.0);

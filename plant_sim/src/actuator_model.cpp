@@ -86,10 +86,10 @@ struct ActuatorModel::Electrical {
 
 ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
     : spec_(spec),
-      noise_outer_(spec.noise_seed),
-      noise_adc_(spec.noise_seed ^ 0x9E3779B97F4A7C15ull),
-      noise_acq_i_(spec.noise_seed ^ 0xC2B2AE3D27D4EB4Full),
-      noise_acq_v_(spec.noise_seed ^ 0x165667B19E3779F9ull) {
+      noise_outer_(spec.noise_seed, spec.noise_method),
+      noise_adc_(spec.noise_seed ^ 0x9E3779B97F4A7C15ull, spec.noise_method),
+      noise_acq_i_(spec.noise_seed ^ 0xC2B2AE3D27D4EB4Full, spec.noise_method),
+      noise_acq_v_(spec.noise_seed ^ 0x165667B19E3779F9ull, spec.noise_method) {
   const PlantParams& p = spec_.actual;
   const PlantParams& n = spec_.nominal;
   const HealthState& h = spec_.health;
@@ -215,7 +215,8 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   // the LU factors; the matrix is well conditioned, cond < 1e3 for W_f <= 0.9).
   network_inv_ = network.partialPivLu().inverse();
   network_ = network;
-  // Singular perturbation of a very fast shorted-turn loop (SolverOptions): kAuto, kExponentialMri.
+  // Singular perturbation of a very fast shorted-turn loop (SolverOptions): every averaged integrator but the
+  // full-model references kArkodeErk and kCvodeBdf.
   // Averaged level only. At the switching level i_f jumps with every PWM edge (transformer
   // coupling) and relaxes over tau_f: with 6 edges per carrier period the quasi-steady i_f RMS
   // was measured 6 % off at W_f = 1e-4 (phase currents 1e-6 relative), so it keeps the full loop.
@@ -224,7 +225,8 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   qss_fault_ = inter_turn_ &&
                (spec_.solver.averaged == AveragedIntegrator::kAuto ||
                 spec_.solver.averaged == AveragedIntegrator::kExponentialMri ||
-                spec_.solver.averaged == AveragedIntegrator::kArkImex) &&
+                spec_.solver.averaged == AveragedIntegrator::kArkImex ||
+                spec_.solver.averaged == AveragedIntegrator::kExponentialRk) &&
                fault_loop_time_constant_s() < qss_below;
 
   // Controller design on the nominal parameters.
@@ -433,6 +435,19 @@ int ActuatorModel::fast_linear_regime(const double* x) const noexcept {
   return (contact + 1) + 3 * forward;
 }
 
+bool ActuatorModel::current_loop_saturated(const double* x) const noexcept {
+  if (spec_.inverter != InverterLevel::kAveraged) return false;
+  const double th = electrical_angle(x);
+  Vec3 sn, cs;
+  three_phase(std::sin(th), std::cos(th), sn, cs);
+  double vdu, vqu, vd, vq, ed, eq;
+  (void)pole_duty_averaged(x, sn, cs, vdu, vqu, vd, vq, ed, eq);
+  if (!(vdu * vdu + vqu * vqu < 0.999 * v_max_ * v_max_)) return true;
+  for (int j = 0; j < 3; ++j)
+    if (!(std::abs(vd * cs[j] - vq * sn[j]) < 0.999 * 0.5 * vdc_)) return true;
+  return false;
+}
+
 void ActuatorModel::project_algebraic_states(double* x) const noexcept {
   if (!qss_fault_) return;
   Electrical e;
@@ -519,19 +534,6 @@ PowerFlows ActuatorModel::power_flows(const double* x, double rod_force_n) const
 double ActuatorModel::quantize(double v, double range, int bits) const {
   const double lsb = 2.0 * range / std::ldexp(1.0, bits);
   return std::clamp(std::round(v / lsb) * lsb, -range, range);
-}
-
-double ActuatorModel::NoiseStream::next() {
-  if (have_spare) {
-    have_spare = false;
-    return spare;
-  }
-  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare = r * std::sin(kTwoPi * u2);
-  have_spare = true;
-  return r * std::cos(kTwoPi * u2);
 }
 
 void ActuatorModel::sample_outer_sensors(std::uint64_t step, double t, const double* x, double rod_force_n) {
@@ -650,6 +652,13 @@ void ActuatorModel::acquire(double t, const double* x, double rod_force_n) {
   const double pe = rod_position_m(x) - position_command_m(t);
   pos_err_sq_ += pe * pe;
   ++n_acq_;
+  if (spec_.record_true_waveforms) {
+    waveforms_.i_a.push_back(x[kIa]);
+    waveforms_.i_b.push_back(x[kIb]);
+    waveforms_.i_c.push_back(-x[kIa] - x[kIb]);
+    waveforms_.i_f.push_back(x[kIf]);
+    waveforms_.winding_temp_c.push_back(winding_temp_c(x));
+  }
 }
 
 void ActuatorModel::accumulate_truth(double dt, const double* xl, const double* xr) {
@@ -665,7 +674,7 @@ AcquisitionWindow ActuatorModel::take_window() {
 }
 
 ActuatorTruth ActuatorModel::truth() const {
-  ActuatorTruth t;
+  ActuatorTruth t = waveforms_;
   const double tt = truth_time_ > 0 ? truth_time_ : 1.0;
   for (int j = 0; j < 3; ++j) t.phase_current_rms_a[j] = std::sqrt(i_sq_int_[j] / tt);
   t.fault_current_rms_a = std::sqrt(if_sq_int_ / tt);

@@ -9,6 +9,31 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 namespace phm::plant::detail {
+namespace {
+
+// acc += A v, A column-major with m rows and `cols` columns, each row summed in column order (the
+// same order for every m, so the fixed-size instances give the generic loop's bits).
+template <int M>
+void column_product(const double* a, const double* v, int cols, double* acc) noexcept {
+  double s[M] = {};
+  for (int c = 0; c < cols; ++c, a += M) {
+    const double vc = v[c];
+    for (int r = 0; r < M; ++r) s[r] += a[r] * vc;
+  }
+  for (int r = 0; r < M; ++r) acc[r] = s[r];
+}
+void column_product(int m, const double* a, const double* v, int cols, double* acc) noexcept {
+  switch (m) {
+    case 9: column_product<9>(a, v, cols, acc); return;  // the electrical block
+    case 3: column_product<3>(a, v, cols, acc); return;  // the mechanical block
+    default:
+      for (int r = 0; r < m; ++r) acc[r] = 0.0;
+      for (int c = 0; c < cols; ++c, a += m)
+        for (int r = 0; r < m; ++r) acc[r] += a[r] * v[c];
+  }
+}
+
+}  // namespace
 
 ExponentialPartition::ExponentialPartition(int n)
     : n_(n), g_(static_cast<std::size_t>(kMaxForcing * n), 0.0), in_block_(static_cast<std::size_t>(n), 0) {}
@@ -38,9 +63,14 @@ void ExponentialPartition::activate(int slot, int key) {
   for (const Block* b : active_)
     if (b)
       for (int i : b->idx) in_block_[static_cast<std::size_t>(i)] = 1;
+  free_rows_.clear();
+  for (int i = 0; i < n_; ++i)
+    if (!in_block_[static_cast<std::size_t>(i)]) free_rows_.push_back(i);
 }
 
 const ExponentialPartition::Propagators& ExponentialPartition::propagators(Block& b, double h) {
+  for (const Propagators& c : b.cache)
+    if (c.h == h) return c;
   for (const Propagators& c : b.cache)
     if (std::abs(c.h - h) <= 1e-12 * std::abs(h)) return c;
   const Eigen::Index m = b.j.rows();
@@ -56,6 +86,27 @@ const ExponentialPartition::Propagators& ExponentialPartition::propagators(Block
   for (int k = 0; k < kMaxForcing; ++k) {
     c.p[static_cast<std::size_t>(k)] = scale * ex.block(0, (k + 1) * m, m, m);
     scale *= h * static_cast<double>(k + 1);
+  }
+  // Column-major: column q of [e p_0 p_1 p_2] at stacked[q m .. q m + m).
+  c.stacked.assign(static_cast<std::size_t>(m * m * (kMaxForcing + 1)), 0.0);
+  for (Eigen::Index q = 0; q < m; ++q)
+    for (Eigen::Index r = 0; r < m; ++r) {
+      c.stacked[static_cast<std::size_t>(q * m + r)] = c.e(r, q);
+      for (int k = 0; k < kMaxForcing; ++k)
+        c.stacked[static_cast<std::size_t>(((k + 1) * m + q) * m + r)] = c.p[static_cast<std::size_t>(k)](r, q);
+    }
+  const auto n_cols = static_cast<std::size_t>(m * (kMaxForcing + 1));
+  c.lo.assign(n_cols, 0);
+  c.hi.assign(n_cols, 0);
+  for (std::size_t q = 0; q < n_cols; ++q) {
+    int lo = static_cast<int>(m), hi = 0;
+    for (int r = 0; r < m; ++r)
+      if (c.stacked[q * static_cast<std::size_t>(m) + static_cast<std::size_t>(r)] != 0.0) {
+        lo = std::min(lo, r);
+        hi = r + 1;
+      }
+    c.lo[q] = lo < hi ? lo : 0;
+    c.hi[q] = lo < hi ? hi : 0;
   }
   b.cache.push_back(std::move(c));
   return b.cache.back();
@@ -135,6 +186,57 @@ int ExponentialPartition::evolve(double t0, double t1, double tshift, double tsc
   }
 }
 
+int ExponentialPartition::evolve_terms(double h, const double* y_in, const double* const* g, int m_from, int m_to,
+                                       bool add, double* out) noexcept {
+  try {
+    if (m_from < 0 || m_to > kMaxForcing || m_from > m_to || (y_in && m_from != 0)) return -1;
+    // Rows outside the blocks: y' = p(s), integrated exactly.
+    double w[kMaxForcing];
+    double hp = h;
+    for (int m = 0; m < m_to; ++m) {
+      w[m] = hp / static_cast<double>(m + 1);
+      hp *= h;
+    }
+    for (int i : free_rows_) {
+      double d = add ? out[i] : 0.0;
+      if (y_in) d += y_in[i];
+      for (int m = m_from; m < m_to; ++m) d += w[m] * g[m][i];
+      out[i] = d;
+    }
+    for (Block* b : active_) {
+      if (!b) continue;
+      const Propagators& pr = propagators(*b, h);
+      const int m = static_cast<int>(b->idx.size());
+      const int c0 = y_in ? 0 : (m_from + 1) * m, c1 = (m_to + 1) * m;
+      double v[kMaxBlock * (kMaxForcing + 1)];
+      for (int r = 0; r < m; ++r) {
+        const auto i = static_cast<std::size_t>(b->idx[static_cast<std::size_t>(r)]);
+        if (y_in) v[r] = y_in[i];
+        for (int q = m_from; q < m_to; ++q) v[(q + 1) * m + r - c0] = g[q][i];
+      }
+      double acc[kMaxBlock] = {};
+      if (add)
+        for (int r = 0; r < m; ++r) acc[r] = out[b->idx[static_cast<std::size_t>(r)]];
+      // Column by column over each column's nonzero rows: every row sums in column order.
+      const double* a = pr.stacked.data() + static_cast<std::ptrdiff_t>(c0) * m;
+      for (int c = c0; c < c1; ++c, a += m) {
+        const double vc = v[c - c0];
+        const int lo = pr.lo[static_cast<std::size_t>(c)], hi = pr.hi[static_cast<std::size_t>(c)];
+        int r = lo;
+        for (; r + 1 < hi; r += 2) {  // two independent rows per iteration (SSE2 pairs)
+          acc[r] += a[r] * vc;
+          acc[r + 1] += a[r + 1] * vc;
+        }
+        if (r < hi) acc[r] += a[r] * vc;
+      }
+      for (int r = 0; r < m; ++r) out[b->idx[static_cast<std::size_t>(r)]] = acc[r];
+    }
+    return 0;
+  } catch (...) {
+    return -1;
+  }
+}
+
 void ExponentialPartition::apply(const double* y, double* jy) const noexcept {
   for (int i = 0; i < n_; ++i) jy[i] = 0.0;
   for (const Block* b : active_) {
@@ -155,13 +257,10 @@ void ExponentialPartition::subtract(const double* y, double* yd) const noexcept 
   for (const Block* b : active_) {
     if (!b) continue;
     const int m = static_cast<int>(b->idx.size());
-    double x[kMaxBlock];
+    double x[kMaxBlock], acc[kMaxBlock];
     for (int c = 0; c < m; ++c) x[c] = y[b->idx[static_cast<std::size_t>(c)]];
-    for (int r = 0; r < m; ++r) {
-      double s = 0.0;
-      for (int c = 0; c < m; ++c) s += b->j(r, c) * x[c];
-      yd[b->idx[static_cast<std::size_t>(r)]] -= s;
-    }
+    column_product(m, b->j.data(), x, m, acc);  // Mat is column-major with leading dimension m
+    for (int r = 0; r < m; ++r) yd[b->idx[static_cast<std::size_t>(r)]] -= acc[r];
   }
 }
 }  // namespace phm::plant::detail

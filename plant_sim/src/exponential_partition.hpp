@@ -40,6 +40,14 @@ class ExponentialPartition final : public LinearFastPartition {
 
   int evolve(double t0, double t1, double tshift, double tscale, const double* const* forcing, int nforcing,
              double* y) noexcept override;
+  // The fast path's form (exponential_rk.hpp), the forcing already expanded in s = t - t0, one
+  // term range at a time:
+  //   out (+)= [y_in ? e^{hJ} y_in : 0] + sum_{m_from <= m < m_to} m! h^{m+1} phi_{m+1}(hJ) g[m]
+  // on the block rows, and out (+)= [y_in] + sum_m h^{m+1} / (m+1) g[m] on the others; "+=" with
+  // add. y_in requires m_from == 0. One product per block with the columns of
+  // [e^{hJ} P_0 P_1 P_2] it needs, skipping each column's structural zeros.
+  int evolve_terms(double h, const double* y_in, const double* const* g, int m_from, int m_to, bool add,
+                   double* out) noexcept;
   void apply(const double* y, double* jy) const noexcept override;
   // yd -= J y (the slow partition f - J y).
   void subtract(const double* y, double* yd) const noexcept;
@@ -55,6 +63,8 @@ class ExponentialPartition final : public LinearFastPartition {
     double h = 0.0;
     Mat e;                                 // e^{hJ}
     std::array<Mat, kMaxForcing> p;        // m! h^{m+1} phi_{m+1}(hJ)
+    std::vector<double> stacked;           // column-major m x (1 + kMaxForcing) m: [e p_0 p_1 p_2]
+    std::vector<int> lo, hi;               // per column of stacked: its nonzero rows are in [lo, hi)
   };
   struct Block {
     std::vector<int> idx;
@@ -68,6 +78,7 @@ class ExponentialPartition final : public LinearFastPartition {
   std::vector<Block*> active_;  // per slot
   std::vector<double> g_;       // kMaxForcing x n
   std::vector<char> in_block_;  // rows covered by an active block
+  std::vector<int> free_rows_;  // the others
   long version_ = 0;
 };
 

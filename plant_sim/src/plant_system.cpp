@@ -91,6 +91,12 @@ PlantSystem::PlantSystem(std::vector<ActuatorModel*> actuators, bool energy_audi
     fast_ = std::make_unique<ExponentialPartition>(n_);
     mri_ = std::make_unique<MriSolver>(n_, &PlantSystem::rhs_slow, this, fast_.get(), 0.0, y_.data());
   }
+  if (level_ == InverterLevel::kAveraged && solver_opts_.averaged == AveragedIntegrator::kExponentialRk && !cvode_) {
+    if (solver_opts_.exp_rk_steps_per_macro_step < 1 || solver_opts_.exp_rk_window_steps_per_macro_step < 1)
+      throw std::invalid_argument("exp_rk steps per macro step must be at least 1");
+    fast_ = std::make_unique<ExponentialPartition>(n_);
+    exprk_ = std::make_unique<ExponentialRk>(n_, solver_opts_.exp_rk_order, &PlantSystem::rhs_slow, this, fast_.get());
+  }
   outs_.assign(static_cast<std::size_t>((acq_per_step_ + 1) * n_), 0.0);
   out_t_.assign(static_cast<std::size_t>(acq_per_step_ + 1), 0.0);
   if (energy_audit_) stored_initial_ = stored_energy(y_.data());
@@ -240,6 +246,10 @@ void PlantSystem::advance_averaged(std::uint64_t k) {
     done = advance_exponential(all);
     if (!done) ++fallbacks_;
   }
+  if (!done && exprk_) {
+    done = advance_exponential_rk(all);
+    if (!done) ++fallbacks_;
+  }
   if (!done) {
     if (erk_) {
       // Experiment (SolverOptions::erk_fixed_steps_per_macro_step): fixed steps before the window.
@@ -305,6 +315,88 @@ void PlantSystem::activate_fast_jacobian() {
       fast_->define(2 * i + 1, mk, offset(kMechanicalBlock), fast_jacobian(i, y_.data(), kMechanicalBlock));
     fast_->activate(2 * i + 1, mk);
   }
+}
+
+void PlantSystem::activate_regime(int i, int key) {
+  auto offset = [&](const std::vector<int>& b) {
+    std::vector<int> g(b);
+    for (int& q : g) q += kActuatorStates * i;
+    return g;
+  };
+  // The electrical block is linear with constant coefficients over a test (R at the winding
+  // temperature of its first regime; the drift stays in the slow partition): built once.
+  if (!fast_->has(2 * i, 0)) fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
+  fast_->activate(2 * i, 0);
+  if (key < 0 || !fast_->has(2 * i + 1, key))  // key -1: the J at y_ itself, redefined at every call
+    fast_->define(2 * i + 1, key, offset(kMechanicalBlock), fast_jacobian(i, y_.data(), kMechanicalBlock));
+  fast_->activate(2 * i + 1, key);
+}
+
+bool PlantSystem::exponential_rk_pass(bool all, int n_steps, bool check_regime, const std::array<int, 2>& key) {
+  const double hs = h_ / static_cast<double>(n_steps);
+  std::vector<double>& y = stage_y_;
+  y = y_;
+  int j = 1;  // next output point
+  for (int s = 0; s < n_steps; ++s) {
+    const double ta = t_k_ + static_cast<double>(s) * hs;
+    if (exprk_->step(ta, hs, y.data()) != 0) return false;
+    const bool last = s + 1 == n_steps;
+    // Output points in (ta, ta + hs]: the continuous extension, or the step's end.
+    for (; j <= acq_per_step_; ++j) {
+      const double tj = out_t_[static_cast<std::size_t>(j)];
+      const double theta = (tj - ta) / hs;
+      const bool at_end = (j == acq_per_step_ && last) || std::abs(theta - 1.0) < 1e-9;
+      if (!at_end && theta > 1.0) break;
+      if (!all && j < acq_per_step_) continue;
+      double* o = outs_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(n_);
+      if (at_end)
+        std::copy(y.begin(), y.end(), o);
+      else if (exprk_->dense(theta, o) != 0)
+        return false;
+      project(o);
+    }
+    if (check_regime)
+      for (int i = 0; i < n_act_; ++i)
+        if (acts_[i]->fast_linear_regime(y.data() + kActuatorStates * i) != key[static_cast<std::size_t>(i)]) return false;
+  }
+  return true;
+}
+
+bool PlantSystem::advance_exponential_rk(bool all) {
+  // Regime mode: n fixed steps with each actuator's J of its linear regime at the macro step's
+  // start (cached per regime), valid while every actuator stays in that regime.
+  // Local mode, for a macro step that starts outside a linear regime (a backlash contact corner, a
+  // speed within 20 sign-regularisation widths of zero, a reversing screw torque) or leaves its
+  // regime: the mechanical J of each such actuator at the macro step's start state (not cached),
+  // held over the macro step, and steps of at most h / exp_rk_local_steps_per_macro_step, so
+  // that what that J does not capture stays inside the explicit method's stability region.
+  // With the current PI saturated the reference ERK integrates the macro step (returns false).
+  std::array<int, 2> key{};
+  bool regime = true;
+  for (int i = 0; i < n_act_; ++i) {
+    const double* x = y_.data() + kActuatorStates * i;
+    key[static_cast<std::size_t>(i)] = acts_[i]->fast_linear_regime(x);
+    if (key[static_cast<std::size_t>(i)] < 0) {
+      if (acts_[i]->current_loop_saturated(x)) return false;
+      regime = false;
+    }
+  }
+  const int n_base = all ? solver_opts_.exp_rk_window_steps_per_macro_step : solver_opts_.exp_rk_steps_per_macro_step;
+  if (regime) {
+    for (int i = 0; i < n_act_; ++i) activate_regime(i, key[static_cast<std::size_t>(i)]);
+    if (exponential_rk_pass(all, n_base, true, key)) return true;
+  }
+  if (solver_opts_.exp_rk_local_steps_per_macro_step <= 0) return false;
+  ++local_macro_steps_;
+  for (int i = 0; i < n_act_; ++i) {
+    if (regime || key[static_cast<std::size_t>(i)] < 0) {
+      // (A regime that was left within the step: its J at the start state, as well.)
+      activate_regime(i, -1);
+    } else {
+      activate_regime(i, key[static_cast<std::size_t>(i)]);
+    }
+  }
+  return exponential_rk_pass(all, std::max(n_base, solver_opts_.exp_rk_local_steps_per_macro_step), false, key);
 }
 
 bool PlantSystem::advance_exponential(bool all) {
@@ -459,6 +551,12 @@ SolverStats PlantSystem::stats() const {
     s.steps = erk_->steps();
     s.rhs_evals = erk_->rhs_evals();
     s.error_test_failures = erk_->error_test_failures();
+  }
+  if (exprk_) {
+    s.exp_rk_local_macro_steps = local_macro_steps_;
+    s.steps += exprk_->steps();
+    s.rhs_evals += exprk_->residual_evals();
+    s.erk_fallback_macro_steps = fallbacks_;
   }
   if (mri_) {
     s.steps += mri_->steps();

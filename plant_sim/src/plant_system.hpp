@@ -4,12 +4,14 @@
 // (first-order extrapolated over the macro step). Internal to plant_sim.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "phm/plant_sim/actuator_model.hpp"
 #include "exponential_partition.hpp"
+#include "exponential_rk.hpp"
 #include "sundials_solvers.hpp"
 
 namespace phm::plant::detail {
@@ -46,6 +48,13 @@ class PlantSystem {
   // kExponentialMri: integrates macro step k into outs_ (false: outside the linear regime; the
   // caller then uses the reference ERK). all: every acquisition point, else t_k+1 only.
   bool advance_exponential(bool all);
+  // kExponentialRk: the same contract with the fixed-step exponential RK.
+  bool advance_exponential_rk(bool all);
+  // One pass of n_steps fixed steps over the macro step into outs_ (false on a failure, or with
+  // check_regime when an actuator leaves its regime key).
+  bool exponential_rk_pass(bool all, int n_steps, bool check_regime, const std::array<int, 2>& key);
+  // Defines and activates actuator i's blocks of J for regime key (>= 0).
+  void activate_regime(int i, int key);
   // J of actuator i's fast couplings (rows and columns idx) at the state y, by central
   // differences of ActuatorModel::derivatives (exact for the linear couplings up to rounding).
   Eigen::MatrixXd fast_jacobian(int i, const double* y, const std::vector<int>& idx) const;
@@ -79,11 +88,14 @@ class PlantSystem {
   std::unique_ptr<ExponentialPartition> fast_;
   std::unique_ptr<MriSolver> mri_;
   std::unique_ptr<ArkImexSolver> imex_;
+  std::unique_ptr<ExponentialRk> exprk_;
   long jac_version_ = -1;
   int mri_substeps_ = 1;
   long fallbacks_ = 0;
+  long local_macro_steps_ = 0;  // kExponentialRk: macro steps in local mode
   std::vector<double> outs_;        // (acq_per_step_ + 1) x n_: states at the macro step's output points
   std::vector<double> out_t_;       // their times
+  std::vector<double> stage_y_;     // kExponentialRk: the state within a macro step
   long restarts_ = 0;
   EnergyAudit energy_;
   double stored_initial_ = 0.0;

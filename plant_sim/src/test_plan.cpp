@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 namespace phm::plant {
 namespace {
@@ -87,9 +88,25 @@ PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& m
         std::isnan(options.initial_winding_temp_c) ? plan.ambient_temp_c : options.initial_winding_temp_c;
     s.load = plan.load;
     s.solver = options.solver;
+    s.noise_method = options.noise;
+    s.record_true_waveforms = options.record_true_waveforms;
   }
   for (int a = 0; a < 2; ++a) plan.spec[a].noise_seed = d.raw();
   return plan;
 }
+
+void apply_plant_path(PlantPath path, TestOptions& options) {
+  const bool fast = path == PlantPath::kFast;
+  options.solver.averaged = fast ? AveragedIntegrator::kExponentialRk : AveragedIntegrator::kAuto;
+  options.noise = fast ? NormalMethod::kZiggurat : NormalMethod::kBoxMuller;
+}
+
+PlantPath parse_plant_path(const std::string& name) {
+  if (name == "reference") return PlantPath::kReference;
+  if (name == "fast") return PlantPath::kFast;
+  throw std::invalid_argument("plant path must be 'reference' or 'fast', not '" + name + "'");
+}
+
+const char* plant_path_name(PlantPath path) { return path == PlantPath::kFast ? "fast" : "reference"; }
 
 }  // namespace phm::plant

@@ -171,7 +171,7 @@ double acquired_rms(const std::vector<float>& v) {
   return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
 }
 int compare(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf_max, double wf_step,
-            const std::vector<FaultModel>& models, const SolverOptions& variant) {
+            const std::vector<FaultModel>& models, const SolverOptions& variant, bool ziggurat) {
   std::printf("# variant vs default kAuto; max over phases of |relative change|\n");
   std::printf("%9s %5s %5s %10s %10s %10s %9s %9s %10s %10s %9s %9s\n", "model", "W_f", "seed", "dRMSacq%",
               "dRMStrue%", "df1%", "df2[mA]", "df3[mA]", "df23/f1%", "dfv%", "cpu_def", "cpu_var");
@@ -190,6 +190,7 @@ int compare(const PlantParams& params, std::uint64_t first_seed, int seeds, doub
         const PairTestResult d = run_pair_test(params, mon, HealthState{}, o);
         const double cd = cpu() - c0;
         o.solver = variant;
+        if (ziggurat) o.noise = NormalMethod::kZiggurat;
         c0 = cpu();
         const PairTestResult v = run_pair_test(params, mon, HealthState{}, o);
         const double cv = cpu() - c0;
@@ -239,6 +240,9 @@ int main(int argc, char** argv) {
     bool cosim = false, verbose = false, reinit = false, do_validate = false, use_cvode = false, do_qss = false;
     AveragedIntegrator integrator = AveragedIntegrator::kAuto;
     int imex_order = SolverOptions{}.imex_order, fixed_erk = 0;
+    int exp_order = SolverOptions{}.exp_rk_order, exp_steps = SolverOptions{}.exp_rk_steps_per_macro_step;
+    int exp_window_steps = SolverOptions{}.exp_rk_window_steps_per_macro_step;
+    bool ziggurat = false;
     bool imex_full = false, do_compare = false;
     double rtol = SolverOptions{}.rtol;
     for (int i = 1; i < argc; ++i) {
@@ -264,6 +268,10 @@ int main(int argc, char** argv) {
       else if (a == "--rtol") rtol = std::stod(next());
       else if (a == "--imex-order") imex_order = std::stoi(next());
       else if (a == "--fixed-erk") fixed_erk = std::stoi(next());
+      else if (a == "--exp-order") exp_order = std::stoi(next());
+      else if (a == "--exp-steps") exp_steps = std::stoi(next());
+      else if (a == "--exp-window-steps") exp_window_steps = std::stoi(next());
+      else if (a == "--ziggurat") ziggurat = true;
       else if (a == "--imex-full-jacobian") imex_full = true;
       else if (a == "--compare") do_compare = true;
       else if (a == "--integrator") {
@@ -273,7 +281,8 @@ int main(int argc, char** argv) {
         else if (v == "cvode") integrator = AveragedIntegrator::kCvodeBdf;
         else if (v == "mri") integrator = AveragedIntegrator::kExponentialMri;
         else if (v == "imex") integrator = AveragedIntegrator::kArkImex;
-        else throw std::invalid_argument("--integrator auto|erk|cvode|mri|imex");
+        else if (v == "exprk") integrator = AveragedIntegrator::kExponentialRk;
+        else throw std::invalid_argument("--integrator auto|erk|cvode|mri|imex|exprk");
       }
       else if (a == "--inverter") {
         const std::string v = next();
@@ -297,7 +306,10 @@ int main(int argc, char** argv) {
       v.imex_order = imex_order;
       v.imex_actuator_jacobian = imex_full;
       v.erk_fixed_steps_per_macro_step = fixed_erk;
-      return compare(params, first_seed, seeds, wf_max, wf_step, models, v);
+      v.exp_rk_order = exp_order;
+      v.exp_rk_steps_per_macro_step = exp_steps;
+      v.exp_rk_window_steps_per_macro_step = exp_window_steps;
+      return compare(params, first_seed, seeds, wf_max, wf_step, models, v, ziggurat);
     }
     if (do_validate) {
       for (FaultModel fm : models) validate(params, first_seed, seeds, wf_max, fm);

@@ -8,12 +8,12 @@
 
 #include <array>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "phm/plant_sim/normal_variate.hpp"
 #include "phm/plant_sim/test_plan.hpp"
 #include "phm/plant_sim/types.hpp"
 
@@ -105,6 +105,8 @@ class ActuatorModel {
   // side, screw power-flow direction) while the fast couplings are linear, -1 outside (current
   // PI saturated, backlash in a contact corner, a speed near zero, switching level).
   int fast_linear_regime(const double* x) const noexcept;
+  // The averaged current PI at its voltage-vector or duty limit (one of fast_linear_regime's -1).
+  bool current_loop_saturated(const double* x) const noexcept;
   // Per-state absolute tolerances for the integrators.
   ActuatorState absolute_tolerances() const;
 
@@ -114,16 +116,6 @@ class ActuatorModel {
   Vec3 pole_duty_averaged(const double* x, const Vec3& sn, const Vec3& cs, double& vd_unsat,
                           double& vq_unsat, double& vd, double& vq, double& ed, double& eq) const noexcept;
   double quantize(double v, double range, int bits) const;
-
-  // Independent, portable Gaussian streams (Box-Muller on 53-bit uniforms), one per sensor
-  // group, so that enabling one sensor group does not shift the others' noise.
-  struct NoiseStream {
-    explicit NoiseStream(std::uint64_t seed) : rng(seed) {}
-    double next();
-    std::mt19937_64 rng;
-    bool have_spare = false;
-    double spare = 0.0;
-  };
 
   ActuatorTestSpec spec_;
   // Electrical network (windings a, b, c and the shorted part of the faulted phase).
@@ -170,13 +162,16 @@ class ActuatorModel {
   Vec3 next_duty_{0.5, 0.5, 0.5};
   std::array<double, 3> pole_q_{0.5, 0.5, 0.5};
   // Sensor noise: outer-loop sensors, control ADC, acquired currents, acquired voltages.
-  NoiseStream noise_outer_, noise_adc_, noise_acq_i_, noise_acq_v_;
+  // Independent, portable Gaussian streams (normal_variate.hpp), one per sensor group, so that
+  // enabling one sensor group does not shift the others' noise.
+  NormalVariate noise_outer_, noise_adc_, noise_acq_i_, noise_acq_v_;
   // Acquisition and truth accumulators.
   AcquisitionWindow window_;
   double temp_sum_ = 0.0, force_sum_ = 0.0, pos_err_sq_ = 0.0, speed_sum_ = 0.0;
   long n_acq_ = 0;
   std::array<double, 3> i_sq_int_{0, 0, 0};
   double if_sq_int_ = 0.0, truth_time_ = 0.0;
+  ActuatorTruth waveforms_;  // record_true_waveforms: the sampled noise-free states
 };
 
 // Eq. 13: the surface equivalent mass driven by the attachments' forces and the load F_A.

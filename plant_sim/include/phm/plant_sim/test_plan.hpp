@@ -29,6 +29,8 @@ struct ActuatorTestSpec {
   double initial_winding_temp_c = 20.0;
   LoadStep load;                 // the same in both actuators' specs (it acts on the surface)
   std::uint64_t noise_seed = 0;  // sensor-noise stream of this actuator
+  NormalMethod noise_method = NormalMethod::kBoxMuller;
+  bool record_true_waveforms = false;
   SolverOptions solver;
 };
 

@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "phm/plant_sim/normal_variate.hpp"
 #include "phm/plant_sim/params.hpp"
 
 namespace phm::plant {
@@ -54,7 +56,14 @@ struct HealthState {
 //   kExponentialMri implicit (ARKStepSetLinear, Jacobian J supplied, SUNLinSol_Dense), the rest
 //   f(x) - J x explicit; adaptive, restarted at every controller sample like ERK. Same quasi-steady
 //   reduction as kAuto. Order: SolverOptions::imex_order.
-enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri, kArkImex };
+// kExponentialRk (the fast path, issue 23; docs/plant-model.md "Fast path"): the same split
+//   f = J x + (f - J x) as kExponentialMri (J: the stiff linear couplings per regime, exact by phi
+//   functions), integrated by a fixed-step explicit exponential Runge-Kutta method of our own
+//   (exponential_rk.hpp: ETD2RK, ETD3RK or Krogstad's ETDRK4, SolverOptions::exp_rk_order) with no
+//   SUNDIALS call per step; acquisition points inside a step by its continuous extension. A macro
+//   step outside the linear regime (as kExponentialMri) is redone by the reference ERK. Same
+//   quasi-steady reduction as kAuto.
+enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri, kArkImex, kExponentialRk };
 
 struct SolverOptions {
   AveragedIntegrator averaged = AveragedIntegrator::kAuto;
@@ -78,6 +87,16 @@ struct SolverOptions {
   // (after the first erk_fixed_from_s seconds) with this many fixed ERK steps (no error control).
   int erk_fixed_steps_per_macro_step = 0;
   double erk_fixed_from_s = 0.05;
+  // kExponentialRk: order (1-4), fixed steps per macro step outside and inside the acquisition
+  // window (outputs between step ends come from the continuous extension). The defaults are the
+  // cheapest setting found that keeps the phase RMS within 0.1 % of the reference on the
+  // fast_path_test grid (1 step before the window put seed 22's RMS 0.19 % off).
+  int exp_rk_order = 4;
+  int exp_rk_steps_per_macro_step = 4;
+  int exp_rk_window_steps_per_macro_step = 2;
+  // kExponentialRk, local mode (a macro step outside one linear regime): at least this many steps.
+  // 0: such a macro step is integrated by the reference ERK instead.
+  int exp_rk_local_steps_per_macro_step = 8;
 };
 
 struct TestOptions {
@@ -89,8 +108,23 @@ struct TestOptions {
   bool voltage_sensors = true;
   ExecutionMode execution = ExecutionMode::kMonolithic;
   SolverOptions solver;
+  // Sensor-noise variates: Box-Muller (the reference) or the ziggurat (same distribution, other
+  // samples, ~10x cheaper; normal_variate.hpp).
+  NormalMethod noise = NormalMethod::kBoxMuller;
+  bool record_true_waveforms = false;  // fills ActuatorTruth::i_a.. (costs memory, not time)
   bool energy_audit = false;  // averaged level only: integrate every power flow over the test
 };
+// The two plant paths a run selects (docs/plant-model.md "Fast path"):
+//  kReference: the SUNDIALS integrators (kAuto) and Box-Muller noise: what every fast path is
+//              tested against;
+//  kFast:      kExponentialRk at its defaults and the ziggurat noise (same physics, same noise
+//              distribution, other noise samples).
+enum class PlantPath { kReference, kFast };
+void apply_plant_path(PlantPath path, TestOptions& options);
+// "reference" or "fast"; throws std::invalid_argument naming the accepted values.
+PlantPath parse_plant_path(const std::string& name);
+const char* plant_path_name(PlantPath path);
+
 
 // One actuator's acquired channels over the window (sensor chain: LPF, noise, quantization).
 struct AcquisitionWindow {
@@ -114,6 +148,9 @@ struct ActuatorTruth {
   double mean_rod_force_n = 0.0;                // over the window
   double rms_position_error_m = 0.0;            // monitored role: LVDT truth vs command
   double mean_motor_speed_rad_s = 0.0;
+  // TestOptions::record_true_waveforms: the noise-free states at every acquisition point (phase
+  // currents, shorted-turn loop current, winding temperature), for comparing integrators.
+  std::vector<double> i_a, i_b, i_c, i_f, winding_temp_c;
 };
 
 // Energy over the whole test (J). Balance: input = losses + stored_change + load_work.
@@ -134,6 +171,7 @@ struct SolverStats {
   long restarts = 0;
   long error_test_failures = 0;
   long erk_fallback_macro_steps = 0;  // kExponentialMri / kAuto: macro steps redone by the reference ERK
+  long exp_rk_local_macro_steps = 0;  // kExponentialRk: macro steps in its local mode
   long jacobian_evals = 0;            // kCvodeBdf, kArkImex
   long linear_setups = 0;             // kCvodeBdf, kArkImex: LU factorisations of I - gamma J
 };
