@@ -24,7 +24,7 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
   HealthState mon;
   mon.fault_ratio[0] = wf;
   std::uint64_t seed = 1;
-  double steps = 0, rhs = 0, setups = 0, restarts = 0;
+  double steps = 0, rhs = 0, setups = 0, restarts = 0, local = 0, fallback = 0;
   for (auto _ : state) {
     TestOptions o;
     o.seed = seed++;
@@ -32,6 +32,7 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
     o.execution = mode;
     o.solver.averaged = integrator;
     if (!reduce) o.solver.quasi_steady_fault_loop_below_s = 0.0;
+    if (integrator == AveragedIntegrator::kExponentialRk) apply_plant_path(PlantPath::kFast, o);  // + ziggurat noise
     if (configure) configure(o.solver);
     PairTestResult r = run_pair_test(p, mon, HealthState{}, o);
     benchmark::DoNotOptimize(r.monitored.i_a.data());
@@ -39,6 +40,8 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
     rhs += static_cast<double>(r.stats.rhs_evals);
     setups += static_cast<double>(r.stats.linear_setups);
     restarts += static_cast<double>(r.stats.restarts);
+    local += static_cast<double>(r.stats.exp_rk_local_macro_steps);
+    fallback += static_cast<double>(r.stats.erk_fallback_macro_steps);
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["realtime_x"] = benchmark::Counter(p.test.duration_s * n, benchmark::Counter::kIsRate);
@@ -46,6 +49,10 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
   state.counters["rhs"] = rhs / n;           // RHS evaluations per test (IMEX: explicit + implicit part)
   state.counters["lu"] = setups / n;         // dense LU factorisations per test (CVODE, ARKStep)
   state.counters["restarts"] = restarts / n; // integrator restarts (switching: smooth pieces)
+  if (integrator == AveragedIntegrator::kExponentialRk) {
+    state.counters["local"] = local / n;        // macro steps in the fast path's local mode
+    state.counters["fallback"] = fallback / n;  // macro steps by the reference ERK (current PI saturated)
+  }
 }
 
 void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0); }
@@ -53,7 +60,7 @@ void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::
 void BM_PairTestAveragedMonolithicExpMri(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kExponentialMri);
 }
-// The fast path (issue 23): kExponentialRk at its defaults, reference noise and ziggurat noise.
+// The fast path (issue 23) as a run selects it: kExponentialRk at its defaults and the ziggurat noise.
 void BM_PairTestAveragedMonolithicExpRk(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kExponentialRk);
 }
@@ -141,8 +148,9 @@ void BM_FloorPairControllerUpdate(benchmark::State& state) {
 }
 // The acquisition of one test: 2 actuators x 5000 samples (10 kHz over 0.5 s) of every channel
 // (3 currents, 3 voltages: noise, 12-bit quantisation; 3 theoretical currents by inverse Park).
-void BM_FloorAcquisitionPerTest(benchmark::State& state) {
+void acquisition_per_test(benchmark::State& state, NormalMethod noise) {
   TestOptions o;
+  o.noise = noise;
   const PairTestPlan plan = make_pair_test_plan(default_params(), HealthState{}, HealthState{}, o);
   for (auto _ : state) {
     state.PauseTiming();
@@ -160,6 +168,8 @@ void BM_FloorAcquisitionPerTest(benchmark::State& state) {
     benchmark::DoNotOptimize(b.take_window().i_a.data());
   }
 }
+void BM_FloorAcquisitionPerTest(benchmark::State& s) { acquisition_per_test(s, NormalMethod::kBoxMuller); }
+void BM_FloorAcquisitionPerTestZiggurat(benchmark::State& s) { acquisition_per_test(s, NormalMethod::kZiggurat); }
 
 // Switching level: the digital current loop of the pair at one carrier valley (ADC noise and
 // quantisation, Park, PI, next duty cycles), 20 000 times per simulated second.
@@ -191,6 +201,7 @@ BENCHMARK(BM_FloorPairRhs)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_FloorPairControllerUpdate)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_FloorPairPwmPeriodStart)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_FloorAcquisitionPerTest)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FloorAcquisitionPerTestZiggurat)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PairTestAveragedMonolithicExpMri)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedCoSim)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PairTestAveragedInterTurn03)->Unit(benchmark::kMillisecond)->MinTime(2.0);

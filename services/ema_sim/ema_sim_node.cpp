@@ -306,6 +306,7 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   opt.ambient_temp_c = c.ambient_temp_c;
   opt.voltage_sensors = config_.voltage_sensors;
   opt.execution = plant::ExecutionMode::kCoSimulation;
+  plant::apply_plant_path(config_.plant_path, opt);  // both processes of a pair must run the same path
   // Both processes draw the same plan from the command's seed; each takes its own actuator's spec.
   const bool monitored = role == plant::ActuatorRole::kMonitored;
   const plant::HealthState healthy{};

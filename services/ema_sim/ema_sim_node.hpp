@@ -35,6 +35,7 @@ struct EmaSimConfig {
   plant::PlantParams params = plant::default_params();
   plant::InverterLevel inverter = plant::InverterLevel::kAveraged;
   plant::FaultModel fault_model = plant::FaultModel::kInterTurn;
+  plant::PlantPath plant_path = plant::PlantPath::kReference;  // --plant: reference or fast
   bool voltage_sensors = true;
   DegradationLaw law = default_law();
   double partner_timeout_s = 3.0;

@@ -25,6 +25,7 @@ struct RunTestOptions {
   std::string csv;
   bool json = false;
   bool cosim = false;
+  std::string plant = "reference";
   double ambient_c = std::numeric_limits<double>::quiet_NaN();
   std::string params;
 };
@@ -58,6 +59,7 @@ int run_test(const RunTestOptions& o) {
   opt.fault_model = parse_fault_model(o.fault_model);
   opt.ambient_temp_c = o.ambient_c;
   opt.execution = o.cosim ? plant::ExecutionMode::kCoSimulation : plant::ExecutionMode::kMonolithic;
+  plant::apply_plant_path(plant::parse_plant_path(o.plant), opt);
   const plant::PairTestResult r = plant::run_pair_test(load_plant_params(o.params), mon, plant::HealthState{}, opt);
   if (!o.csv.empty()) plant::write_waveforms_csv(r, o.csv);
   const feature::WindowView w = feature::make_view(r.monitored, "offline");
@@ -116,7 +118,7 @@ int main(int argc, char** argv) {
   service::ShutdownSignals signals;
   service::CommonOptions common;
   ema_sim::EmaSimConfig c;
-  std::string scenario_file, params_file, inverter = "averaged", fault_model = "inter-turn";
+  std::string scenario_file, params_file, inverter = "averaged", fault_model = "inter-turn", plant_path = "reference";
   RunTestOptions rt_opt;
   CLI::App app{"phm-ema-sim: one simulated electro-mechanical actuator (bus mode), or one test offline (run-test)"};
   service::add_common_options(app, common);
@@ -126,6 +128,8 @@ int main(int argc, char** argv) {
   app.add_option("--params", params_file, "plant parameter file (default: the built-in aileron EMA)");
   app.add_option("--inverter", inverter, "averaged or switching");
   app.add_option("--fault-model", fault_model, "inter-turn or eq5");
+  app.add_option("--plant", plant_path, "plant path: reference (SUNDIALS, Box-Muller noise) or fast (exponential RK, ziggurat)")
+      ->check(CLI::IsMember({"reference", "fast"}));
   app.add_option("--partner-timeout", c.partner_timeout_s, "seconds without the partner before a test aborts")
       ->check(CLI::PositiveNumber);
   app.add_option("--state-dir", c.state_dir, "directory of the embedded state store");
@@ -135,6 +139,7 @@ int main(int argc, char** argv) {
   offline->add_option("--seed", rt_opt.seed, "seed of the §4.1 variations");
   offline->add_option("--inverter", rt_opt.inverter, "averaged or switching");
   offline->add_option("--fault-model", rt_opt.fault_model, "inter-turn or eq5");
+  offline->add_option("--plant", rt_opt.plant, "plant path: reference or fast")->check(CLI::IsMember({"reference", "fast"}));
   offline->add_option("--ambient", rt_opt.ambient_c, "ambient temperature, °C (default: drawn from the seed)");
   offline->add_option("--params", rt_opt.params, "plant parameter file");
   offline->add_option("--csv", rt_opt.csv, "write the sampled waveforms to this CSV file");
@@ -181,6 +186,7 @@ int main(int argc, char** argv) {
     c.params = load_plant_params(params_file);
     c.inverter = parse_inverter(inverter);
     c.fault_model = parse_fault_model(fault_model);
+    c.plant_path = plant::parse_plant_path(plant_path);
     service::ServiceRuntime rt("phm-ema-sim", common, signals);
     ema_sim::EmaSimNode node(rt, std::move(c));
     rt.ready();

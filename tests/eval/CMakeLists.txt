@@ -16,6 +16,9 @@ if(TARGET phm-eval)
   add_test(NAME eval_end_to_end_test COMMAND eval_end_to_end_test --gtest_filter=-*Bus*)
   set_tests_properties(eval_end_to_end_test PROPERTIES LABELS eval TIMEOUT 180)
   # phm-eval --bus on the same two lives, to their end of life (domain 60). Needs the service executables.
-  add_test(NAME it_eval_bus COMMAND eval_end_to_end_test --gtest_filter=*Bus*)
+  add_test(NAME it_eval_bus COMMAND eval_end_to_end_test --gtest_filter=EvalBus.TheLiveProcesses*)
   set_tests_properties(it_eval_bus PROPERTIES LABELS "eval;integration" TIMEOUT 240 ENVIRONMENT "PHM_TEST_DOMAIN=60")
+  # The same on the fast plant path (--plant fast; domains 190-191).
+  add_test(NAME it_eval_bus_fast COMMAND eval_end_to_end_test --gtest_filter=EvalBus.TheFastPlant*)
+  set_tests_properties(it_eval_bus_fast PROPERTIES LABELS "eval;integration" TIMEOUT 240 ENVIRONMENT "PHM_TEST_DOMAIN=190")
 endif()

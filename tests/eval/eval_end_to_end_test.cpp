@@ -104,4 +104,20 @@ TEST(EvalBus, TheLiveProcessesPublishWhatTheInProcessRunComputes) {
   EXPECT_GT(s.at("configurations").at(0).at("predictions").get<std::size_t>(), 0u);
 }
 
+// The fast plant path (phm-eval --plant fast, phm-ema-sim --plant fast): the live processes, each
+// one co-simulation side on the fast path, still publish bit for bit what the in-process run computes.
+TEST(EvalBus, TheFastPlantOnTheBusIsTheInProcessFastPlant) {
+  const std::filesystem::path work(PHM_TEST_WORK_DIR);
+  const auto out = work / "e2e_bus_fast";
+  const char* dom = std::getenv("PHM_TEST_DOMAIN");
+  const int rc = run_eval(out, std::string("--jobs 2 --plant fast --bus --bus-domain ") + (dom ? dom : "190"));
+  const std::string log = read(out.string() + ".log");
+  ASSERT_EQ(rc, 0) << log;
+  const nlohmann::json s = nlohmann::json::parse(read(out / "summary.json"));
+  ASSERT_TRUE(s.contains("bus"));
+  EXPECT_NE(s.at("bus").get<std::string>().find("SAME"), std::string::npos) << s.at("bus");
+  EXPECT_EQ(s.at("bus").get<std::string>().find("NOT THE SAME"), std::string::npos) << s.at("bus");
+  EXPECT_GT(s.at("configurations").at(0).at("predictions").get<std::size_t>(), 0u);
+}
+
 }  // namespace

@@ -69,7 +69,8 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     services.push_back(
         std::make_unique<ChildProcess>("prognostics", cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir));
     for (const std::string& a : {a0, a1}) {
-      services.push_back(std::make_unique<ChildProcess>(a, cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string()}),
+      services.push_back(std::make_unique<ChildProcess>(a, cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string(),
+                                                                      "--plant", bus.plant}),
           dir));
     }
     std::ostringstream hours;

@@ -21,6 +21,7 @@ struct BusOptions {
   std::string dds_config;  // path of the Cyclone XML
   std::uint32_t domain = 60;
   double max_hours = 0.0;
+  std::string plant = "reference";  // phm-ema-sim --plant
   nlohmann::json feature_config;
   double life_timeout_s = 3600.0;
   // Tolerances of the comparison (relative, on confidences and RUL percentiles; absolute on W_f).

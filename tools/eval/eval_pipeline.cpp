@@ -318,6 +318,7 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
       opt.seed = t->seed;
       opt.ambient_temp_c = t->ambient_c;
       opt.execution = plant::ExecutionMode::kCoSimulation;
+      plant::apply_plant_path(o.plant_path, opt);
       plant::PairTestResult r;
       try {
         r = plant::run_pair_test(o.params, health[mon].health, health[1 - mon].health, opt);

@@ -100,6 +100,7 @@ struct PipelineOptions {
   ema_sim::DegradationLaw law = ema_sim::default_law();
   double eol_fault_ratio = 0.6;  // phm-sequencer --eol-fault-ratio default (§6.1)
   double max_hours = 0.0;        // phm-sequencer --hours (0: until end of life)
+  plant::PlantPath plant_path = plant::PlantPath::kReference;  // phm-ema-sim --plant
 };
 
 struct TestRecord {

@@ -40,6 +40,7 @@ struct Options {
   std::string multi_fault;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   double hours = 0.0;
+  std::string plant = "reference";
   bool progress = false;
   int feature_study = 0;
   std::uint64_t feature_study_seed = 5;
@@ -181,6 +182,7 @@ int run(const Options& o, const std::string& command_line) {
   eval::PipelineOptions po;
   po.feature = feature::FeatureNodeConfig::from_json(feature_file);
   po.max_hours = o.hours;
+  po.plant_path = plant::parse_plant_path(o.plant);
   nlohmann::json skipped = nlohmann::json::array();
   // The prognostics file's model first, then the other one (scored side by side).
   std::vector<std::string> models = o.models;
@@ -315,6 +317,7 @@ int run(const Options& o, const std::string& command_line) {
     bo.dds_config = PHM_DEFAULT_DDS_CONFIG;
     bo.domain = static_cast<std::uint32_t>(o.bus_domain);
     bo.max_hours = o.hours;
+    bo.plant = o.plant;
     bo.feature_config = feature_file;
     const eval::BusComparison cmp = eval::run_bus_and_compare(datasets, po, lives, bo, out / "bus");
     info.bus_note = cmp.text;
@@ -350,6 +353,8 @@ int main(int argc, char** argv) {
   app.add_option("--kind", o.kinds, "with a table of scenarios (index.tsv): only rows of this kind (single, multi)");
   app.add_option("--multi-fault", o.multi_fault, "§7: also run the 'multi' rows of this scenario table (index.tsv)");
   app.add_option("--jobs", o.jobs, "worker threads (results do not depend on it)")->check(CLI::PositiveNumber);
+  app.add_option("--plant", o.plant, "plant path: reference (SUNDIALS, Box-Muller noise) or fast (exponential RK, ziggurat)")
+      ->check(CLI::IsMember({"reference", "fast"}));
   app.add_option("--hours", o.hours, "stop every life after this many flight hours (0: at end of life)")->check(CLI::NonNegativeNumber);
   app.add_flag("--progress", o.progress, "progress bar on stderr even when it is not a terminal");
   app.add_option("--feature-study", o.feature_study, "§4.1 grid study with this many tests per W_f level (0: off)")
