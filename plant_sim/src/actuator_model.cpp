@@ -448,6 +448,20 @@ bool ActuatorModel::current_loop_saturated(const double* x) const noexcept {
   return false;
 }
 
+int ActuatorModel::nearest_linear_regime(const double* x) const noexcept {
+  const int exact = fast_linear_regime(x);
+  if (exact >= 0) return exact;
+  const double d = x[kDefl] - bl_center_;
+  const int contact = std::abs(d) < bl_half_ ? 0 : (d > 0 ? 1 : -1);
+  int forward = 0;
+  if (contact != 0) {
+    const double dd = x[kOmegaM] / gear_ratio_ - x[kOmegaS];
+    const double t_rs = bl_k_ * (contact > 0 ? d - bl_half_ : d + bl_half_) + bl_c_ * dd;
+    forward = t_rs * contact > 0.0 && (t_rs > 0.0) == (x[kOmegaS] > 0.0) ? 1 : 0;
+  }
+  return (contact + 1) + 3 * forward;
+}
+
 void ActuatorModel::project_algebraic_states(double* x) const noexcept {
   if (!qss_fault_) return;
   Electrical e;

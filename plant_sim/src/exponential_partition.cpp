@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include <unsupported/Eigen/MatrixFunctions>
@@ -11,23 +12,42 @@
 namespace phm::plant::detail {
 namespace {
 
-// acc += A v, A column-major with m rows and `cols` columns, each row summed in column order (the
-// same order for every m, so the fixed-size instances give the generic loop's bits).
+// acc (+)= A v for A column-major with M rows and `cols` columns. Every row sums in column order
+// (c = 0, 1, ..), so the result does not depend on M's instance nor on the vector width: two rows
+// per SSE2 operation (baseline x86-64; packed and scalar IEEE operations round alike, and no FMA).
+using v2d = double __attribute__((vector_size(16)));
 template <int M>
-void column_product(const double* a, const double* v, int cols, double* acc) noexcept {
-  double s[M] = {};
-  for (int c = 0; c < cols; ++c, a += M) {
-    const double vc = v[c];
-    for (int r = 0; r < M; ++r) s[r] += a[r] * vc;
+void column_product(const double* a, const double* v, int cols, bool add, double* acc) noexcept {
+  constexpr int kPairs = M / 2;
+  v2d s[kPairs > 0 ? kPairs : 1];
+  double tail = 0.0;
+  for (int p = 0; p < kPairs; ++p) {
+    if (add) {
+      std::memcpy(&s[p], acc + 2 * p, sizeof(v2d));
+    } else {
+      s[p] = v2d{0.0, 0.0};
+    }
   }
-  for (int r = 0; r < M; ++r) acc[r] = s[r];
+  if constexpr (M % 2 == 1) tail = add ? acc[M - 1] : 0.0;
+  for (int c = 0; c < cols; ++c, a += M) {
+    const v2d vc = {v[c], v[c]};
+    for (int p = 0; p < kPairs; ++p) {
+      v2d x;
+      std::memcpy(&x, a + 2 * p, sizeof(v2d));
+      s[p] += x * vc;
+    }
+    if constexpr (M % 2 == 1) tail += a[M - 1] * v[c];
+  }
+  for (int p = 0; p < kPairs; ++p) std::memcpy(acc + 2 * p, &s[p], sizeof(v2d));
+  if constexpr (M % 2 == 1) acc[M - 1] = tail;
 }
-void column_product(int m, const double* a, const double* v, int cols, double* acc) noexcept {
+void column_product(int m, const double* a, const double* v, int cols, bool add, double* acc) noexcept {
   switch (m) {
-    case 9: column_product<9>(a, v, cols, acc); return;  // the electrical block
-    case 3: column_product<3>(a, v, cols, acc); return;  // the mechanical block
+    case 9: column_product<9>(a, v, cols, add, acc); return;  // the electrical block
+    case 3: column_product<3>(a, v, cols, add, acc); return;  // the mechanical block
     default:
-      for (int r = 0; r < m; ++r) acc[r] = 0.0;
+      if (!add)
+        for (int r = 0; r < m; ++r) acc[r] = 0.0;
       for (int c = 0; c < cols; ++c, a += m)
         for (int r = 0; r < m; ++r) acc[r] += a[r] * v[c];
   }
@@ -69,8 +89,8 @@ void ExponentialPartition::activate(int slot, int key) {
 }
 
 const ExponentialPartition::Propagators& ExponentialPartition::propagators(Block& b, double h) {
-  for (const Propagators& c : b.cache)
-    if (c.h == h) return c;
+  for (std::size_t k = 0; k < b.cache_h.size(); ++k)
+    if (b.cache_h[k] == h) return b.cache[k];
   for (const Propagators& c : b.cache)
     if (std::abs(c.h - h) <= 1e-12 * std::abs(h)) return c;
   const Eigen::Index m = b.j.rows();
@@ -95,19 +115,7 @@ const ExponentialPartition::Propagators& ExponentialPartition::propagators(Block
       for (int k = 0; k < kMaxForcing; ++k)
         c.stacked[static_cast<std::size_t>(((k + 1) * m + q) * m + r)] = c.p[static_cast<std::size_t>(k)](r, q);
     }
-  const auto n_cols = static_cast<std::size_t>(m * (kMaxForcing + 1));
-  c.lo.assign(n_cols, 0);
-  c.hi.assign(n_cols, 0);
-  for (std::size_t q = 0; q < n_cols; ++q) {
-    int lo = static_cast<int>(m), hi = 0;
-    for (int r = 0; r < m; ++r)
-      if (c.stacked[q * static_cast<std::size_t>(m) + static_cast<std::size_t>(r)] != 0.0) {
-        lo = std::min(lo, r);
-        hi = r + 1;
-      }
-    c.lo[q] = lo < hi ? lo : 0;
-    c.hi[q] = lo < hi ? hi : 0;
-  }
+  b.cache_h.push_back(c.h);
   b.cache.push_back(std::move(c));
   return b.cache.back();
 }
@@ -217,18 +225,7 @@ int ExponentialPartition::evolve_terms(double h, const double* y_in, const doubl
       double acc[kMaxBlock] = {};
       if (add)
         for (int r = 0; r < m; ++r) acc[r] = out[b->idx[static_cast<std::size_t>(r)]];
-      // Column by column over each column's nonzero rows: every row sums in column order.
-      const double* a = pr.stacked.data() + static_cast<std::ptrdiff_t>(c0) * m;
-      for (int c = c0; c < c1; ++c, a += m) {
-        const double vc = v[c - c0];
-        const int lo = pr.lo[static_cast<std::size_t>(c)], hi = pr.hi[static_cast<std::size_t>(c)];
-        int r = lo;
-        for (; r + 1 < hi; r += 2) {  // two independent rows per iteration (SSE2 pairs)
-          acc[r] += a[r] * vc;
-          acc[r + 1] += a[r + 1] * vc;
-        }
-        if (r < hi) acc[r] += a[r] * vc;
-      }
+      column_product(m, pr.stacked.data() + static_cast<std::ptrdiff_t>(c0) * m, v, c1 - c0, add, acc);
       for (int r = 0; r < m; ++r) out[b->idx[static_cast<std::size_t>(r)]] = acc[r];
     }
     return 0;
@@ -259,7 +256,7 @@ void ExponentialPartition::subtract(const double* y, double* yd) const noexcept 
     const int m = static_cast<int>(b->idx.size());
     double x[kMaxBlock], acc[kMaxBlock];
     for (int c = 0; c < m; ++c) x[c] = y[b->idx[static_cast<std::size_t>(c)]];
-    column_product(m, b->j.data(), x, m, acc);  // Mat is column-major with leading dimension m
+    column_product(m, b->j.data(), x, m, false, acc);  // Mat is column-major with leading dimension m
     for (int r = 0; r < m; ++r) yd[b->idx[static_cast<std::size_t>(r)]] -= acc[r];
   }
 }

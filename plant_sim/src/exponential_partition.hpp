@@ -45,7 +45,7 @@ class ExponentialPartition final : public LinearFastPartition {
   //   out (+)= [y_in ? e^{hJ} y_in : 0] + sum_{m_from <= m < m_to} m! h^{m+1} phi_{m+1}(hJ) g[m]
   // on the block rows, and out (+)= [y_in] + sum_m h^{m+1} / (m+1) g[m] on the others; "+=" with
   // add. y_in requires m_from == 0. One product per block with the columns of
-  // [e^{hJ} P_0 P_1 P_2] it needs, skipping each column's structural zeros.
+  // [e^{hJ} P_0 P_1 P_2] it needs.
   int evolve_terms(double h, const double* y_in, const double* const* g, int m_from, int m_to, bool add,
                    double* out) noexcept;
   void apply(const double* y, double* jy) const noexcept override;
@@ -64,12 +64,12 @@ class ExponentialPartition final : public LinearFastPartition {
     Mat e;                                 // e^{hJ}
     std::array<Mat, kMaxForcing> p;        // m! h^{m+1} phi_{m+1}(hJ)
     std::vector<double> stacked;           // column-major m x (1 + kMaxForcing) m: [e p_0 p_1 p_2]
-    std::vector<int> lo, hi;               // per column of stacked: its nonzero rows are in [lo, hi)
   };
   struct Block {
     std::vector<int> idx;
     Mat j;
     std::vector<Propagators> cache;
+    std::vector<double> cache_h;  // cache[k].h, compact for the lookup
   };
   const Propagators& propagators(Block& b, double h);
 

@@ -390,8 +390,10 @@ bool PlantSystem::advance_exponential_rk(bool all) {
   ++local_macro_steps_;
   for (int i = 0; i < n_act_; ++i) {
     if (regime || key[static_cast<std::size_t>(i)] < 0) {
-      // (A regime that was left within the step: its J at the start state, as well.)
-      activate_regime(i, -1);
+      // The nearest regime's J where one was already defined from a state inside it (a corner,
+      // a regime left within the step); else (the start from rest) the J at the start state.
+      const int near = acts_[i]->nearest_linear_regime(y_.data() + kActuatorStates * i);
+      activate_regime(i, fast_->has(2 * i + 1, near) ? near : -1);
     } else {
       activate_regime(i, key[static_cast<std::size_t>(i)]);
     }

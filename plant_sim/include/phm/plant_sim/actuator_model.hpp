@@ -107,6 +107,10 @@ class ActuatorModel {
   int fast_linear_regime(const double* x) const noexcept;
   // The averaged current PI at its voltage-vector or duty limit (one of fast_linear_regime's -1).
   bool current_loop_saturated(const double* x) const noexcept;
+  // The regime key whose J is nearest where fast_linear_regime says -1 for a bounded nonlinearity
+  // (a backlash contact corner: the nearer side; a speed near zero or a reversing screw torque:
+  // the contact side with backward flow); fast_linear_regime(x) where that is >= 0.
+  int nearest_linear_regime(const double* x) const noexcept;
   // Per-state absolute tolerances for the integrators.
   ActuatorState absolute_tolerances() const;
 
