@@ -44,6 +44,7 @@ void column_product(const double* a, const double* v, int cols, bool add, double
 void column_product(int m, const double* a, const double* v, int cols, bool add, double* acc) noexcept {
   switch (m) {
     case 9: column_product<9>(a, v, cols, add, acc); return;  // the electrical block
+    case 8: column_product<8>(a, v, cols, add, acc); return;  // the same without a shorted-turn loop
     case 3: column_product<3>(a, v, cols, add, acc); return;  // the mechanical block
     default:
       if (!add)

@@ -324,8 +324,25 @@ void PlantSystem::activate_regime(int i, int key) {
     return g;
   };
   // The electrical block is linear with constant coefficients over a test (R at the winding
-  // temperature of its first regime; the drift stays in the slow partition): built once.
-  if (!fast_->has(2 * i, 0)) fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
+  // temperature of its first regime; the drift stays in the slow partition): built once. Without
+  // an integrated shorted-turn loop (healthy, or its quasi-steady reduction) the i_f row and column
+  // of J are zero: the block is then 8 x 8 and i_f a free row (its derivative is 0).
+  if (!fast_->has(2 * i, 0)) {
+    const Eigen::MatrixXd j = fast_jacobian(i, y_.data(), kElectricalBlock);
+    const auto f = static_cast<Eigen::Index>(std::find(kElectricalBlock.begin(), kElectricalBlock.end(), kIf) - kElectricalBlock.begin());
+    if (j.row(f).isZero(0.0) && j.col(f).isZero(0.0)) {
+      std::vector<int> idx;
+      std::vector<Eigen::Index> keep;
+      for (std::size_t q = 0; q < kElectricalBlock.size(); ++q)
+        if (kElectricalBlock[q] != kIf) {
+          idx.push_back(kElectricalBlock[q]);
+          keep.push_back(static_cast<Eigen::Index>(q));
+        }
+      fast_->define(2 * i, 0, offset(idx), j(keep, keep));
+    } else {
+      fast_->define(2 * i, 0, offset(kElectricalBlock), j);
+    }
+  }
   fast_->activate(2 * i, 0);
   if (key < 0 || !fast_->has(2 * i + 1, key))  // key -1: the J at y_ itself, redefined at every call
     fast_->define(2 * i + 1, key, offset(kMechanicalBlock), fast_jacobian(i, y_.data(), kMechanicalBlock));
