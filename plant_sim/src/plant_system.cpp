@@ -398,7 +398,9 @@ bool PlantSystem::advance_exponential_rk(bool all) {
       regime = false;
     }
   }
-  const int n_base = all ? solver_opts_.exp_rk_window_steps_per_macro_step : solver_opts_.exp_rk_steps_per_macro_step;
+  const int n_base = all ? solver_opts_.exp_rk_window_steps_per_macro_step
+                         : (t_k_ < solver_opts_.exp_rk_early_until_s ? solver_opts_.exp_rk_early_steps_per_macro_step
+                                                                   : solver_opts_.exp_rk_steps_per_macro_step);
   if (regime) {
     for (int i = 0; i < n_act_; ++i) activate_regime(i, key[static_cast<std::size_t>(i)]);
     if (exponential_rk_pass(all, n_base, true, key)) return true;

@@ -146,6 +146,28 @@ TEST(FastPath, WaveformsAndFeaturesMatchTheReferenceOnAGridOfFaultsSeedsAndDraws
   }
 }
 
+// The settings (steps per macro step, the early coarse phase) were chosen on seeds 1-65; on 30
+// further seeds and three fault ratios, which played no part in that choice, the noise-free phase
+// RMS of both actuators stays within 0.1 % of the reference.
+TEST(FastPath, PhaseRmsWithinATenthOfAPercentOnSeedsNotUsedToChooseTheSettings) {
+  for (std::uint64_t seed = 100; seed < 130; ++seed) {
+    for (double wf : {0.0, 0.3, 0.6}) {
+      TestOptions o = options(seed, FaultModel::kInterTurn, false);
+      o.record_true_waveforms = false;
+      const PairTestResult ref = run_pair_test(default_params(), faulted(wf), HealthState{}, o);
+      apply_plant_path(PlantPath::kFast, o);
+      o.noise = NormalMethod::kBoxMuller;
+      const PairTestResult fast = run_pair_test(default_params(), faulted(wf), HealthState{}, o);
+      for (std::size_t j = 0; j < 3; ++j) {
+        EXPECT_NEAR(fast.monitored_truth.phase_current_rms_a[j] / ref.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3)
+            << "seed " << seed << " W_f " << wf << " phase " << j;
+        EXPECT_NEAR(fast.opposing_truth.phase_current_rms_a[j] / ref.opposing_truth.phase_current_rms_a[j], 1.0, 1e-3)
+            << "seed " << seed << " W_f " << wf << " phase " << j;
+      }
+    }
+  }
+}
+
 // The simulators run each actuator as one co-simulation side: there too the fast path follows the
 // reference (and each side's waveforms).
 TEST(FastPath, CoSimulationMatchesTheReferenceCoSimulation) {

@@ -89,11 +89,17 @@ struct SolverOptions {
   double erk_fixed_from_s = 0.05;
   // kExponentialRk: order (1-4), fixed steps per macro step outside and inside the acquisition
   // window (outputs between step ends come from the continuous extension). The defaults are the
-  // cheapest setting found that keeps the phase RMS within 0.1 % of the reference on the
-  // fast_path_test grid (1 step before the window put seed 22's RMS 0.19 % off).
+  // cheapest setting found that keeps the phase RMS within 0.1 % of the reference on seeds 1-65
+  // (1 step before the window put seed 22's RMS 0.19 % off, 2 in the window seed 13's 2.1 %);
+  // fast_path_test.cpp checks them on 30 further seeds.
   int exp_rk_order = 4;
   int exp_rk_steps_per_macro_step = 4;
-  int exp_rk_window_steps_per_macro_step = 2;
+  int exp_rk_window_steps_per_macro_step = 3;
+  // kExponentialRk: before this time (s), exp_rk_early_steps_per_macro_step steps instead: the
+  // closed loop forgets the early integration errors by the window (0.45 s was too late for one
+  // feature of the grid, fast_path_test.cpp).
+  double exp_rk_early_until_s = 0.3;
+  int exp_rk_early_steps_per_macro_step = 1;
   // kExponentialRk, local mode (a macro step outside one linear regime): at least this many steps.
   // 0: such a macro step is integrated by the reference ERK instead.
   int exp_rk_local_steps_per_macro_step = 8;
