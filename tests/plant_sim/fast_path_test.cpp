@@ -13,6 +13,7 @@
 // phase, the design target, determinism, co-simulation against monolithic.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
@@ -74,10 +75,14 @@ void expect_waveforms_match(const PairTestResult& fast_r, const PairTestResult& 
   ASSERT_FALSE(ref.i_a.empty()) << what;
   const std::vector<double>* f[3] = {&fast.i_a, &fast.i_b, &fast.i_c};
   const std::vector<double>* r[3] = {&ref.i_a, &ref.i_b, &ref.i_c};
+  double worst = 0;
   for (std::size_t j = 0; j < 3; ++j) {
     EXPECT_NEAR(fast.phase_current_rms_a[j] / ref.phase_current_rms_a[j], 1.0, 1e-3) << what << " phase " << j;
-    EXPECT_LT(rms_diff(*f[j], *r[j]) / rms(*r[j]), 0.02) << what << " phase " << j << " pointwise";
+    const double pointwise = rms_diff(*f[j], *r[j]) / rms(*r[j]);
+    EXPECT_LT(pointwise, 0.02) << what << " phase " << j << " pointwise";
+    worst = std::max(worst, pointwise);
   }
+  std::printf("%s: pointwise %.4f %%\n", what.c_str(), 100 * worst);  // the figures of docs/plant-model.md
   if (fault_loop) {
     EXPECT_NEAR(fast.fault_current_rms_a / ref.fault_current_rms_a, 1.0, 1e-3) << what << " i_f";
   }

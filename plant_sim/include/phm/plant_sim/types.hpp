@@ -61,8 +61,9 @@ struct HealthState {
 //   functions), integrated by a fixed-step explicit exponential Runge-Kutta method of our own
 //   (exponential_rk.hpp: ETD2RK, ETD3RK or Krogstad's ETDRK4, SolverOptions::exp_rk_order) with no
 //   SUNDIALS call per step; acquisition points inside a step by its continuous extension. A macro
-//   step outside the linear regime (as kExponentialMri) is redone by the reference ERK. Same
-//   quasi-steady reduction as kAuto.
+//   step outside one linear regime runs in a local mode (the nearest regime's J, or the state's
+//   own, and shorter steps); only a saturated current PI hands a macro step to the reference ERK.
+//   Same quasi-steady reduction as kAuto.
 enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri, kArkImex, kExponentialRk };
 
 struct SolverOptions {
