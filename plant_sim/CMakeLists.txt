@@ -30,10 +30,3 @@ set_target_properties(phm_plant_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Location of the documented parameter file, for tools and tests.
 set(PHM_PLANT_PARAMS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/params CACHE INTERNAL "plant_sim parameter files")
 
-# W_f study tool (docs/plant-model.md): sweeps the fault ratio for both fault models.
-add_executable(phm_plant_sweep tools/plant_sweep.cpp)
-target_link_libraries(phm_plant_sweep PRIVATE phm_plant_sim)
-# Features from the feature service's pure core when that area is built (no DDS in it); otherwise
-# the tool computes f1..f3 and fv itself.
-target_link_libraries(phm_plant_sweep PRIVATE $<TARGET_NAME_IF_EXISTS:phm_feature_core>)
-target_compile_definitions(phm_plant_sweep PRIVATE $<$<TARGET_EXISTS:phm_feature_core>:PHM_HAVE_FEATURE_CORE=1>)

@@ -25,9 +25,7 @@
 #include <vector>
 
 #include "phm/plant_sim/plant_sim.hpp"
-#ifdef PHM_HAVE_FEATURE_CORE
 #include "phm/feature/features.hpp"
-#endif
 
 namespace {
 
@@ -37,46 +35,12 @@ struct Features {
   double f1 = 0, f2 = 0, f3 = 0, fv = 0;
 };
 
-#ifdef PHM_HAVE_FEATURE_CORE
 constexpr const char* kFeatureSource = "phm_feature_core (compute_features, default FeatureOptions)";
 Features features(const AcquisitionWindow& w) {
   const phm::feature::WindowView v = phm::feature::make_view(w, "monitored");
   const phm::feature::Features r = phm::feature::compute_features(v, phm::feature::FeatureOptions{});
   return Features{r.f1, r.f2, r.f3, std::isnan(r.fv) ? 0.0 : r.fv};
 }
-#else
-double rms(const std::vector<float>& v) {
-  double s = 0;
-  for (float x : v) s += static_cast<double>(x) * x;
-  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
-}
-double rms_diff(const std::vector<float>& a, const std::vector<float>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d = static_cast<double>(a[i]) - b[i];
-    s += d * d;
-  }
-  return a.empty() ? 0.0 : std::sqrt(s / static_cast<double>(a.size()));
-}
-
-constexpr const char* kFeatureSource = "local (Eq. 14-16, Eq. 28 with V_off = 1 V, population std)";
-Features features(const AcquisitionWindow& w) {
-  Features f;
-  const double r[3] = {rms(w.i_a), rms(w.i_b), rms(w.i_c)};
-  f.f1 = (r[0] + r[1] + r[2]) / 3.0;
-  const double d[3] = {std::abs(r[0] - r[1]), std::abs(r[0] - r[2]), std::abs(r[1] - r[2])};
-  f.f2 = (d[0] + d[1] + d[2]) / 3.0;
-  f.f3 = *std::max_element(d, d + 3) - *std::min_element(d, d + 3);
-  if (!w.v_a.empty()) {
-    const double voff = 1.0;
-    const double q[3] = {rms_diff(w.i_a, w.ihat_a) / (rms(w.v_a) + voff), rms_diff(w.i_b, w.ihat_b) / (rms(w.v_b) + voff),
-                         rms_diff(w.i_c, w.ihat_c) / (rms(w.v_c) + voff)};
-    const double m = (q[0] + q[1] + q[2]) / 3.0;
-    f.fv = std::sqrt(((q[0] - m) * (q[0] - m) + (q[1] - m) * (q[1] - m) + (q[2] - m) * (q[2] - m)) / 3.0);
-  }
-  return f;
-}
-#endif
 
 // --validate: the figures quoted in docs/plant-model.md for seeds first..first+n-1.
 int validate(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf, FaultModel fm) {
