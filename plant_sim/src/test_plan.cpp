@@ -96,17 +96,23 @@ PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& m
 }
 
 void apply_plant_path(PlantPath path, TestOptions& options) {
-  const bool fast = path == PlantPath::kFast;
-  options.solver.averaged = fast ? AveragedIntegrator::kExponentialRk : AveragedIntegrator::kAuto;
-  options.noise = fast ? NormalMethod::kZiggurat : NormalMethod::kBoxMuller;
+  options.solver.averaged = path == PlantPath::kReference ? AveragedIntegrator::kAuto : AveragedIntegrator::kExponentialRk;
+  options.noise = path == PlantPath::kFast ? NormalMethod::kZiggurat : NormalMethod::kBoxMuller;
 }
 
 PlantPath parse_plant_path(const std::string& name) {
   if (name == "reference") return PlantPath::kReference;
   if (name == "fast") return PlantPath::kFast;
-  throw std::invalid_argument("plant path must be 'reference' or 'fast', not '" + name + "'");
+  if (name == "fast-reference-noise") return PlantPath::kFastReferenceNoise;
+  throw std::invalid_argument("plant path must be 'reference', 'fast' or 'fast-reference-noise', not '" + name + "'");
 }
 
-const char* plant_path_name(PlantPath path) { return path == PlantPath::kFast ? "fast" : "reference"; }
+const char* plant_path_name(PlantPath path) {
+  switch (path) {
+    case PlantPath::kFast: return "fast";
+    case PlantPath::kFastReferenceNoise: return "fast-reference-noise";
+    default: return "reference";
+  }
+}
 
 }  // namespace phm::plant

@@ -128,8 +128,9 @@ int main(int argc, char** argv) {
   app.add_option("--params", params_file, "plant parameter file (default: the built-in aileron EMA)");
   app.add_option("--inverter", inverter, "averaged or switching");
   app.add_option("--fault-model", fault_model, "inter-turn or eq5");
-  app.add_option("--plant", plant_path, "plant path: reference (SUNDIALS, Box-Muller noise) or fast (exponential RK, ziggurat)")
-      ->check(CLI::IsMember({"reference", "fast"}));
+  app.add_option("--plant", plant_path, "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
+                 "fast-reference-noise (exponential RK, Box-Muller)")
+      ->check(CLI::IsMember({"reference", "fast", "fast-reference-noise"}));
   app.add_option("--partner-timeout", c.partner_timeout_s, "seconds without the partner before a test aborts")
       ->check(CLI::PositiveNumber);
   app.add_option("--state-dir", c.state_dir, "directory of the embedded state store");
@@ -139,7 +140,8 @@ int main(int argc, char** argv) {
   offline->add_option("--seed", rt_opt.seed, "seed of the §4.1 variations");
   offline->add_option("--inverter", rt_opt.inverter, "averaged or switching");
   offline->add_option("--fault-model", rt_opt.fault_model, "inter-turn or eq5");
-  offline->add_option("--plant", rt_opt.plant, "plant path: reference or fast")->check(CLI::IsMember({"reference", "fast"}));
+  offline->add_option("--plant", rt_opt.plant, "plant path: reference, fast or fast-reference-noise")
+      ->check(CLI::IsMember({"reference", "fast", "fast-reference-noise"}));
   offline->add_option("--ambient", rt_opt.ambient_c, "ambient temperature, °C (default: drawn from the seed)");
   offline->add_option("--params", rt_opt.params, "plant parameter file");
   offline->add_option("--csv", rt_opt.csv, "write the sampled waveforms to this CSV file");

@@ -266,6 +266,18 @@ TEST(FastPath, LocalModeCoversWhatIsOutsideALinearRegime) {
 TEST(FastPath, PlantPathNamesParse) {
   EXPECT_EQ(parse_plant_path("fast"), PlantPath::kFast);
   EXPECT_EQ(parse_plant_path("reference"), PlantPath::kReference);
+  EXPECT_EQ(parse_plant_path("fast-reference-noise"), PlantPath::kFastReferenceNoise);
+  for (PlantPath p : {PlantPath::kReference, PlantPath::kFast, PlantPath::kFastReferenceNoise})
+    EXPECT_EQ(parse_plant_path(plant_path_name(p)), p);
+  TestOptions o;
+  apply_plant_path(PlantPath::kFastReferenceNoise, o);
+  EXPECT_EQ(o.solver.averaged, AveragedIntegrator::kExponentialRk);
+  EXPECT_EQ(o.noise, NormalMethod::kBoxMuller);
+  apply_plant_path(PlantPath::kFast, o);
+  EXPECT_EQ(o.noise, NormalMethod::kZiggurat);
+  apply_plant_path(PlantPath::kReference, o);
+  EXPECT_EQ(o.solver.averaged, AveragedIntegrator::kAuto);
+  EXPECT_EQ(o.noise, NormalMethod::kBoxMuller);
   EXPECT_THROW(parse_plant_path("quick"), std::invalid_argument);
 }
 

@@ -353,8 +353,9 @@ int main(int argc, char** argv) {
   app.add_option("--kind", o.kinds, "with a table of scenarios (index.tsv): only rows of this kind (single, multi)");
   app.add_option("--multi-fault", o.multi_fault, "§7: also run the 'multi' rows of this scenario table (index.tsv)");
   app.add_option("--jobs", o.jobs, "worker threads (results do not depend on it)")->check(CLI::PositiveNumber);
-  app.add_option("--plant", o.plant, "plant path: reference (SUNDIALS, Box-Muller noise) or fast (exponential RK, ziggurat)")
-      ->check(CLI::IsMember({"reference", "fast"}));
+  app.add_option("--plant", o.plant, "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
+                 "fast-reference-noise (exponential RK, Box-Muller)")
+      ->check(CLI::IsMember({"reference", "fast", "fast-reference-noise"}));
   app.add_option("--hours", o.hours, "stop every life after this many flight hours (0: at end of life)")->check(CLI::NonNegativeNumber);
   app.add_flag("--progress", o.progress, "progress bar on stderr even when it is not a terminal");
   app.add_option("--feature-study", o.feature_study, "§4.1 grid study with this many tests per W_f level (0: off)")

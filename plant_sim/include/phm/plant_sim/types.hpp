@@ -125,10 +125,13 @@ struct TestOptions {
 //  kReference: the SUNDIALS integrators (kAuto) and Box-Muller noise: what every fast path is
 //              tested against;
 //  kFast:      kExponentialRk at its defaults and the ziggurat noise (same physics, same noise
-//              distribution, other noise samples).
-enum class PlantPath { kReference, kFast };
+//              distribution, other noise samples);
+//  kFastReferenceNoise: kExponentialRk with the reference's Box-Muller noise, i.e. the reference's
+//              noise samples: a fleet evaluation on it is comparable life by life with one on the
+//              reference (docs/plant-model.md "Fast path", fleet level).
+enum class PlantPath { kReference, kFast, kFastReferenceNoise };
 void apply_plant_path(PlantPath path, TestOptions& options);
-// "reference" or "fast"; throws std::invalid_argument naming the accepted values.
+// "reference", "fast" or "fast-reference-noise"; throws std::invalid_argument naming the accepted values.
 PlantPath parse_plant_path(const std::string& name);
 const char* plant_path_name(PlantPath path);
 
