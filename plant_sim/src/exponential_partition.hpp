@@ -10,8 +10,9 @@
 // phi_0 = exp, phi_{k+1}(z) = (phi_k(z) - 1/k!) / z. Rows outside every block integrate the
 // polynomial: y += sum_m g_m h^{m+1} / (m+1). The matrices e^{hJ}, phi_1..phi_3 come from one
 // exponential of the augmented matrix [[hJ, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]]
-// (Eigen's scaling-and-squaring Pade, unsupported/MatrixFunctions), cached per (block, h): MRIStep
-// uses a fixed slow step, so each block needs one or two values of h per test.
+// (Eigen's scaling-and-squaring Pade, unsupported/MatrixFunctions), cached per (block, h): a few
+// values of h per test (MRIStep's fixed slow step; the fast path's steps, half steps and the
+// offsets of its acquisition points).
 // Internal to plant_sim.
 #pragma once
 

@@ -2,7 +2,8 @@
 // part held in an ExponentialPartition (exact propagation by phi functions of h J), N = f - J y
 // the rest, evaluated by the caller's function (Hochbruck and Ostermann, "Exponential
 // integrators", Acta Numerica 19, 2010, section 2.3). Every stage and the final combination are
-// one ExponentialPartition::evolve with a polynomial forcing p(s) = sum_m g_m s^m:
+// a propagation with a polynomial forcing p(s) = sum_m g_m s^m (ExponentialPartition::evolve_terms,
+// which also lets stages of equal length share the term e^{h'J} y0 + h' phi_1 N0):
 //
 //   evolve(y0, h', g) = e^{h'J} y0 + sum_m m! h'^{m+1} phi_{m+1}(h'J) g_m.
 //
@@ -17,8 +18,8 @@
 //   a = evolve(y0, h/2, [N0]);  b = evolve(y0, h/2, [N0, 4 (Na - N0) / h]);
 //   c = evolve(y0, h, [N0, 2 (Nb - N0) / h]);
 //   y1 = evolve(y0, h, [N0, (-3 N0 + 2 Na + 2 Nb - Nc) / h, 2 (N0 - Na - Nb + Nc) / h^2])
-// (classical orders for non-stiff N; with J exact the stiff modes are propagated without a step
-// limit). Dense output inside a step: the final forcing polynomial evolved from y0 to t + theta h
+// (classical orders for N smooth along the solution; with stiff feedback into N they reduce,
+// Hochbruck and Ostermann 2005; with J exact the stiff modes are propagated without a step limit). Dense output inside a step: the final forcing polynomial evolved from y0 to t + theta h
 // (the exact solution of y' = J y + p, p the step's polynomial model of N): order 2 for the
 // order-2 method, at least 2 for the higher ones.
 // Internal to plant_sim.
