@@ -10,7 +10,7 @@ BIN="$1"; shift
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 RATE="max"; SCENARIO="$ROOT/deploy/scenarios/demo.scn"; DOMAIN=0; HOURS=0; STATE=""; SECURE=0; WATCH=1
-DASHBOARD=1; DASH_PORT=8080; HOLD=auto; SURFACES=1
+DASHBOARD=1; DASH_PORT=8080; HOLD=auto; SURFACES=1; PLANT=reference
 usage() {
   cat <<USAGE
 ./phm demo [options]
@@ -26,6 +26,8 @@ usage() {
                     the first surface's end of life)
   --dashboard-port N  the fleet dashboard's port on 127.0.0.1 (default: 8080, or any free one if taken)
   --no-dashboard    no fleet dashboard
+  --plant P         the simulators' plant path: reference (default), fast or fast-reference-noise
+                    (docs/plant-model.md "Fast path")
   --hold | --no-hold  after the end of life keep the dashboard's page up until Ctrl-C (default: hold
                     when the output is a terminal)
   -h, --help        this text
@@ -43,6 +45,7 @@ while [ $# -gt 0 ]; do
     --surfaces) SURFACES="$2"; shift 2 ;;
     --dashboard-port) DASH_PORT="$2"; shift 2 ;;
     --no-dashboard) DASHBOARD=0; shift ;;
+    --plant) PLANT="$2"; shift 2 ;;
     --hold) HOLD=1; shift ;;
     --no-hold) HOLD=0; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -90,8 +93,8 @@ echo "phm demo: logs and state in $RUN"
 start feature "$BIN/phm-feature" --state-dir "$STATE"
 start anomaly "$BIN/phm-anomaly" --state-dir "$STATE" --config "$ROOT/deploy/config/anomaly.json"
 start prognostics "$BIN/phm-prognostics" --state-dir "$STATE" --config "$ROOT/deploy/config/prognostics.json"
-start ema_l1 "$BIN/phm-ema-sim" --actuator ema_l1 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE"
-start ema_l2 "$BIN/phm-ema-sim" --actuator ema_l2 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE"
+start ema_l1 "$BIN/phm-ema-sim" --actuator ema_l1 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE" --plant "$PLANT"
+start ema_l2 "$BIN/phm-ema-sim" --actuator ema_l2 --surface aileron_l --scenario "$SCENARIO" --state-dir "$STATE" --plant "$PLANT"
 if [ "$DASHBOARD" -eq 1 ]; then
   # 8080 taken (another demo, another server): any free port, printed below.
   if (exec 3<>"/dev/tcp/127.0.0.1/$DASH_PORT") 2>/dev/null; then
@@ -129,8 +132,8 @@ for ((k = 2; k <= SURFACES; k++)); do
     echo "fault_phase = none"
   } >"$scn"
   mkdir -p "$STATE/surface_$k"
-  start "$a" "$BIN/phm-ema-sim" --actuator "$a" --surface "$surf" --scenario "$scn" --state-dir "$STATE/surface_$k"
-  start "$b" "$BIN/phm-ema-sim" --actuator "$b" --surface "$surf" --scenario "$scn" --state-dir "$STATE/surface_$k"
+  start "$a" "$BIN/phm-ema-sim" --actuator "$a" --surface "$surf" --scenario "$scn" --state-dir "$STATE/surface_$k" --plant "$PLANT"
+  start "$b" "$BIN/phm-ema-sim" --actuator "$b" --surface "$surf" --scenario "$scn" --state-dir "$STATE/surface_$k" --plant "$PLANT"
   start "sequencer_s$k" "$BIN/phm-sequencer" --surface "$surf" --actuators "$a" "$b" --seed "$((2017 + 101 * k))" \
     --rate "$RATE" --hours "$HOURS" --state-dir "$STATE/surface_$k" --instance "$surf"
 done
