@@ -89,10 +89,10 @@ struct SolverOptions {
   int erk_fixed_steps_per_macro_step = 0;
   double erk_fixed_from_s = 0.05;
   // kExponentialRk: order (1-4), fixed steps per macro step outside and inside the acquisition
-  // window (outputs between step ends come from the continuous extension). The defaults are the
-  // cheapest setting found that keeps the phase RMS within 0.1 % of the reference on seeds 1-65
-  // (1 step before the window put seed 22's RMS 0.19 % off, 2 in the window seed 13's 2.1 %);
-  // fast_path_test.cpp checks them on 30 further seeds.
+  // window (outputs between step ends come from the continuous extension). The defaults keep the
+  // phase RMS within 0.1 % of the reference on seeds 1-65, where fewer steps failed (1 before the
+  // window put seed 22's RMS 0.19 % off, 2 in the window seed 13's 2.1 %; 3 before the window
+  // passed, 4 is for a margin); fast_path_test.cpp checks them on 30 further seeds.
   int exp_rk_order = 4;
   int exp_rk_steps_per_macro_step = 4;
   int exp_rk_window_steps_per_macro_step = 3;
