@@ -409,14 +409,7 @@ int ActuatorModel::fast_linear_regime(const double* x) const noexcept {
   // leave a stiff term in the slow partition, so those states are outside the regime too.
   if (spec_.inverter != InverterLevel::kAveraged) return -1;
   if (!(std::abs(x[kOmegaM]) > 20.0 * eps_gb_) || !(std::abs(x[kOmegaS]) > 20.0 * eps_rs_)) return -1;
-  const double th = electrical_angle(x);
-  Vec3 sn, cs;
-  three_phase(std::sin(th), std::cos(th), sn, cs);
-  double vdu, vqu, vd, vq, ed, eq;
-  (void)pole_duty_averaged(x, sn, cs, vdu, vqu, vd, vq, ed, eq);
-  if (!(vdu * vdu + vqu * vqu < 0.999 * v_max_ * v_max_)) return -1;
-  for (int j = 0; j < 3; ++j)
-    if (!(std::abs(vd * cs[j] - vq * sn[j]) < 0.999 * 0.5 * vdc_)) return -1;
+  if (current_loop_saturated(x)) return -1;
   const double d = x[kDefl] - bl_center_;
   int contact = 0;
   if (d > bl_half_ + 2.0 * bl_eps_)

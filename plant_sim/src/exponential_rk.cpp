@@ -30,7 +30,6 @@ int ExponentialRk::terms(double h, bool from_y0, int m_from, int m_to, bool add,
 int ExponentialRk::step(double t, double h, double* y) noexcept {
   const std::size_t n = static_cast<std::size_t>(n_);
   std::copy(y, y + n_, y0_.begin());
-  t0_ = t;
   h_ = h;
   int rc = eval(t, y, n0_);
   if (rc != 0) return rc;

@@ -57,7 +57,7 @@ class ExponentialRk {
   Residual residual_;
   void* user_;
   ExponentialPartition* lin_;
-  double t0_ = 0.0, h_ = 0.0;
+  double h_ = 0.0;  // the last step's length (dense output)
   int nforcing_ = 0;
   std::vector<double> y0_, n0_, na_, nb_, nc_, stage_, base_;
   std::vector<double> g_[ExponentialPartition::kMaxForcing];

@@ -384,8 +384,9 @@ bool PlantSystem::advance_exponential_rk(bool all) {
   // start (cached per regime), valid while every actuator stays in that regime.
   // Local mode, for a macro step that starts outside a linear regime (a backlash contact corner, a
   // speed within 20 sign-regularisation widths of zero, a reversing screw torque) or leaves its
-  // regime: the mechanical J of each such actuator at the macro step's start state (not cached),
-  // held over the macro step, and steps of at most h / exp_rk_local_steps_per_macro_step, so
+  // regime: for each such actuator the mechanical J of its nearest regime if that one was defined
+  // from a state inside it, else the J at the macro step's start state (not cached), held over the
+  // macro step, and steps of at most h / exp_rk_local_steps_per_macro_step, so
   // that what that J does not capture stays inside the explicit method's stability region.
   // With the current PI saturated the reference ERK integrates the macro step (returns false).
   std::array<int, 2> key{};

@@ -89,11 +89,12 @@ TEST(EvalEndToEnd, TwoShortLivesGiveTheDocumentedOutputsIndependentOfJobs) {
   EXPECT_NE(run_eval(work / "e2e_replay_bus", "--bus --replay " + a.string()), 0);
 }
 
-TEST(EvalBus, TheLiveProcessesPublishWhatTheInProcessRunComputes) {
+// phm-eval --bus on the two lives: the live processes' statuses and estimates are the in-process run's.
+void expect_bus_same(const std::string& name, const std::string& extra, const char* default_domain) {
   const std::filesystem::path work(PHM_TEST_WORK_DIR);
-  const auto out = work / "e2e_bus";
+  const auto out = work / name;
   const char* dom = std::getenv("PHM_TEST_DOMAIN");
-  const int rc = run_eval(out, std::string("--jobs 2 --bus --bus-domain ") + (dom ? dom : "60"));
+  const int rc = run_eval(out, extra + " --jobs 2 --bus --bus-domain " + (dom ? dom : default_domain));
   const std::string log = read(out.string() + ".log");
   ASSERT_EQ(rc, 0) << log;
   const nlohmann::json s = nlohmann::json::parse(read(out / "summary.json"));
@@ -104,20 +105,10 @@ TEST(EvalBus, TheLiveProcessesPublishWhatTheInProcessRunComputes) {
   EXPECT_GT(s.at("configurations").at(0).at("predictions").get<std::size_t>(), 0u);
 }
 
+TEST(EvalBus, TheLiveProcessesPublishWhatTheInProcessRunComputes) { expect_bus_same("e2e_bus", "", "60"); }
+
 // The fast plant path (phm-eval --plant fast, phm-ema-sim --plant fast): the live processes, each
 // one co-simulation side on the fast path, still publish bit for bit what the in-process run computes.
-TEST(EvalBus, TheFastPlantOnTheBusIsTheInProcessFastPlant) {
-  const std::filesystem::path work(PHM_TEST_WORK_DIR);
-  const auto out = work / "e2e_bus_fast";
-  const char* dom = std::getenv("PHM_TEST_DOMAIN");
-  const int rc = run_eval(out, std::string("--jobs 2 --plant fast --bus --bus-domain ") + (dom ? dom : "190"));
-  const std::string log = read(out.string() + ".log");
-  ASSERT_EQ(rc, 0) << log;
-  const nlohmann::json s = nlohmann::json::parse(read(out / "summary.json"));
-  ASSERT_TRUE(s.contains("bus"));
-  EXPECT_NE(s.at("bus").get<std::string>().find("SAME"), std::string::npos) << s.at("bus");
-  EXPECT_EQ(s.at("bus").get<std::string>().find("NOT THE SAME"), std::string::npos) << s.at("bus");
-  EXPECT_GT(s.at("configurations").at(0).at("predictions").get<std::size_t>(), 0u);
-}
+TEST(EvalBus, TheFastPlantOnTheBusIsTheInProcessFastPlant) { expect_bus_same("e2e_bus_fast", "--plant fast", "190"); }
 
 }  // namespace
