@@ -2,7 +2,7 @@
 // life by the service's frequency refinement (Newton, estimate_fundamental) and by the previous one
 // (Brent, estimate_fundamental_brent): the largest absolute and relative difference of every feature,
 // how many windows each refinement decided, the Newton passes, and the CPU time per window of both.
-// Figures in docs/performance.md ("Pipeline").
+// Figures in docs/history/performance-pipeline.md ("Frequency refinement by Newton's method").
 //
 //   phm-fit-compare --record FILE [--life 200] [--repeat 5]
 #include "recorded_life.hpp"

@@ -211,11 +211,12 @@ int main(int argc, char** argv) {
     }
     dds::Participant p(o.common.domain, service::service_dds_config(o.common));
     // One DDS writer per writing thread: threads sharing one writer take its lock in turn (two threads
-    // on one writer gave no gain, docs/performance.md); with a writer each they can write in parallel.
+    // on one writer gave no gain, docs/history/performance-pipeline.md); with a writer each they can write
+    // in parallel.
     // Each keeps --replay-depth windows per actuator for late joiners (1: the bench writes only once
     // every service matched). With phm-ema-sim's 32, one bench writer for 20 actuators holds 640 windows
     // (115 MB) and each write takes fresh memory from the OS: half the bench's CPU per window
-    // (docs/performance.md, "Pipeline", eighth pass).
+    // (docs/history/performance-pipeline.md, "Eighth pass").
     std::vector<std::unique_ptr<dds::Publisher<phm_PhaseCurrentWindow>>> writers;
     for (std::size_t w = 0; w < o.writers; ++w) writers.push_back(std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p, dds::qos::stream_writer(o.replay_depth)));
     auto all_writers_matched = [&] {

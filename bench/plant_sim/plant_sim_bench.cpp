@@ -5,8 +5,8 @@
 // Counters per test: steps, rhs (RHS evaluations; IMEX: explicit + implicit part), lu (dense LU
 // factorisations), restarts (switching level: smooth pieces between PWM edges). The BM_Floor*
 // rows time the pieces every integrator needs (one pair RHS, one 2 kHz controller sample, one
-// carrier-valley current loop, the acquisition of one test) for the floor analysis in
-// docs/performance.md.
+// carrier-valley current loop, the acquisition of one test): docs/performance.md "Plant model", and
+// the floor analysis in docs/history/performance-plant.md ("Cost floor").
 #include <benchmark/benchmark.h>
 
 #include <string>
