@@ -2,6 +2,7 @@
 # embedded state store, shared by every executable.
 add_library(phm_common STATIC
   src/child_process.cpp
+  src/parameters.cpp
   src/service.cpp
   src/state_store.cpp
   src/json_io.cpp)

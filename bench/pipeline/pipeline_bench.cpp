@@ -152,7 +152,9 @@ int main(int argc, char** argv) {
   // services keep their own default, 16 MiB, docs/reliability.md).
   o.common.max_unacked_kib = 0;
   CLI::App app{"phm-pipeline-bench: recorded windows through phm-feature, phm-anomaly and phm-prognostics"};
-  service::add_common_options(app, o.common);
+  service::Parameters params("phm-pipeline-bench");
+  service::add_common_options(app, params, o.common);
+  params.add_to(app);
   app.add_option("--bin", o.bin, "directory of the phm executables")->required();
   app.add_option("--record", o.record, "file of the recorded life (made when missing or of another length)")->required();
   app.add_option("--stage", o.stage, "'feature' (phm-feature alone) or 'chain' (all three)");
@@ -174,6 +176,7 @@ int main(int argc, char** argv) {
   app.add_option("--latency-csv", o.latency_csv, "write each window's publication time and stage latencies (CSV)");
   PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-pipeline-bench", [&] {
+    service::load_config(params, o.common);
     service::setup_logging("phm-pipeline-bench", o.common.log_level);
     std::vector<Recorded> life;
     if (auto l = load(o.record, o.life)) {

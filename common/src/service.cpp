@@ -22,21 +22,24 @@
 
 namespace phm::service {
 
-void add_common_options(CLI::App& app, CommonOptions& options) {
-  app.add_option("--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--config", options.config_file, "JSON configuration file");
-  app.add_option("--dds-config", options.dds_config,
-                 "Cyclone DDS XML configuration (default: CYCLONEDDS_URI)");
-  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, critical, off");
-  app.add_option("--instance", options.instance, "instance name on the bus (default: host name)");
-  app.add_option("--heartbeat", options.heartbeat_period_s, "ServiceStatus period, s")
-      ->check(CLI::Range(0.05, 60.0));
-  app.add_option("--max-held-back", options.max_held_back_s,
-                 "seconds an output may stay held back by a reader before the service exits 75 to be restarted (0: never)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--max-unacked-kib", options.max_unacked_kib,
-                 "KiB of unacknowledged samples a writer may hold before a write waits (0: Cyclone's adaptive default)")
-      ->check(CLI::Range(0u, 4194304u));
+void add_common_options(CLI::App& app, Parameters& p, CommonOptions& options) {
+  app.add_option("--config", options.config_file, "JSON configuration file (its keys: --config-keys)");
+  p.add("domain", options.domain, "DDS domain id").range(0u, 232u);
+  p.add("dds_config", options.dds_config, "Cyclone DDS XML configuration: a file, a file:// URI or XML text (\"\": CYCLONEDDS_URI)");
+  p.add("log_level", options.log_level, "log level").choices({"trace", "debug", "info", "warn", "error", "critical", "off"});
+  p.add("instance", options.instance, "instance name on the bus (\"\": the service's default, the host name)")
+      .check([](const std::string& s) -> std::optional<std::string> {
+        if (s.size() >= 64) return "must be at most 63 characters";
+        return std::nullopt;
+      }, "at most 63 characters");
+  p.add("heartbeat_s", options.heartbeat_period_s, "period of the ServiceStatus heartbeat, s").range(0.05, 60.0).flag("--heartbeat");
+  p.add("max_held_back_s", options.max_held_back_s,
+        "seconds an output may stay held back by a reader before the service exits 75 to be restarted (0: never)")
+      .range(0.0, 1e9)
+      .flag("--max-held-back");
+  p.add("max_unacked_kib", options.max_unacked_kib,
+        "KiB of unacknowledged samples a writer may hold before a write waits (0: Cyclone's adaptive default)")
+      .range(0u, 4194304u);
 }
 
 std::string service_dds_config(const CommonOptions& options) {
@@ -67,7 +70,7 @@ void exit_held_back(const char* topic, double held_s, double limit_s) {
   _exit(kExitHeldBack);
 }
 
-nlohmann::json load_config(CommonOptions& options) {
+void load_config(Parameters& p, CommonOptions& options) {
   nlohmann::json config = nlohmann::json::object();
   if (!options.config_file.empty()) {
     std::ifstream in(options.config_file);
@@ -79,22 +82,29 @@ nlohmann::json load_config(CommonOptions& options) {
     }
     if (!config.is_object()) throw ConfigError("configuration file '" + options.config_file + "' is not a JSON object");
   }
-  if (options.dds_config.empty()) options.dds_config = config_value<std::string>(config, "dds_config", "");
+  p.apply(config, options.config_file);
   if (!options.dds_config.empty() && options.dds_config.find('<') == std::string::npos &&
       options.dds_config.rfind("file://", 0) != 0) {
     if (!std::ifstream(options.dds_config)) throw ConfigError("cannot open DDS configuration '" + options.dds_config + "'");
     options.dds_config = "file://" + options.dds_config;
   }
-  return config;
 }
+
+namespace {
+// The process's default logger: stderr, with the service's name (replacing one of that name).
+std::shared_ptr<spdlog::logger> install_stderr_logger(const std::string& service) {
+  spdlog::drop(service);
+  auto logger = spdlog::stderr_color_mt(service);
+  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %n[%P] %^%l%$: %v");
+  spdlog::set_default_logger(logger);
+  return logger;
+}
+}  // namespace
 
 void setup_logging(const std::string& service, const std::string& level) {
   const spdlog::level::level_enum lvl = spdlog::level::from_str(level);
   if (lvl == spdlog::level::off && level != "off") throw ConfigError("unknown log level '" + level + "'");
-  auto logger = spdlog::stderr_color_mt(service);
-  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %n[%P] %^%l%$: %v");
-  logger->set_level(lvl);
-  spdlog::set_default_logger(logger);
+  install_stderr_logger(service)->set_level(lvl);
 }
 
 // --- ShutdownSignals ---------------------------------------------------------------------------
@@ -349,6 +359,9 @@ void quarantine_state_row(ServiceRuntime& rt, state::StateStore& store, std::str
 }
 
 int guarded_main(const std::string& service, const std::function<int()>& body) {
+  // What goes wrong before setup_logging (a configuration error) is logged on stderr too, not on spdlog's
+  // default stdout logger.
+  if (spdlog::default_logger()->name() != service) install_stderr_logger(service);
   try {
     return body();
   } catch (const ConfigError& e) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace phm::anomaly {
 
@@ -27,24 +28,24 @@ std::string serialize(const std::string& detector, uint64_t last_test_id, double
 }
 }  // namespace
 
-AnomalyNodeConfig AnomalyNodeConfig::from_json(const nlohmann::json& c) {
-  AnomalyNodeConfig out;
-  out.feature = service::config_value<std::string>(c, "feature", out.feature);
-  out.state_dir = service::config_value<std::string>(c, "state_dir", "");
-  out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
-  out.max_queued_samples = service::config_value<int32_t>(c, "max_queued_samples", out.max_queued_samples);
-  if (out.max_queued_samples < 0) throw service::ConfigError("max_queued_samples must be 0 (unlimited) or positive");
-  out.max_uncommitted = service::config_value<std::size_t>(c, "max_uncommitted", out.max_uncommitted);
-  if (out.max_uncommitted < 1 || out.max_uncommitted > 1000) throw service::ConfigError("max_uncommitted must be 1 to 1000");
-  if (c.contains("detector")) {
-    Result<DetectorConfig> d = detector_config_from_json(c.at("detector"));
-    if (!d) throw service::ConfigError("detector: " + d.error);
-    out.detector = *d.value;
-  }
-  if (auto err = validate(out.detector)) throw service::ConfigError("detector: " + err->message);
-  phm_FeatureSample probe{};
-  if (!idl::feature_field(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
-  return out;
+void AnomalyNodeConfig::declare(service::Parameters& p) {
+  p.add("feature", feature, "the feature the detector runs on").check(idl::check_feature_name, "a feature name");
+  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
+  p.add("allowed_actuators", allowed_actuators, "actuator ids accepted ([]: any printable id)");
+  p.add("max_queued_samples", max_queued_samples, "features received and not yet taken, at most (0: unlimited)")
+      .range(0, std::numeric_limits<int32_t>::max());
+  p.add("max_uncommitted", max_uncommitted, "processed test ids not yet committed to the store, at most").range(1, 1000);
+  p.add_object("detector", [this](const nlohmann::json& j) -> std::string {
+    Result<DetectorConfig> d = detector_config_from_json(j);
+    if (!d) return d.error;
+    detector = *d.value;
+    return "";
+  }, "the detector and its settings (section \"The detector's keys\")", service::keys_of(to_json(DetectorConfig{})));
+  p.alias("--detector", "detector.kind", "'data' (§5.2) or 'pf' (§5.3)");
+}
+
+void AnomalyNodeConfig::finish(const service::Parameters&, service::CommonOptions&) {
+  if (auto err = validate(detector)) throw service::ConfigError("detector: " + err->message);
 }
 
 AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig config)

@@ -36,11 +36,15 @@ struct AnomalyNodeConfig {
   // Processed test ids handed to the state writer and not yet committed, at most (then the loop
   // waits): well below the feature topic's replay depth (1024 per actuator, topics.hpp).
   std::size_t max_uncommitted = 256;
-  static AnomalyNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
+
+  // Its keys (docs/services/anomaly.md, "Configuration"), and the rules between them (service::node_main).
+  void declare(service::Parameters& p);
+  void finish(const service::Parameters& p, service::CommonOptions& common);
 };
 
 class AnomalyNode {
  public:
+  using Config = AnomalyNodeConfig;
   AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig config);
   void on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info);
 

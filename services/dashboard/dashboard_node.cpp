@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -48,45 +49,33 @@ void json_error(httplib::Response& res, int status, const std::string& message) 
 
 }  // namespace
 
-DashboardOptions dashboard_options(const nlohmann::json& c) {
-  using service::config_value;
-  DashboardOptions o;
-  o.http_address = config_value(c, "http_address", o.http_address);
-  o.http_port = config_value(c, "http_port", o.http_port);
-  o.chart_js = config_value(c, "chart_js", o.chart_js);
-  o.model.history_size = config_value(c, "history_size", o.model.history_size);
-  o.model.max_actuators = config_value(c, "max_actuators", o.model.max_actuators);
-  o.model.max_services = config_value(c, "max_services", o.model.max_services);
-  o.model.near_eol_h = config_value(c, "near_eol_h", o.model.near_eol_h);
-  o.model.service_stale_s = config_value(c, "service_stale_s", o.model.service_stale_s);
-  o.sse.max_clients = config_value(c, "max_sse_clients", o.sse.max_clients);
-  o.sse.queue_depth = config_value(c, "sse_queue_depth", o.sse.queue_depth);
-  o.sse_keepalive_s = config_value(c, "sse_keepalive_s", o.sse_keepalive_s);
-  o.replay_depth = config_value(c, "replay_depth", o.replay_depth);
-  o.http_threads = config_value(c, "http_threads", o.http_threads);
-  o.max_body_bytes = config_value(c, "max_body_bytes", o.max_body_bytes);
-  static const std::set<std::string> known = {"http_address", "http_port", "chart_js", "history_size", "max_actuators",
-                                              "max_services", "near_eol_h", "service_stale_s", "max_sse_clients",
-                                              "sse_queue_depth", "sse_keepalive_s", "replay_depth", "http_threads",
-                                              "max_body_bytes", "dds_config"};
-  for (const auto& [k, v] : c.items()) {
-    if (!known.count(k)) throw ConfigError("unknown configuration key '" + k + "'");
-  }
-  if (o.http_port < 0 || o.http_port > 65535) throw ConfigError("http_port must be in [0, 65535]");
-  if (o.http_address.empty()) throw ConfigError("http_address must not be empty");
-  if (o.model.history_size < 1 || o.model.history_size > 100000) throw ConfigError("history_size must be in [1, 100000]");
-  if (o.model.max_actuators < 1) throw ConfigError("max_actuators must be at least 1");
-  if (o.model.max_services < 1) throw ConfigError("max_services must be at least 1");
-  if (!std::isfinite(o.model.near_eol_h) || o.model.near_eol_h < 0) throw ConfigError("near_eol_h must be >= 0");
-  if (!(o.model.service_stale_s > 0)) throw ConfigError("service_stale_s must be > 0");
-  if (o.sse.max_clients < 1 || o.sse.max_clients > 1000) throw ConfigError("max_sse_clients must be in [1, 1000]");
-  if (o.sse.queue_depth < 1) throw ConfigError("sse_queue_depth must be at least 1");
-  if (!(o.sse_keepalive_s >= 0.05 && o.sse_keepalive_s <= 300)) throw ConfigError("sse_keepalive_s must be in [0.05, 300]");
-  if (o.replay_depth < 1 || o.replay_depth > 100000) throw ConfigError("replay_depth must be in [1, 100000]");
-  if (o.http_threads < 1 || o.http_threads > 256) throw ConfigError("http_threads must be in [1, 256]");
-  if (o.max_body_bytes > (1u << 24)) throw ConfigError("max_body_bytes must be at most 16 MiB");
-  return o;
+void DashboardOptions::declare(service::Parameters& p) {
+  p.add("http_address", http_address, "address to listen on").check([](const std::string& a) -> std::optional<std::string> {
+    if (a.empty()) return "must not be empty";
+    return std::nullopt;
+  }, "not empty");
+  p.add("http_port", http_port, "port to listen on (0: any free one)").range(0, 65535);
+  p.add("port_file", port_file, "write the port listened on to this file once listening (\"\": none)");
+  p.add("chart_js", chart_js, "Chart.js file served to the pages (Debian's libjs-chart.js)");
+  p.add("history_size", model.history_size, "points kept per actuator and series").range(1, 100000);
+  p.add("max_actuators", model.max_actuators, "actuators kept; beyond, rejected").range(1, std::numeric_limits<std::size_t>::max());
+  p.add("max_services", model.max_services, "service instances kept; the oldest gone one is evicted first")
+      .range(1, std::numeric_limits<std::size_t>::max());
+  p.add("near_eol_h", model.near_eol_h, "near end of life once a valid RUL's 5 % percentile is below this, h").range(0.0, 1e9);
+  p.add("service_stale_s", model.service_stale_s, "a service without a heartbeat for this long is not up, s")
+      .check([](const double& v) -> std::optional<std::string> {
+        if (!(v > 0.0)) return "must be > 0";
+        return std::nullopt;
+      }, "> 0");
+  p.add("max_sse_clients", sse.max_clients, "live-update (SSE) clients at most").range(1, 1000);
+  p.add("sse_queue_depth", sse.queue_depth, "events queued per live-update client").range(1, std::numeric_limits<std::size_t>::max());
+  p.add("sse_keepalive_s", sse_keepalive_s, "keep-alive period of a live-update stream, s").range(0.05, 300.0);
+  p.add("replay_depth", replay_depth, "samples per actuator the readers keep (the transient-local replay)").range(1, 100000);
+  p.add("http_threads", http_threads, "threads for plain requests, besides one per live connection").range(1, 256);
+  p.add("max_body_bytes", max_body_bytes, "largest request body, bytes").range(0, std::size_t{1} << 24);
 }
+
+void DashboardOptions::finish(const service::Parameters&, service::CommonOptions&) {}
 
 struct DashboardNode::Impl {
   Impl(service::ServiceRuntime& rt, DashboardOptions o)

@@ -26,13 +26,15 @@ struct DashboardOptions {
   int replay_depth = 1024;       // samples per actuator the readers keep (the transient-local replay)
   std::size_t http_threads = 8;  // threads for plain requests, besides one per live connection
   std::size_t max_body_bytes = 16384;
-};
 
-// Reads and validates the configuration keys (docs/services/dashboard.md); throws ConfigError.
-DashboardOptions dashboard_options(const nlohmann::json& config);
+  // Its keys (docs/services/dashboard.md, "Configuration"), and the rules between them (service::node_main).
+  void declare(service::Parameters& p);
+  void finish(const service::Parameters& p, service::CommonOptions& common);
+};
 
 class DashboardNode {
  public:
+  using Config = DashboardOptions;
   DashboardNode(service::ServiceRuntime& rt, DashboardOptions options);
   ~DashboardNode();
   DashboardNode(const DashboardNode&) = delete;

@@ -64,6 +64,63 @@ struct EmaSimNode::Lockstep {
   bool has_prev = false;
 };
 
+plant::InverterLevel parse_inverter(const std::string& s) {
+  if (s == "averaged") return plant::InverterLevel::kAveraged;
+  if (s == "switching") return plant::InverterLevel::kSwitching;
+  throw service::ConfigError("inverter must be 'averaged' or 'switching', not '" + s + "'");
+}
+plant::FaultModel parse_fault_model(const std::string& s) {
+  if (s == "inter-turn") return plant::FaultModel::kInterTurn;
+  if (s == "eq5") return plant::FaultModel::kPaperEq5;
+  throw service::ConfigError("fault_model must be 'inter-turn' or 'eq5', not '" + s + "'");
+}
+plant::PlantParams load_plant_params(const std::string& path) {
+  if (path.empty()) return plant::default_params();
+  try {
+    return plant::load_params(path);
+  } catch (const std::exception& e) {
+    throw service::ConfigError(e.what());
+  }
+}
+
+void EmaSimConfig::declare(service::Parameters& p) {
+  p.add("actuator", actuator_id, "actuator id (also the default instance name); required");
+  p.add("surface", surface_id, "surface the actuator moves; required");
+  p.add("scenario", scenario_file_, "degradation scenario file (\"\": a healthy actuator)");
+  p.add("params", params_file_, "plant parameter file (\"\": the built-in aileron EMA)");
+  p.add("inverter", inverter_, "inverter model").choices({"averaged", "switching"});
+  p.add("fault_model", fault_model_, "inter-turn fault model: the inter-turn loop, or the paper's Eq. 5")
+      .choices({"inter-turn", "eq5"});
+  p.add("plant", plant_, "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
+        "fast-reference-noise (exponential RK, Box-Muller)")
+      .choices({"reference", "fast", "fast-reference-noise"});
+  p.add("partner_timeout_s", partner_timeout_s, "seconds without the partner before a test aborts")
+      .range(1e-3, 1e6)
+      .flag("--partner-timeout");
+  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
+}
+
+void EmaSimConfig::finish(const service::Parameters&, service::CommonOptions& common) {
+  if (actuator_id.empty() || surface_id.empty()) throw service::ConfigError("actuator and surface are required (--actuator, --surface)");
+  if (common.instance.empty()) common.instance = actuator_id;
+  scenario.id = actuator_id;
+  if (!scenario_file_.empty()) {
+    try {
+      const Scenario s = load_scenario(scenario_file_);
+      const ActuatorScenario* mine = s.find(actuator_id);
+      if (mine == nullptr) throw service::ConfigError(scenario_file_ + ": no [actuator " + actuator_id + "] section");
+      if (s.surface != surface_id) throw service::ConfigError(scenario_file_ + ": surface is '" + s.surface + "', not '" + surface_id + "'");
+      scenario = *mine;
+    } catch (const ScenarioError& e) {
+      throw service::ConfigError(e.what());
+    }
+  }
+  params = load_plant_params(params_file_);
+  inverter = parse_inverter(inverter_);
+  fault_model = parse_fault_model(fault_model_);
+  plant_path = plant::parse_plant_path(plant_);
+}
+
 EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
     : rt_(runtime),
       config_(std::move(config)),

@@ -40,10 +40,26 @@ struct EmaSimConfig {
   DegradationLaw law = default_law();
   double partner_timeout_s = 3.0;
   std::string state_dir;
+
+  // Its keys (docs/services/ema-sim.md, "Configuration"), and the rules between them (service::node_main):
+  // finish() reads the scenario and parameter files the keys name.
+  void declare(service::Parameters& p);
+  void finish(const service::Parameters& p, service::CommonOptions& common);
+
+ private:
+  // The keys read into these; finish() turns them into the members above.
+  std::string scenario_file_, params_file_, inverter_ = "averaged", fault_model_ = "inter-turn", plant_ = "reference";
 };
+
+// The words of the keys and of run-test's options; ConfigError on another.
+plant::InverterLevel parse_inverter(const std::string& s);
+plant::FaultModel parse_fault_model(const std::string& s);
+// The plant parameter file (empty: the built-in aileron EMA); ConfigError when it cannot be read.
+plant::PlantParams load_plant_params(const std::string& path);
 
 class EmaSimNode {
  public:
+  using Config = EmaSimConfig;
   EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config);
   ~EmaSimNode();
   EmaSimNode(const EmaSimNode&) = delete;

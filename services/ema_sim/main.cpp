@@ -30,37 +30,18 @@ struct RunTestOptions {
   std::string params;
 };
 
-plant::InverterLevel parse_inverter(const std::string& s) {
-  if (s == "averaged") return plant::InverterLevel::kAveraged;
-  if (s == "switching") return plant::InverterLevel::kSwitching;
-  throw service::ConfigError("--inverter must be 'averaged' or 'switching', not '" + s + "'");
-}
-plant::FaultModel parse_fault_model(const std::string& s) {
-  if (s == "inter-turn") return plant::FaultModel::kInterTurn;
-  if (s == "eq5") return plant::FaultModel::kPaperEq5;
-  throw service::ConfigError("--fault-model must be 'inter-turn' or 'eq5', not '" + s + "'");
-}
-plant::PlantParams load_plant_params(const std::string& path) {
-  if (path.empty()) return plant::default_params();
-  try {
-    return plant::load_params(path);
-  } catch (const std::exception& e) {
-    throw service::ConfigError(e.what());
-  }
-}
-
 int run_test(const RunTestOptions& o) {
   if (o.phase != "a" && o.phase != "b" && o.phase != "c") throw service::ConfigError("--phase must be a, b or c");
   plant::HealthState mon;
   mon.fault_ratio[static_cast<std::size_t>(o.phase[0] - 'a')] = o.fault_ratio;
   plant::TestOptions opt;
   opt.seed = o.seed;
-  opt.inverter = parse_inverter(o.inverter);
-  opt.fault_model = parse_fault_model(o.fault_model);
+  opt.inverter = ema_sim::parse_inverter(o.inverter);
+  opt.fault_model = ema_sim::parse_fault_model(o.fault_model);
   opt.ambient_temp_c = o.ambient_c;
   opt.execution = o.cosim ? plant::ExecutionMode::kCoSimulation : plant::ExecutionMode::kMonolithic;
   plant::apply_plant_path(plant::parse_plant_path(o.plant), opt);
-  const plant::PairTestResult r = plant::run_pair_test(load_plant_params(o.params), mon, plant::HealthState{}, opt);
+  const plant::PairTestResult r = plant::run_pair_test(ema_sim::load_plant_params(o.params), mon, plant::HealthState{}, opt);
   if (!o.csv.empty()) plant::write_waveforms_csv(r, o.csv);
   const feature::WindowView w = feature::make_view(r.monitored, "offline");
   const feature::Features f = feature::compute_features(w, feature::FeatureOptions{});
@@ -84,7 +65,7 @@ int run_test(const RunTestOptions& o) {
 
 // The life of each degrading actuator of each scenario (life.hpp), one JSON object per line.
 int print_lives(const std::vector<std::string>& files, double eol, const std::string& params_file) {
-  const plant::PlantParams params = load_plant_params(params_file);
+  const plant::PlantParams params = ema_sim::load_plant_params(params_file);
   const ema_sim::DegradationLaw law = ema_sim::default_law();
   for (const std::string& file : files) {
     ema_sim::Scenario s;
@@ -118,22 +99,12 @@ int main(int argc, char** argv) {
   service::ShutdownSignals signals;
   service::CommonOptions common;
   ema_sim::EmaSimConfig c;
-  std::string scenario_file, params_file, inverter = "averaged", fault_model = "inter-turn", plant_path = "reference";
+  service::Parameters params("phm-ema-sim");
   RunTestOptions rt_opt;
   CLI::App app{"phm-ema-sim: one simulated electro-mechanical actuator (bus mode), or one test offline (run-test)"};
-  service::add_common_options(app, common);
-  app.add_option("--actuator", c.actuator_id, "actuator id (also the instance name)");
-  app.add_option("--surface", c.surface_id, "surface the actuator moves");
-  app.add_option("--scenario", scenario_file, "degradation scenario file");
-  app.add_option("--params", params_file, "plant parameter file (default: the built-in aileron EMA)");
-  app.add_option("--inverter", inverter, "averaged or switching");
-  app.add_option("--fault-model", fault_model, "inter-turn or eq5");
-  app.add_option("--plant", plant_path, "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
-                 "fast-reference-noise (exponential RK, Box-Muller)")
-      ->check(CLI::IsMember({"reference", "fast", "fast-reference-noise"}));
-  app.add_option("--partner-timeout", c.partner_timeout_s, "seconds without the partner before a test aborts")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--state-dir", c.state_dir, "directory of the embedded state store");
+  service::add_common_options(app, params, common);
+  c.declare(params);
+  params.add_to(app);
   auto* offline = app.add_subcommand("run-test", "run one pre-flight test offline (no DDS) and print its features");
   offline->add_option("--fault-ratio", rt_opt.fault_ratio, "W_f of the monitored actuator")->check(CLI::Range(0.0, 0.95));
   offline->add_option("--phase", rt_opt.phase, "faulted phase: a, b or c");
@@ -168,30 +139,5 @@ int main(int argc, char** argv) {
       return run_test(rt_opt);
     });
   }
-  return service::guarded_main("phm-ema-sim", [&] {
-    service::load_config(common);
-    service::setup_logging("phm-ema-sim", common.log_level);
-    if (c.actuator_id.empty() || c.surface_id.empty()) throw service::ConfigError("--actuator and --surface are required");
-    if (common.instance.empty()) common.instance = c.actuator_id;
-    c.scenario.id = c.actuator_id;
-    if (!scenario_file.empty()) {
-      try {
-        const ema_sim::Scenario s = ema_sim::load_scenario(scenario_file);
-        const ema_sim::ActuatorScenario* mine = s.find(c.actuator_id);
-        if (mine == nullptr) throw service::ConfigError(scenario_file + ": no [actuator " + c.actuator_id + "] section");
-        if (s.surface != c.surface_id) throw service::ConfigError(scenario_file + ": surface is '" + s.surface + "', not '" + c.surface_id + "'");
-        c.scenario = *mine;
-      } catch (const ema_sim::ScenarioError& e) {
-        throw service::ConfigError(e.what());
-      }
-    }
-    c.params = load_plant_params(params_file);
-    c.inverter = parse_inverter(inverter);
-    c.fault_model = parse_fault_model(fault_model);
-    c.plant_path = plant::parse_plant_path(plant_path);
-    service::ServiceRuntime rt("phm-ema-sim", common, signals);
-    ema_sim::EmaSimNode node(rt, std::move(c));
-    rt.ready();
-    return rt.run();
-  });
+  return service::run_node<ema_sim::EmaSimNode>("phm-ema-sim", signals, params, common, c);
 }

@@ -4,6 +4,7 @@
 #include "phm/common/idl_util.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cstring>
 #include <map>
 #include <thread>
@@ -70,27 +71,29 @@ dds::Qos window_reader_qos(int32_t max_queued) {
 }
 }  // namespace
 
-FeatureNodeConfig FeatureNodeConfig::from_json(const nlohmann::json& c) {
-  using service::config_value;
-  FeatureNodeConfig out;
-  out.limits.min_samples = config_value<std::size_t>(c, "min_samples", out.limits.min_samples);
-  out.limits.max_samples = config_value<std::size_t>(c, "max_samples", out.limits.max_samples);
-  out.limits.allowed_actuators = config_value<std::vector<std::string>>(c, "allowed_actuators", {});
-  out.limits.max_tracked_actuators = config_value<std::size_t>(c, "max_tracked_actuators", out.limits.max_tracked_actuators);
-  out.options.v_off_v = config_value<double>(c, "v_off_v", out.options.v_off_v);
-  out.options.min_cycles = config_value<double>(c, "min_cycles", out.options.min_cycles);
-  out.state_dir = config_value<std::string>(c, "state_dir", "");
-  out.max_queued_windows = config_value<int32_t>(c, "max_queued_windows", out.max_queued_windows);
-  if (out.max_queued_windows < 0) throw service::ConfigError("max_queued_windows must be 0 (unlimited) or positive");
-  out.workers = config_value<std::size_t>(c, "workers", out.workers);
-  out.batch = config_value<std::size_t>(c, "batch", out.batch);
-  if (out.workers > 64) throw service::ConfigError("workers must be at most 64");
-  if (out.batch < 1 || out.batch > 1024) throw service::ConfigError("batch must be 1 to 1024");
-  if (out.limits.min_samples < 2 || out.limits.min_samples > out.limits.max_samples) {
-    throw service::ConfigError("min_samples must be at least 2 and at most max_samples");
-  }
-  if (!(out.options.v_off_v > 0.0)) throw service::ConfigError("v_off_v must be positive");
-  return out;
+void FeatureNodeConfig::declare(service::Parameters& p) {
+  p.add("min_samples", limits.min_samples, "samples per phase a window needs at least").check(
+      [this](const std::size_t& n) -> std::optional<std::string> {
+        if (n < 2 || n > limits.max_samples) return "must be at least 2 and at most max_samples";
+        return std::nullopt;
+      }, "2 … max_samples");
+  p.add("max_samples", limits.max_samples, "samples per phase a window may have at most");
+  p.add("allowed_actuators", limits.allowed_actuators, "actuator ids accepted ([]: any printable id)");
+  p.add("max_tracked_actuators", limits.max_tracked_actuators, "actuators whose test ids are tracked, at most");
+  p.add("v_off_v", options.v_off_v, "V_off of Eq. 28, V").check([](const double& v) -> std::optional<std::string> {
+    if (!(v > 0.0)) return "must be positive";
+    return std::nullopt;
+  }, "> 0");
+  p.add("min_cycles", options.min_cycles, "electrical cycles a window needs for the sequence features");
+  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
+  p.add("max_queued_windows", max_queued_windows, "windows received and not yet taken, at most (0: unlimited)")
+      .range(0, std::numeric_limits<int32_t>::max());
+  p.add("workers", workers, "threads computing features, the loop's included (0: one per CPU, at most 8)").range(0, 64);
+  p.add("batch", batch, "windows taken per loop wake-up").range(1, 1024);
+}
+
+void FeatureNodeConfig::finish(const service::Parameters&, service::CommonOptions& common) {
+  common.write_batch = true;  // the features of a batch of windows leave in one send (FeatureNode::on_windows)
 }
 
 FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig config)

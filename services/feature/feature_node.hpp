@@ -42,7 +42,9 @@ struct FeatureNodeConfig {
   std::size_t workers = 0;  // threads computing features, the loop's included; 0: one per CPU (at most 8)
   std::size_t batch = 32;   // windows taken per loop wake-up
 
-  static FeatureNodeConfig from_json(const nlohmann::json& config);  // throws ConfigError
+  // Its keys (docs/services/feature.md, "Configuration"), and the rules between them (service::node_main).
+  void declare(service::Parameters& p);
+  void finish(const service::Parameters& p, service::CommonOptions& common);
 };
 
 // A window taken from the bus: its view (into Cyclone's received data or a deserialised sample), its
@@ -55,6 +57,7 @@ struct ReceivedWindow {
 
 class FeatureNode {
  public:
+  using Config = FeatureNodeConfig;
   FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig config);
 
   // Handles one batch of windows from the bus; public for tests of the node's accounting.

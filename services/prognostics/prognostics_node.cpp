@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace phm::prognostics {
 
@@ -36,59 +37,58 @@ std::optional<double> default_threshold(const std::string& feature) {
 
 }  // namespace
 
-PrognosticsNodeConfig PrognosticsNodeConfig::from_json(const nlohmann::json& c) {
-  PrognosticsNodeConfig out;
-  out.feature = service::config_value<std::string>(c, "feature", out.feature);
-  out.history_size = service::config_value<std::size_t>(c, "history_size", out.history_size);
-  out.history_threads = service::config_value<unsigned>(c, "history_threads", out.history_threads);
-  if (out.history_threads < 1 || out.history_threads > 2) throw service::ConfigError("history_threads must be 1 or 2");
-  out.history_table = service::config_value<bool>(c, "history_table", out.history_table);
-  out.state_dir = service::config_value<std::string>(c, "state_dir", "");
-  out.allowed_actuators = service::config_value<std::vector<std::string>>(c, "allowed_actuators", {});
-  out.max_queued_samples = service::config_value<int32_t>(c, "max_queued_samples", out.max_queued_samples);
-  if (out.max_queued_samples < 0) throw service::ConfigError("max_queued_samples must be 0 (unlimited) or positive");
-  out.max_uncommitted = service::config_value<std::size_t>(c, "max_uncommitted", out.max_uncommitted);
-  if (out.max_uncommitted < 1 || out.max_uncommitted > 1000) throw service::ConfigError("max_uncommitted must be 1 to 1000");
-  if (c.contains("prognoser")) {
-    ConfigParseResult p = parse_prognoser_config(c.at("prognoser"));
-    if (!p.config) throw service::ConfigError("prognoser: " + p.error);
-    out.prognoser = *p.config;
+void PrognosticsNodeConfig::declare(service::Parameters& p) {
+  p.add("feature", feature, "the feature the prognosis runs on").check(idl::check_feature_name, "a feature name");
+  p.add("model", model_key_, "the degradation model: Eq. 24 in flight hours, or Eq. 7 in thermal exposure")
+      .choices({"paper", "exposure"});
+  p.add("threshold", threshold_, "failure threshold on the feature").default_text("per feature");
+  p.add("history_size", history_size, "features before detection a start runs over (0: every feature)");
+  p.add("history_threads", history_threads, "threads of a start's pass over the history").range(1u, 2u);
+  p.add("history_table", history_table, "the two-thread start's variates made at start-up");
+  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
+  p.add("allowed_actuators", allowed_actuators, "actuator ids accepted ([]: any printable id)");
+  p.add("max_queued_samples", max_queued_samples, "samples each reader holds received and not yet taken (0: unlimited)")
+      .range(0, std::numeric_limits<int32_t>::max());
+  p.add("max_uncommitted", max_uncommitted, "processed test ids not yet committed to the store, at most").range(1, 1000);
+  p.add_object("prognoser", [this](const nlohmann::json& j) -> std::string {
+    ConfigParseResult r = parse_prognoser_config(j);
+    if (!r.config) return r.error;
+    prognoser = *r.config;
+    hazard_zone_given_ = j.contains("hazard_lower") || j.contains("hazard_upper");
+    return "";
+  }, "the particle filter and its fit (section \"The prognoser's keys\")",
+     service::keys_of(prognoser_config_to_json(PrognoserConfig{}), {"failure_threshold"}));
+  p.add_object("exposure", [this](const nlohmann::json& j) -> std::string {
+    ExposureConfigParse r = parse_exposure_config(j);
+    if (!r.config) return r.error;
+    exposure = *r.config;
+    return "";
+  }, "the exposure model's settings (section \"The exposure model\")",
+     service::keys_of(exposure_config_to_json(ExposureConfig{}), {"climate_file"}));
+}
+
+void PrognosticsNodeConfig::finish(const service::Parameters& p, service::CommonOptions&) {
+  if (p.given("threshold")) {
+    prognoser.with_threshold(threshold_);
+  } else if (!hazard_zone_given_) {
+    const auto t = default_threshold(feature);
+    if (!t) throw service::ConfigError("no default threshold for feature '" + feature + "': set 'threshold'");
+    prognoser.with_threshold(*t);
   }
-  const bool zone_given = c.contains("prognoser") && (c.at("prognoser").contains("hazard_lower") || c.at("prognoser").contains("hazard_upper"));
-  if (c.contains("threshold")) {
-    out.prognoser.with_threshold(service::config_value<double>(c, "threshold", 0.0));
-  } else if (!zone_given) {
-    const auto t = default_threshold(out.feature);
-    if (!t) throw service::ConfigError("no default threshold for feature '" + out.feature + "': set 'threshold'");
-    out.prognoser.with_threshold(*t);
-  }
-  if (auto err = out.prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
-  phm_FeatureSample probe{};
-  if (!idl::feature_field(probe, out.feature)) throw service::ConfigError("unknown feature '" + out.feature + "'");
-  if (out.history_size != 0 && out.history_size < out.prognoser.min_fit_points) {
+  if (auto err = prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
+  if (history_size != 0 && history_size < prognoser.min_fit_points) {
     throw service::ConfigError("history_size must be 0 (every feature) or at least prognoser.min_fit_points");
   }
-  const std::string model = service::config_value<std::string>(c, "model", "paper");
-  if (model == "exposure") {
-    out.model = ModelKind::kExposure;
-  } else if (model != "paper") {
-    throw service::ConfigError("model: must be \"paper\" or \"exposure\", not \"" + model + "\"");
-  }
-  if (c.contains("exposure")) {
-    ExposureConfigParse p = parse_exposure_config(c.at("exposure"));
-    if (!p.config) throw service::ConfigError(p.error);
-    out.exposure = *p.config;
-  }
-  if (out.model == ModelKind::kExposure) {
-    if (out.prognoser.health_map.empty() || out.prognoser.scale != FeatureScale::kLog) {
+  model = model_key_ == "exposure" ? ModelKind::kExposure : ModelKind::kPaper;
+  if (model == ModelKind::kExposure) {
+    if (prognoser.health_map.empty() || prognoser.scale != FeatureScale::kLog) {
       throw service::ConfigError("model: \"exposure\" needs prognoser.health_map (feature to W_f) and feature_scale \"log\"");
     }
-    if (out.history_size != 0 && out.history_size < out.exposure.min_fit_points) {
+    if (history_size != 0 && history_size < exposure.min_fit_points) {
       throw service::ConfigError("history_size must be 0 (every feature) or at least exposure.min_fit_points");
     }
-    out.future = std::make_shared<const FutureExposure>(out.exposure);
+    future = std::make_shared<const FutureExposure>(exposure);
   }
-  return out;
 }
 
 PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNodeConfig config)

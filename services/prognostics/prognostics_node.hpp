@@ -59,11 +59,21 @@ struct PrognosticsNodeConfig {
   // Processed test ids handed to the state writer and not yet committed, at most (then the loop
   // waits): bounded well below the inputs' replay depth (1024 per actuator, topics.hpp).
   std::size_t max_uncommitted = 256;
-  static PrognosticsNodeConfig from_json(const nlohmann::json& config);  // throws service::ConfigError
+
+  // Its keys (docs/services/prognostics.md, "Configuration"), and the rules between them (service::node_main).
+  void declare(service::Parameters& p);
+  void finish(const service::Parameters& p, service::CommonOptions& common);
+
+ private:
+  // The keys read into these; finish() turns them into the members above.
+  std::string model_key_ = "paper";
+  double threshold_ = 0.0;
+  bool hazard_zone_given_ = false;
 };
 
 class PrognosticsNode {
  public:
+  using Config = PrognosticsNodeConfig;
   PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNodeConfig config);
 
  private:

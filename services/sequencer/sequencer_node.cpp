@@ -4,6 +4,8 @@
 #include "phm/common/idl_util.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 
 namespace phm::sequencer {
 
@@ -12,6 +14,36 @@ constexpr const char* kNs = "sequencer";
 constexpr auto kRejoinSettle = std::chrono::milliseconds(300);
 std::string state_key(const ScheduleConfig& c) { return "schedule/" + c.surface_id; }
 }  // namespace
+
+void SequencerConfig::declare(service::Parameters& p) {
+  p.add("surface", schedule.surface_id, "surface id (also the default instance name)");
+  p.add("actuators", actuators_, "the surface's two actuator ids")
+      .values(2)
+      .check([](const std::vector<std::string>& a) -> std::optional<std::string> {
+        if (a.size() != 2 || a[0] == a[1]) return "must be two different ids";
+        return std::nullopt;
+      }, "two different ids");
+  p.add("seed", schedule.seed, "seed of the missions and of every test's variations");
+  p.add("rate", rate_, "'max', or flight hours per wall second").check([](const std::string& r) -> std::optional<std::string> {
+    if (r == "max") return std::nullopt;
+    char* end = nullptr;
+    const double v = std::strtod(r.c_str(), &end);
+    if (r.empty() || *end != '\0' || !(v > 0.0) || !std::isfinite(v)) return "must be 'max' or a positive number, not '" + r + "'";
+    return std::nullopt;
+  }, "`max` or > 0");
+  p.add("hours", max_hours, "stop after this many flight hours (0: at end of life)").range(0.0, 1e9);
+  p.add("eol_fault_ratio", eol_fault_ratio, "fault ratio that ends the run (§6.1)").range(0.0, 1.0);
+  p.add("test_timeout_s", test_timeout_s, "seconds before an unreported test is aborted").range(1e-3, 1e6).flag("--test-timeout");
+  p.add("sim_wait_s", sim_wait_s, "seconds to wait for the simulators at start").range(1e-3, 1e6).flag("--sim-wait");
+  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
+}
+
+void SequencerConfig::finish(const service::Parameters&, service::CommonOptions& common) {
+  schedule.actuator_a = actuators_.at(0);
+  schedule.actuator_b = actuators_.at(1);
+  rate_h_per_s = rate_ == "max" ? 0.0 : std::strtod(rate_.c_str(), nullptr);
+  if (common.instance.empty()) common.instance = schedule.surface_id;
+}
 
 SequencerNode::SequencerNode(service::ServiceRuntime& runtime, SequencerConfig config)
     : rt_(runtime),

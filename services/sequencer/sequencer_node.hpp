@@ -26,10 +26,20 @@ struct SequencerConfig {
   double test_timeout_s = 10.0;   // a test not reported within this is aborted
   double sim_wait_s = 30.0;       // how long to wait for the simulators at start
   std::string state_dir;
+
+  // Its keys (docs/services/sequencer.md, "Configuration"), and the rules between them (service::node_main).
+  void declare(service::Parameters& p);
+  void finish(const service::Parameters& p, service::CommonOptions& common);
+
+ private:
+  // The keys read into these; finish() turns them into the members above.
+  std::vector<std::string> actuators_{schedule.actuator_a, schedule.actuator_b};
+  std::string rate_ = "max";
 };
 
 class SequencerNode {
  public:
+  using Config = SequencerConfig;
   SequencerNode(service::ServiceRuntime& runtime, SequencerConfig config);
 
  private:

@@ -15,16 +15,25 @@ namespace {
 using namespace phm;
 
 struct Options {
-  service::CommonOptions common;
   bool services = false;
   bool once = false;
   bool json = false;
   double wait_s = 2.0;
   double refresh_s = 1.0;
+
+  void declare(service::Parameters& p) {
+    p.add("services", services, "list the services seen on the bus and exit");
+    p.add("once", once, "print the current state from the durable topics and exit");
+    p.add("json", json, "write one JSON object per line instead of tables");
+    p.add("wait_s", wait_s, "seconds to listen before --once/--services print").range(0.1, 600.0).flag("--wait");
+    p.add("refresh_s", refresh_s, "seconds between refreshes of the live view").range(0.1, 60.0).flag("--refresh");
+  }
+  void finish(const service::Parameters&, service::CommonOptions&) {}
 };
 
 class Watcher {
  public:
+  using Config = Options;
   Watcher(service::ServiceRuntime& rt, const Options& o)
       : rt_(rt),
         o_(o),
@@ -83,7 +92,7 @@ class Watcher {
       return;
     }
     if (!o_.once) std::cout << "\033[H\033[2J";  // refresh in place
-    std::cout << "phm fleet view (domain " << o_.common.domain << ")\n\n"
+    std::cout << "phm fleet view (domain " << rt_.domain() << ")\n\n"
               << view_.render_table(now) << '\n'
               << view_.render_services(now) << std::flush;
   }
@@ -100,22 +109,6 @@ class Watcher {
 }  // namespace
 
 int main(int argc, char** argv) {
-  service::ShutdownSignals signals;
-  Options o;
-  CLI::App app{"phm-watch: the operator's view of the fleet's health and of the services on the bus"};
-  service::add_common_options(app, o.common);
-  app.add_flag("--services", o.services, "list the services seen on the bus and exit");
-  app.add_flag("--once", o.once, "print the current state from the durable topics and exit");
-  app.add_flag("--json", o.json, "write one JSON object per line instead of tables");
-  app.add_option("--wait", o.wait_s, "seconds to listen before --once/--services print")->check(CLI::Range(0.1, 600.0));
-  app.add_option("--refresh", o.refresh_s, "seconds between refreshes of the live view")->check(CLI::Range(0.1, 60.0));
-  PHM_CLI_PARSE(app, argc, argv);
-  return service::guarded_main("phm-watch", [&] {
-    service::load_config(o.common);
-    service::setup_logging("phm-watch", o.common.log_level);
-    service::ServiceRuntime rt("phm-watch", o.common, signals);
-    Watcher watcher(rt, o);
-    rt.ready();
-    return rt.run();
-  });
+  return service::node_main<Watcher>("phm-watch", "phm-watch: the operator's view of the fleet's health and of the services on the bus",
+                                     argc, argv);
 }

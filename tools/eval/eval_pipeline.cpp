@@ -160,7 +160,7 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   a.erase("fit");
   a["feature"] = feature;
   a["detector"]["kind"] = detector;
-  c.anomaly = anomaly::AnomalyNodeConfig::from_json(a);
+  c.anomaly = service::config_from_json<anomaly::AnomalyNodeConfig>("phm-anomaly", a);
   nlohmann::json p = prognostics_file;
   if (p.value("feature", std::string("fv")) != feature) {
     // The threshold and the scale settings belong to the file's feature (the health map is fv's): another
@@ -172,7 +172,7 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   }
   p["feature"] = feature;
   p["model"] = c.model;
-  c.prognostics = prognostics::PrognosticsNodeConfig::from_json(p);
+  c.prognostics = service::config_from_json<prognostics::PrognosticsNodeConfig>("phm-prognostics", p);
   c.anomaly_json = a;
   c.prognostics_json = p;
   return c;

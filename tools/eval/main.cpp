@@ -180,7 +180,7 @@ int run(const Options& o, const std::string& command_line) {
   }
   std::vector<std::string> detectors = o.detectors.empty() ? std::vector<std::string>{"data", "pf"} : o.detectors;
   eval::PipelineOptions po;
-  po.feature = feature::FeatureNodeConfig::from_json(feature_file);
+  po.feature = service::config_from_json<feature::FeatureNodeConfig>("phm-feature", feature_file);
   po.max_hours = o.hours;
   po.plant_path = plant::parse_plant_path(o.plant);
   nlohmann::json skipped = nlohmann::json::array();

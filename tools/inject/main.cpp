@@ -822,7 +822,9 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"phm-inject: every class of malformed sample on the input topics of phm-feature, phm-anomaly and "
                "phm-prognostics"};
-  service::add_common_options(app, o.common);
+  service::Parameters params("phm-inject");
+  service::add_common_options(app, params, o.common);
+  params.add_to(app);
   app.add_option("--classes", o.classes, "'all' or a comma-separated list of classes");
   app.add_option("--actuators", o.actuators, "valid actuators per topic (inj_w0.., inj_f0..)")->check(CLI::Range(2, 64));
   app.add_option("--flood-s", o.flood_s, "duration of the flood, s")->check(CLI::NonNegativeNumber);
@@ -838,7 +840,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-inject", [&] {
-    (void)service::load_config(o.common);
+    service::load_config(params, o.common);
     service::setup_logging("phm-inject", o.common.log_level);
     const std::vector<std::string> classes = parse_classes(o.classes);
     service::ServiceRuntime rt("phm-inject", o.common, signals);

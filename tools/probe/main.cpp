@@ -128,7 +128,9 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"phm-probe: publish JSON samples on a phm topic, or print the samples received on one"};
   app.require_subcommand(1);
-  phm::service::add_common_options(app, o.common);
+  phm::service::Parameters params("phm-probe");
+  phm::service::add_common_options(app, params, o.common);
+  params.add_to(app);
   auto* pub = app.add_subcommand("publish", "publish samples given as JSON");
   pub->add_option("--topic", o.topic, "topic name")->required();
   pub->add_option("--json", o.json_text, "one sample as a JSON object");
@@ -145,7 +147,7 @@ int main(int argc, char** argv) {
   PHM_CLI_PARSE(app, argc, argv);
 
   return phm::service::guarded_main("phm-probe", [&] {
-    phm::service::load_config(o.common);
+    phm::service::load_config(params, o.common);
     phm::service::setup_logging("phm-probe", o.common.log_level);
     phm::service::ServiceRuntime rt("phm-probe", o.common, signals);
     int rc = phm::service::kExitConfig;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "phm/common/dds.hpp"
+#include "phm/common/parameters.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/common/topics.hpp"
 
@@ -20,6 +21,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <memory>
@@ -37,12 +39,6 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitConfig = 78;  // EX_CONFIG; systemd units set RestartPreventExitStatus=78
 inline constexpr int kExitHeldBack = 75;  // EX_TEMPFAIL: an output held back too long; restart (publish_output)
-
-// A configuration the service cannot run with (bad file, bad value): exit 78, no restart.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Options every executable takes.
 struct CommonOptions {
@@ -65,7 +61,10 @@ struct CommonOptions {
   bool write_batch = false;
 };
 
-void add_common_options(CLI::App& app, CommonOptions& options);
+// Declares the parameters every executable takes (domain, dds_config, log_level, instance, heartbeat_s,
+// max_held_back_s, max_unacked_kib) into `p`, and adds --config to `app`. Then the executable declares its
+// own and calls p.add_to(app).
+void add_common_options(CLI::App& app, Parameters& p, CommonOptions& options);
 
 // Parses the command line: --help exits 0, a command-line error is a configuration error (78, so
 // systemd does not restart a unit with a typo in its arguments).
@@ -89,21 +88,10 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 // by that figure. Empty when there is nothing to set (no configuration and max_unacked_kib 0).
 std::string service_dds_config(const CommonOptions& options);
 
-// Reads the JSON configuration file named by --config (an empty object when none). The key
-// "dds_config" in it is honoured when --dds-config was not given. Throws ConfigError.
-nlohmann::json load_config(CommonOptions& options);
-
-// Typed read of an optional configuration key with a default; wrong types raise ConfigError
-// naming the key.
-template <typename T>
-T config_value(const nlohmann::json& config, const std::string& key, T fallback) {
-  if (!config.contains(key)) return fallback;
-  try {
-    return config.at(key).get<T>();
-  } catch (const nlohmann::json::exception& e) {
-    throw ConfigError("configuration key '" + key + "': " + e.what());
-  }
-}
+// Reads the JSON configuration file named by --config (none: an empty object) and then the command line
+// into the declared parameters (Parameters::apply), and makes a dds_config path a file:// URI.
+// Throws ConfigError.
+void load_config(Parameters& p, CommonOptions& options);
 
 // Sets up spdlog (stderr, with the service name) at the given level; ConfigError on a bad level.
 void setup_logging(const std::string& service, const std::string& level);
@@ -193,6 +181,7 @@ class ServiceRuntime {
   const dds::Participant& participant() const { return participant_; }
   const std::string& service() const { return service_; }
   const std::string& instance() const { return instance_; }
+  uint32_t domain() const noexcept { return options_.domain; }
 
   // Runs `handler` on the loop thread whenever `condition` triggers (a ReadCondition, typically).
   void on_trigger(dds_entity_t condition, Handler handler);
@@ -297,5 +286,58 @@ void publish_output(ServiceRuntime& rt, dds::Publisher<T>& pub, const T& sample,
 // Runs a service's main body with the project's error policy: ConfigError → 78, DdsError and any
 // other exception → 1, each logged once. `body` returns the exit code.
 int guarded_main(const std::string& service, const std::function<int()>& body);
+
+// A service's configuration read from `config` through the same declarations and rules as node_main (for
+// tools that run a service's rules in-process, such as phm-eval); the common keys are allowed and dropped.
+template <typename Config>
+Config config_from_json(const std::string& service, const nlohmann::json& config) {
+  Config out;
+  CommonOptions common;
+  Parameters params(service);
+  CLI::App app;
+  add_common_options(app, params, common);
+  out.declare(params);
+  params.apply(config);
+  out.finish(params, common);
+  return out;
+}
+
+// node_main's part after the command line was parsed (for an executable that also has subcommands).
+template <typename Node, typename Config>
+int run_node(const std::string& service, ShutdownSignals& signals, Parameters& params, CommonOptions& common,
+             Config& config) {
+  if (params.keys_requested()) {
+    std::fputs(params.key_table().c_str(), stdout);
+    return kExitOk;
+  }
+  return guarded_main(service, [&] {
+    load_config(params, common);
+    setup_logging(service, common.log_level);
+    config.finish(params, common);
+    ServiceRuntime rt(service, common, signals);
+    Node node(rt, std::move(config));
+    rt.ready();
+    return rt.run();
+  });
+}
+
+// The whole main of a service on the bus. `Config` declares its parameters and completes itself once they
+// are read:
+//   void declare(Parameters&);                       // every key, once
+//   void finish(const Parameters&, CommonOptions&);  // cross-key rules, files it names; throws ConfigError
+// and `Node(ServiceRuntime&, Config)` does the wiring. --config-keys prints the key table and exits 0.
+template <typename Node, typename Config = typename Node::Config>
+int node_main(const std::string& service, const std::string& description, int argc, char** argv) {
+  ShutdownSignals signals;  // first: before any other thread exists
+  CommonOptions common;
+  Config config;
+  Parameters params(service);
+  CLI::App app{description};
+  add_common_options(app, params, common);
+  config.declare(params);
+  params.add_to(app);
+  PHM_CLI_PARSE(app, argc, argv);
+  return run_node<Node>(service, signals, params, common, config);
+}
 
 }  // namespace phm::service
