@@ -231,7 +231,7 @@ void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
     rt_.count_published();
   }
   // The batch's features leave together: one datagram for up to about 400 features instead of a send
-  // (a system call and the loopback's delivery) per feature (docs/performance.md, "Pipeline").
+  // (a system call and the loopback's delivery) per feature (docs/history/performance-pipeline.md).
   features_.flush();
   // Publish, then record: a crash in between re-publishes the batch's features after the restart
   // (the anomaly service drops the duplicates by test id); recording first could lose them.

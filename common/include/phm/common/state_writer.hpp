@@ -24,7 +24,7 @@
 // Group commit: a transaction begins at most once per commit_interval (20 ms by default); the batches
 // handed over meanwhile wait and share it. Every SQLite transaction in WAL mode takes and releases its
 // locks (fcntl) and appends the pages it changed; a service at thousands of windows per second handed
-// over a batch, and committed a transaction, every millisecond or so (docs/performance.md, "Ninth
+// over a batch, and committed a transaction, every millisecond or so (docs/history/performance-pipeline.md, "Ninth
 // pass"). The wait ends at once for flush(), for the destructor, and when the marks in flight reach
 // half of max_pending_marks, so that the loop is not held back by the interval.
 #pragma once

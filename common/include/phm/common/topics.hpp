@@ -9,7 +9,8 @@
 //    phm-prognostics, which reads the segments flown (the exposure model), gets the commands it missed
 //    while it was down (command_log_reader).
 //  - kLockstep (force exchange): reliable, volatile, KEEP_ALL: every step matters and none is stale.
-//  - kStatus (heartbeats, ground truth): reliable, transient-local, last sample per key.
+//  - kStatus (heartbeats): reliable, transient-local, last sample per key. Ground truth (phm_sim_truth) is
+//    a record of every test, so it has the stream profile (below), not this one.
 #pragma once
 
 #include "phm.h"

@@ -64,7 +64,7 @@ inline __attribute__((always_inline)) v4d term(v4d v) {
 // sum_k term(x_pk) of three channels p of one length in one pass, lane-wise: lane l takes the
 // samples k = l (mod 4), the tail (n mod 4) is summed apart and added to lane 0, the lanes are summed
 // in a fixed order. Each channel has a chain of its own, so that one addition's latency does not bound
-// the loop as in a pass per channel (docs/performance.md, "Ninth pass"); a channel's sum is the one such
+// the loop as in a pass per channel (docs/history/performance-pipeline.md, "Ninth pass"); a channel's sum is the one such
 // a pass gives, to the bit.
 template <Term kTerm>
 inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<const float> x0, std::span<const float> x1,
@@ -123,7 +123,7 @@ inline __attribute__((always_inline)) std::array<double, 3> sum_of_squared_diffe
 // True when no sample is NaN or infinite. A float is not finite exactly when its eight exponent bits
 // are all set (IEEE 754 binary32), which four integer lanes test without a branch per sample; the
 // validation of every received window runs this over its nine channels on the service's loop
-// (std::find_if with std::isfinite there was 9 % of that thread's time, docs/performance.md).
+// (std::find_if with std::isfinite there was 9 % of that thread's time, docs/history/performance-pipeline.md).
 inline bool all_finite(std::span<const float> x) {
   typedef int32_t v4i __attribute__((vector_size(16)));
   constexpr int32_t kExponent = 0x7f800000;

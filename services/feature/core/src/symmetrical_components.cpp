@@ -46,7 +46,7 @@ NormalEquations normal_equations(std::span<const float> a, std::span<const float
   double gcc = 0, gcs = 0, gc1 = 0, gss = 0, gs1 = 0;
   // cos/sin of omega t by rotation, z_{k+1} = z_k e^{j omega}, re-seeded exactly every kReseed samples
   // so that the rounding drift stays near 1e-14: a libm sincos per sample was half of the service's
-  // time per window (bench/pipeline, docs/performance.md).
+  // time per window (bench/pipeline, docs/history/performance-pipeline.md).
   constexpr std::size_t kReseed = 64;
   const double step_c = std::cos(omega), step_s = std::sin(omega);
   double co = 0.0, si = 0.0;

@@ -1,7 +1,7 @@
 // f64_base64.hpp (internal): arrays of doubles persisted exactly and compactly, as the base64 text of
 // their IEEE 754 binary64 bytes, little-endian (RFC 4648 alphabet, padded). The particle cloud of a
 // started track is 1500 doubles: as hex-float JSON strings it took ~0.4 ms to write and ~0.6 ms to
-// read, the state writer's largest cost per batch (docs/performance.md, "Pipeline").
+// read, the state writer's largest cost per batch (docs/history/performance-pipeline.md, "Third pass").
 #pragma once
 
 #include <bit>

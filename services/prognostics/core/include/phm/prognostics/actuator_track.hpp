@@ -13,7 +13,7 @@
 //    filter cycle, ~27 us).
 // Each gives the same sequence as a Prognoser fed those features; they differ in what it was fed. On
 // the six tuning lives the whole series scored better than 200 features, on the 20 fleet lives worse
-// (docs/performance.md, "Evaluation"): 200 stays the default.
+// (docs/history/performance-evaluation.md): 200 stays the default.
 //
 // Determinism. The two streams are independent on the bus, so a feature can overtake the status of
 // its own test or of earlier tests. If features were appended to the history as they arrive, the
