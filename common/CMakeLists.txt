@@ -3,6 +3,7 @@
 add_library(phm_common STATIC
   src/child_process.cpp
   src/parameters.cpp
+  src/processing_node.cpp
   src/service.cpp
   src/state_store.cpp
   src/json_io.cpp)

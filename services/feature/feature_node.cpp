@@ -64,11 +64,6 @@ WindowView view_of(const phm_PhaseCurrentWindow& s) {
   return w;
 }
 
-dds::Qos window_reader_qos(int32_t max_queued) {
-  dds::Qos q = dds::TopicTraits<phm_PhaseCurrentWindow>::reader_qos();
-  if (max_queued > 0) q.resource_limits(max_queued, DDS_LENGTH_UNLIMITED, max_queued);
-  return q;
-}
 }  // namespace
 
 void FeatureNodeConfig::declare(service::Parameters& p) {
@@ -85,7 +80,7 @@ void FeatureNodeConfig::declare(service::Parameters& p) {
     return std::nullopt;
   }, "> 0");
   p.add("min_cycles", options.min_cycles, "electrical cycles a window needs for the sequence features");
-  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
+  processing.declare_store(p);
   p.add("max_queued_windows", max_queued_windows, "windows received and not yet taken, at most (0: unlimited)")
       .range(0, std::numeric_limits<int32_t>::max());
   p.add("workers", workers, "threads computing features, the loop's included (0: one per CPU, at most 8)").range(0, 64);
@@ -97,37 +92,30 @@ void FeatureNodeConfig::finish(const service::Parameters&, service::CommonOption
 }
 
 FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig config)
-    : rt_(runtime),
-      config_(std::move(config)),
+    : config_(std::move(config)),
+      node_(runtime, config_.processing, "feature.db", kIdsNs, kIdsNs),
       tracker_(config_.limits.max_tracked_actuators),
-      started_(dds_time()),
-      windows_(runtime.participant(), window_reader_qos(config_.max_queued_windows)),
+      windows_(runtime.participant(), service::bounded_reader_qos(dds::TopicTraits<phm_PhaseCurrentWindow>::reader_qos(),
+                                                                  config_.max_queued_windows)),
       taken_(config_.batch),
       inbox_(config_.batch),
       features_(runtime.participant()),
       pool_(worker_threads(config_.workers)) {
-  if (!config_.state_dir.empty()) {
-    const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "feature.db";
-    store_ = std::make_unique<state::StateStore>(db);
-    move_document_to_rows(*store_);
-    for (const auto& [actuator, text] : store_->list(kIdsNs)) {
-      const std::optional<std::uint64_t> id = decode_test_id(text);
-      if (!id) {
-        service::quarantine_state_row(rt_, *store_, kIdsNs, actuator, "corrupt last test id '" + text.substr(0, 64) + "'");
-        continue;
-      }
-      tracker_.restore(actuator, *id);
-    }
-    if (tracker_.size() > 0) spdlog::info("restored the last test ids of {} actuators", tracker_.size());
-    if (tracker_.size() > tracker_.max_actuators()) {
-      spdlog::warn("the state tracks {} actuators, above max_tracked_actuators {}: all are kept, new ones are rejected",
-                   tracker_.size(), tracker_.max_actuators());
-    }
-    writer_ = std::make_unique<state::StateWriter>(db);
+  if (node_.persistent()) move_document_to_rows(node_.store());
+  node_.restore([this](const std::string& actuator, const std::string& text) -> std::string {
+    const std::optional<std::uint64_t> id = decode_test_id(text);
+    if (!id) return "corrupt last test id '" + text.substr(0, 64) + "'";
+    tracker_.restore(actuator, *id);
+    return "";
+  });
+  if (tracker_.size() > 0) spdlog::info("restored the last test ids of {} actuators", tracker_.size());
+  if (tracker_.size() > tracker_.max_actuators()) {
+    spdlog::warn("the state tracks {} actuators, above max_tracked_actuators {}: all are kept, new ones are rejected",
+                 tracker_.size(), tracker_.max_actuators());
   }
   spdlog::info("{} feature threads, batches of up to {} windows, at most {} windows queued", pool_.threads(),
                config_.batch, config_.max_queued_windows);
-  rt_.on_trigger(windows_.condition(), [this] {
+  runtime.on_trigger(windows_.condition(), [this] {
     // One batch per wake-up: the loop keeps its heartbeat under a stream. The windows are read where
     // Cyclone received them (window_cdr.hpp); one that cannot be read in place is deserialised.
     const std::size_t taken = taken_.take(windows_.reader());
@@ -145,9 +133,8 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
         r.view = view_of(s);
         r.role = static_cast<std::uint32_t>(s.role);
       } else {
-        rt_.count_received();
-        rt_.count_rejected("undecodable_sample: Cyclone could not deserialise the window");
-        log_.warn("undecodable_sample", "a window could not be deserialised");
+        node_.runtime().count_received();
+        node_.reject("", "undecodable_sample", "Cyclone could not deserialise the window");
         continue;
       }
       received_.push_back(r);
@@ -169,36 +156,19 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig con
 }
 
 void FeatureNode::reject(const std::string& actuator, const Rejection& r) {
-  const std::string reason = std::string(to_string(r.reason)) + ": " + r.message;
-  rt_.count_rejected(reason);
-  log_.warn(std::string(to_string(r.reason)), "rejected window of '" + actuator + "': " + reason);
-}
-
-// The rows of the actuators this batch touched, with their ids after it (a snapshot, taken on the loop);
-// the transaction, and SQLite's WAL checkpoint with its fdatasync, run on the writer's thread, off the
-// path to the next batch's features.
-// A crash before the commit re-publishes those features after the restart, identical (at-least-once on
-// the wire; the anomaly service drops them by test id), as a crash between publishing and recording did.
-void FeatureNode::persist() {
-  if (!writer_) return;
-  state::StateWriter::Batch batch;
-  for (const std::string& actuator : touched_) {
-    batch.put(kIdsNs, actuator, [id = *tracker_.last_test_id(actuator)] { return encode_test_id(id); });
-  }
-  writer_->commit(std::move(batch));
+  node_.reject(actuator, std::string(to_string(r.reason)), r.message);
 }
 
 void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
   accepted_.clear();
-  touched_.clear();
   for (const ReceivedWindow& r : windows) {
     const WindowView& w = r.view;
-    rt_.count_received();
+    node_.runtime().count_received();
     const std::string actuator(w.actuator_id);
     // A window written before this process started and already accounted for is a transient-local
     // replay after a restart, not bad input: skip it silently.
     const auto last = tracker_.last_test_id(actuator);
-    if (r.source_timestamp < started_ && last && w.test_id <= *last) continue;
+    if (node_.replayed(r.source_timestamp) && last && w.test_id <= *last) continue;
     // Only windows in which the actuator was monitored form its feature series (§4).
     if (r.role != static_cast<std::uint32_t>(phm_ROLE_MONITORED)) continue;
     // In the batch's order: the tracker sees the test ids as they arrived.
@@ -207,7 +177,7 @@ void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
       continue;
     }
     accepted_.push_back(w);
-    touched_.emplace(w.actuator_id);
+    node_.mark_dirty(actuator);
   }
   if (accepted_.empty()) return;
   computed_.resize(accepted_.size());
@@ -227,15 +197,19 @@ void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
     out.i_pos_a = f.i_pos_a;
     out.neg_seq_ratio = f.neg_seq_ratio;
     out.z_neg_ohm = f.z_neg_ohm;
-    service::publish_output(rt_, features_, out, /*queued=*/true);
-    rt_.count_published();
+    service::publish_output(node_.runtime(), features_, out, /*queued=*/true);
+    node_.runtime().count_published();
   }
   // The batch's features leave together: one datagram for up to about 400 features instead of a send
   // (a system call and the loopback's delivery) per feature (docs/history/performance-pipeline.md).
   features_.flush();
   // Publish, then record: a crash in between re-publishes the batch's features after the restart
-  // (the anomaly service drops the duplicates by test id); recording first could lose them.
-  persist();
+  // (the anomaly service drops the duplicates by test id); recording first could lose them. The rows of
+  // the actuators this batch touched, with their ids after it (a snapshot, taken on the loop); the
+  // transaction, and SQLite's WAL checkpoint with its fdatasync, run on the writer's thread.
+  node_.flush([this](const std::string& actuator) -> state::StateWriter::Value {
+    return [id = *tracker_.last_test_id(actuator)] { return encode_test_id(id); };
+  });
 }
 
 }  // namespace phm::feature

@@ -15,6 +15,7 @@
 #pragma once
 
 #include "phm/common/dds_serialized.hpp"
+#include "phm/common/processing_node.hpp"
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/common/state_writer.hpp"
@@ -34,7 +35,7 @@ namespace phm::feature {
 struct FeatureNodeConfig {
   ValidationLimits limits;
   FeatureOptions options;
-  std::string state_dir;  // empty: no persistence (tests, ad-hoc runs)
+  service::ProcessingOptions processing;  // state_dir and max_uncommitted (the rest is in limits)
   // Resource limit of the window reader (max_samples): how many received windows wait in it at most.
   // A reliable reader whose history is full refuses the next window without acknowledging it, so the
   // writer keeps it and retransmits it later (back-pressure, nothing lost); 0: unlimited.
@@ -65,15 +66,10 @@ class FeatureNode {
 
  private:
   void reject(const std::string& actuator, const Rejection& rejection);
-  void persist();
 
-  service::ServiceRuntime& rt_;
   FeatureNodeConfig config_;
-  std::unique_ptr<state::StateStore> store_;     // the restore at start-up
-  std::unique_ptr<state::StateWriter> writer_;  // the commits, on its own thread (after store_: goes first)
+  service::ProcessingNode node_;
   TestIdTracker tracker_;
-  dds_time_t started_;
-  service::RateLimitedLog log_;
   dds::Subscription<phm_PhaseCurrentWindow> windows_;
   // A batch's windows as Cyclone received them (dds_takecdr), read in place (window_cdr.hpp); the
   // one that cannot be is deserialised into inbox_, kept from batch to batch (dds::SampleBuffers), so
@@ -86,7 +82,6 @@ class FeatureNode {
   // Per batch, reused: the accepted windows and their features, in the batch's order.
   std::vector<WindowView> accepted_;
   std::vector<Features> computed_;
-  std::set<std::string, std::less<>> touched_;  // the batch's accepted actuators
 };
 
 }  // namespace phm::feature

@@ -3,7 +3,6 @@
 
 #include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
-#include "phm/common/input_checks.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -14,12 +13,6 @@ namespace phm::prognostics {
 namespace {
 constexpr const char* kNs = "prognostics";
 constexpr const char* kNsFeature = "prognostics/feature";
-constexpr std::size_t kMaxActuators = 4096;
-
-dds::Qos bounded_reader_qos(dds::Qos q, int32_t max_queued) {
-  if (max_queued > 0) q.resource_limits(max_queued, DDS_LENGTH_UNLIMITED, max_queued);
-  return q;
-}
 
 // Failure threshold per feature: its mean value at the end-of-life fault ratio W_f = 0.6 in our plant
 // model (as the paper's 24 A was in its own), measured by
@@ -45,11 +38,8 @@ void PrognosticsNodeConfig::declare(service::Parameters& p) {
   p.add("history_size", history_size, "features before detection a start runs over (0: every feature)");
   p.add("history_threads", history_threads, "threads of a start's pass over the history").range(1u, 2u);
   p.add("history_table", history_table, "the two-thread start's variates made at start-up");
-  p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
-  p.add("allowed_actuators", allowed_actuators, "actuator ids accepted ([]: any printable id)");
-  p.add("max_queued_samples", max_queued_samples, "samples each reader holds received and not yet taken (0: unlimited)")
-      .range(0, std::numeric_limits<int32_t>::max());
-  p.add("max_uncommitted", max_uncommitted, "processed test ids not yet committed to the store, at most").range(1, 1000);
+  processing.declare_store(p);
+  processing.declare_inputs(p);
   p.add_object("prognoser", [this](const nlohmann::json& j) -> std::string {
     ConfigParseResult r = parse_prognoser_config(j);
     if (!r.config) return r.error;
@@ -92,13 +82,12 @@ void PrognosticsNodeConfig::finish(const service::Parameters& p, service::Common
 }
 
 PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNodeConfig config)
-    : rt_(runtime),
-      config_(std::move(config)),
-      started_(dds_time()),
-      features_(runtime.participant(),
-                bounded_reader_qos(dds::TopicTraits<phm_FeatureSample>::reader_qos(), config_.max_queued_samples)),
-      anomaly_(runtime.participant(),
-               bounded_reader_qos(dds::TopicTraits<phm_AnomalyStatus>::reader_qos(), config_.max_queued_samples)),
+    : config_(std::move(config)),
+      node_(runtime, config_.processing, "prognostics.db", kNs, kNsFeature),
+      features_(runtime.participant(), service::bounded_reader_qos(dds::TopicTraits<phm_FeatureSample>::reader_qos(),
+                                                                   config_.processing.max_queued_samples)),
+      anomaly_(runtime.participant(), service::bounded_reader_qos(dds::TopicTraits<phm_AnomalyStatus>::reader_qos(),
+                                                                  config_.processing.max_queued_samples)),
       rul_(runtime.participant()) {
   {
     // The start's variates (Prognoser::prepare_history_start) before the first feature rather than at it.
@@ -111,28 +100,21 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
   }
-  if (!config_.state_dir.empty()) {
-    const std::filesystem::path db = std::filesystem::path(config_.state_dir) / "prognostics.db";
-    store_ = std::make_unique<state::StateStore>(db);
-    writer_ = std::make_unique<state::StateWriter>(db, config_.max_uncommitted);
-    for (const auto& [actuator, blob] : store_->list(kNs)) {
-      std::string err;
-      std::optional<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob, &err);
-      if (!t) {
-        service::quarantine_state_row(rt_, *store_, kNs, actuator, "corrupt track: " + err);
-        continue;
-      }
-      tracks_.emplace(actuator, std::move(*t));
-    }
-    if (!tracks_.empty()) spdlog::info("restored {} actuators", tracks_.size());
-  }
+  const std::size_t restored = node_.restore([this](const std::string& actuator, const std::string& blob) -> std::string {
+    std::string err;
+    std::optional<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob, &err);
+    if (!t) return "corrupt track: " + err;
+    tracks_.emplace(actuator, std::move(*t));
+    return "";
+  });
+  if (restored > 0) spdlog::info("restored {} actuators", restored);
   // The state of a batch is recorded after the batch (flush): one copy of a touched track per batch on
   // the loop; its serialisation and the commit on the state writer's thread.
-  rt_.on_trigger(features_.condition(), [this] {
+  runtime.on_trigger(features_.condition(), [this] {
     features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
     flush();
   });
-  rt_.on_trigger(anomaly_.condition(), [this] {
+  runtime.on_trigger(anomaly_.condition(), [this] {
     anomaly_.reader().take_batch([this](const phm_AnomalyStatus& s, const dds_sample_info_t&) { on_anomaly(s); });
     flush();
   });
@@ -140,75 +122,52 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNo
     // The segments flown, from the flight-control computer's commands (with the sequencer's replay of
     // what was commanded while this service was down).
     commands_.emplace(runtime.participant(),
-                      bounded_reader_qos(dds::qos::command_log_reader(), config_.max_queued_samples));
-    rt_.on_trigger(commands_->condition(), [this] {
+                      service::bounded_reader_qos(dds::qos::command_log_reader(), config_.processing.max_queued_samples));
+    runtime.on_trigger(commands_->condition(), [this] {
       commands_->reader().take_batch([this](const phm_TestCommand& c, const dds_sample_info_t&) { on_command(c); });
       flush();
     });
   }
 }
 
+ActuatorTrack* PrognosticsNode::track(const std::string& actuator) {
+  auto it = tracks_.find(actuator);
+  if (it != tracks_.end()) return &it->second;
+  if (!node_.room_for(actuator, tracks_.size())) return nullptr;
+  return &tracks_.emplace(actuator, ActuatorTrack(config_.track())).first->second;
+}
+
 void PrognosticsNode::on_command(const phm_TestCommand& c) {
-  rt_.count_received();
+  node_.runtime().count_received();
   const std::string surface = idl::get_string(c.surface_id);
   const std::uint32_t n = c.segments._buffer != nullptr ? c.segments._length : 0;
-  if (n > 16) return reject(surface, "bad_test_command", "more segments than the IDL's bound of 16");
+  if (n > 16) return node_.reject(surface, "bad_test_command", "more segments than the IDL's bound of 16");
   std::vector<plant::ReportedSegment> segs;
   segs.reserve(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const phm_MissionSegment& m = c.segments._buffer[i];
     segs.push_back(plant::ReportedSegment{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission});
   }
-  if (auto why = check_segments(segs)) return reject(surface, "bad_test_command", "test " + std::to_string(c.test_id) + ": " + *why);
-  if (c.test_id == 0) return reject(surface, "bad_test_command", "test id 0");
-  for (const std::string& actuator : {idl::get_string(c.monitored_actuator), idl::get_string(c.opposing_actuator)}) {
-    if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) {
-      reject(actuator, bad->key, bad->why);
-      continue;
-    }
-    auto it = tracks_.find(actuator);
-    if (it == tracks_.end()) {
-      if (tracks_.size() >= kMaxActuators) {
-        reject(actuator, "too_many_actuators", "actuator table full");
-        continue;
-      }
-      it = tracks_.emplace(actuator, ActuatorTrack(config_.track())).first;
-    }
-    ActuatorTrack& t = it->second;
-    const TrackResult r = t.on_test_command(c.test_id, segs);
-    handle(actuator, t, r);
-    if (r.reject == TrackReject::kFilterRefused) reject(actuator, "filter_refused", r.detail);
-    save(actuator, t, std::nullopt);
+  if (auto why = check_segments(segs)) {
+    return node_.reject(surface, "bad_test_command", "test " + std::to_string(c.test_id) + ": " + *why);
   }
-}
-
-void PrognosticsNode::reject(const std::string& actuator, const std::string& key, const std::string& why) {
-  rt_.count_rejected(key + ": " + why);
-  log_.warn(key, "rejected sample of '" + actuator + "': " + key + ": " + why);
-}
-
-void PrognosticsNode::save(const std::string& actuator, const ActuatorTrack&, std::optional<uint64_t> processed_test) {
-  if (!store_) return;
-  dirty_.insert(actuator);
-  if (processed_test) processed_in_batch_.emplace(actuator, *processed_test);
+  if (c.test_id == 0) return node_.reject(surface, "bad_test_command", "test id 0");
+  for (const std::string& actuator : {idl::get_string(c.monitored_actuator), idl::get_string(c.opposing_actuator)}) {
+    if (!node_.accept_actuator(actuator)) continue;
+    ActuatorTrack* t = track(actuator);
+    if (t == nullptr) continue;
+    const TrackResult r = t->on_test_command(c.test_id, segs);
+    handle(actuator, *t, r);
+    if (r.reject == TrackReject::kFilterRefused) node_.reject(actuator, "filter_refused", r.detail);
+    node_.mark_dirty(actuator);
+  }
 }
 
 void PrognosticsNode::flush() {
-  if (!writer_ || dirty_.empty()) return;
-  state::StateWriter::Batch batch;
-  for (const std::string& a : dirty_) {
+  node_.flush([this](const std::string& a) -> state::StateWriter::Value {
     auto copy = std::make_shared<const ActuatorTrack>(tracks_.at(a));
-    batch.put(kNs, a, [copy] { return copy->serialize(); });
-  }
-  for (const auto& [actuator, test_id] : processed_in_batch_) batch.mark_processed(kNsFeature, actuator, test_id);
-  dirty_.clear();
-  processed_in_batch_.clear();
-  writer_->commit(std::move(batch));
-}
-
-bool PrognosticsNode::processed(const std::string& actuator, uint64_t test_id) const {
-  return processed_in_batch_.count({actuator, test_id}) > 0 || writer_->pending_processed(kNsFeature, actuator, test_id) ||
-         store_->processed(kNsFeature, actuator, test_id);
+    return [copy] { return copy->serialize(); };
+  });
 }
 
 void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o) {
@@ -233,8 +192,8 @@ void PrognosticsNode::publish(const std::string& actuator, const TrackOutput& o)
   out.exposure_h = e.exposure_h;
   out.log_fault_ratio = e.log_fault_ratio;
   out.rate_per_exposure_h = e.rate_per_exposure_h;
-  service::publish_output(rt_, rul_, out);
-  rt_.count_published();
+  service::publish_output(node_.runtime(), rul_, out);
+  node_.runtime().count_published();
 }
 
 void PrognosticsNode::handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r) {
@@ -242,67 +201,56 @@ void PrognosticsNode::handle(const std::string& actuator, const ActuatorTrack& t
     spdlog::info("'{}': fault declared at test {}, prognosis started", actuator, t.detected_at_test());
   }
   if (r.missing_commands > 0) {
-    rt_.count_rejected("test_command_missing: '" + actuator + "': " + std::to_string(r.missing_commands) +
+    node_.runtime().count_rejected("test_command_missing: '" + actuator + "': " + std::to_string(r.missing_commands) +
                        " feature(s) processed without the test command of their test (exposure not updated)");
   }
   if (r.late_commands > 0) {
-    rt_.count_rejected("late_test_command: '" + actuator + "': a test command after the feature of its test (its missions count from the next feature)");
+    node_.runtime().count_rejected("late_test_command: '" + actuator + "': a test command after the feature of its test (its missions count from the next feature)");
   }
   if (r.forced_releases > 0) {
-    log_.warn("anomaly_status_overdue", "'" + actuator + "': " + std::to_string(r.forced_releases) +
-                                            " feature(s) released without their anomaly status");
+    node_.warn("anomaly_status_overdue", "'" + actuator + "': " + std::to_string(r.forced_releases) +
+                                             " feature(s) released without their anomaly status");
   }
   for (const TrackOutput& o : r.outputs) publish(actuator, o);
 }
 
 void PrognosticsNode::on_anomaly(const phm_AnomalyStatus& s) {
-  rt_.count_received();
+  node_.runtime().count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
-  if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
+  if (!node_.accept_actuator(actuator)) return;
   if (!std::isfinite(s.confidence) || s.confidence < 0.0 || s.confidence > 1.0) {
-    return reject(actuator, "bad_confidence", "confidence not a finite value in [0, 1]");
+    return node_.reject(actuator, "bad_confidence", "confidence not a finite value in [0, 1]");
   }
   if (!std::isfinite(s.flight_hours) || s.flight_hours < 0.0) {
-    return reject(actuator, "bad_flight_hours", "flight hours not finite or negative");
+    return node_.reject(actuator, "bad_flight_hours", "flight hours not finite or negative");
   }
   if (s.detected && !std::isfinite(s.detection_flight_hours)) {
-    return reject(actuator, "bad_detection_flight_hours", "a detection without finite detection flight hours");
+    return node_.reject(actuator, "bad_detection_flight_hours", "a detection without finite detection flight hours");
   }
   // A status can overtake its own feature (independent topics, or a replay after a restart): it is
   // kept in the track (its test id releases the waiting features; a detection waits for its feature).
-  auto it = tracks_.find(actuator);
-  if (it == tracks_.end()) {
-    if (tracks_.size() >= kMaxActuators) return reject(actuator, "too_many_actuators", "actuator table full");
-    it = tracks_.emplace(actuator, ActuatorTrack(config_.track())).first;
-  }
-  ActuatorTrack& t = it->second;
-  const TrackResult r = t.on_anomaly(s.test_id, s.detected);
-  handle(actuator, t, r);
-  if (r.reject == TrackReject::kFilterRefused) reject(actuator, "filter_refused", r.detail);
-  save(actuator, t, std::nullopt);
+  ActuatorTrack* t = track(actuator);
+  if (t == nullptr) return;
+  const TrackResult r = t->on_anomaly(s.test_id, s.detected);
+  handle(actuator, *t, r);
+  if (r.reject == TrackReject::kFilterRefused) node_.reject(actuator, "filter_refused", r.detail);
+  node_.mark_dirty(actuator);
 }
 
 void PrognosticsNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info) {
-  rt_.count_received();
+  node_.runtime().count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
-  if (auto bad = checks::check_actuator_id(actuator, config_.allowed_actuators)) return reject(actuator, bad->key, bad->why);
-  if (store_ && processed(actuator, s.test_id)) {
-    if (info.source_timestamp < started_) return;  // the transient-local replay after a restart: done already
-    return reject(actuator, "repeated_test_id", "test id " + std::to_string(s.test_id) + " already processed");
-  }
-  auto it = tracks_.find(actuator);
-  if (it == tracks_.end()) {
-    if (tracks_.size() >= kMaxActuators) return reject(actuator, "too_many_actuators", "actuator table full");
-    it = tracks_.emplace(actuator, ActuatorTrack(config_.track())).first;
-  }
-  ActuatorTrack& t = it->second;
-  const TrackResult r = t.on_feature(s.test_id, s.flight_hours, *idl::feature_field(s, config_.feature));
+  if (!node_.accept_actuator(actuator) || node_.skip_processed(actuator, s.test_id, info)) return;
+  ActuatorTrack* t = track(actuator);
+  if (t == nullptr) return;
+  const TrackResult r = t->on_feature(s.test_id, s.flight_hours, *idl::feature_field(s, config_.feature));
   if (r.reject != TrackReject::kNone && r.reject != TrackReject::kFilterRefused) {
-    return reject(actuator, std::string(to_string(r.reject)), r.detail);
+    return node_.reject(actuator, std::string(to_string(r.reject)), r.detail);
   }
-  handle(actuator, t, r);
-  if (r.reject == TrackReject::kFilterRefused) reject(actuator, "filter_refused", r.detail);
-  save(actuator, t, s.test_id);
+  handle(actuator, *t, r);
+  if (r.reject == TrackReject::kFilterRefused) node_.reject(actuator, "filter_refused", r.detail);
+  node_.mark_dirty(actuator);
+  node_.mark_processed(actuator, s.test_id);
 }
 
 }  // namespace phm::prognostics

@@ -12,9 +12,8 @@
 // Both readers are bounded (max_queued_samples, 1024).
 #pragma once
 
+#include "phm/common/processing_node.hpp"
 #include "phm/common/service.hpp"
-#include "phm/common/state_store.hpp"
-#include "phm/common/state_writer.hpp"
 #include "phm/prognostics/actuator_track.hpp"
 
 #include <deque>
@@ -43,22 +42,12 @@ struct PrognosticsNodeConfig {
   // the "exposure" object: docs/services/prognostics.md, "The exposure model").
   ModelKind model = ModelKind::kPaper;
   ExposureConfig exposure{};
-  std::shared_ptr<const FutureExposure> future;  // built by from_json for the exposure model
+  std::shared_ptr<const FutureExposure> future;  // built by finish() for the exposure model
   std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
   std::size_t history_size = 200;  // N: the last N features before detection; 0: every feature (TrackConfig)
   unsigned history_threads = 2;    // threads of a start's pass over the history: 1 or 2 (TrackConfig)
   bool history_table = true;       // the two-thread start's variates made at start-up (TrackConfig)
-  std::string state_dir;
-  std::vector<std::string> allowed_actuators;  // empty: any printable id
-  // Resource limit of each reader (phm_feature, phm_anomaly): samples received and not yet taken, at most; a full reliable
-  // reader does not acknowledge the next sample (back-pressure, up to the writers upstream). 0:
-  // unlimited. Safe with Cyclone 0.10 only because no writer of the chain waits for acknowledgements
-  // while its consumers are merely slow (service_dds_config, --max-unacked-kib; docs/reliability.md,
-  // "Bounded readers"): before that, this bound made the 200-actuator chain of bench/pipeline stop.
-  int32_t max_queued_samples = 1024;
-  // Processed test ids handed to the state writer and not yet committed, at most (then the loop
-  // waits): bounded well below the inputs' replay depth (1024 per actuator, topics.hpp).
-  std::size_t max_uncommitted = 256;
+  service::ProcessingOptions processing;
 
   // Its keys (docs/services/prognostics.md, "Configuration"), and the rules between them (service::node_main).
   void declare(service::Parameters& p);
@@ -82,23 +71,15 @@ class PrognosticsNode {
   void on_command(const phm_TestCommand& c);
   void handle(const std::string& actuator, const ActuatorTrack& t, const TrackResult& r);
   void publish(const std::string& actuator, const TrackOutput& o);
-  // Marks the track for the batch's record (flush), with the feature's test id when it consumed one.
-  void save(const std::string& actuator, const ActuatorTrack& t, std::optional<uint64_t> processed_test);
+  // The actuator's track, made when new (nullptr, rejected, when the table is full).
+  ActuatorTrack* track(const std::string& actuator);
   // Hands the batch just handled to the state writer, after its publications: copies of the touched
   // tracks and the processed test ids, committed in one transaction (publish, then record).
   void flush();
-  bool processed(const std::string& actuator, uint64_t test_id) const;
-  void reject(const std::string& actuator, const std::string& key, const std::string& why);
 
-  service::ServiceRuntime& rt_;
   PrognosticsNodeConfig config_;
-  std::unique_ptr<state::StateStore> store_;     // the loop's connection: restore, processed lookups
-  std::unique_ptr<state::StateWriter> writer_;   // records on its own thread and connection
+  service::ProcessingNode node_;
   std::map<std::string, ActuatorTrack> tracks_;
-  std::set<std::string> dirty_;                                      // tracks changed in this batch
-  std::set<std::pair<std::string, uint64_t>> processed_in_batch_;    // feature test ids of this batch
-  dds_time_t started_;
-  service::RateLimitedLog log_;
   dds::Subscription<phm_FeatureSample> features_;
   dds::Subscription<phm_AnomalyStatus> anomaly_;
   dds::Publisher<phm_RulEstimate> rul_;

@@ -1,4 +1,4 @@
-add_executable(common_test dds_layer_test.cpp state_writer_test.cpp shutdown_signals_test.cpp parameters_test.cpp)
+add_executable(common_test dds_layer_test.cpp state_writer_test.cpp shutdown_signals_test.cpp parameters_test.cpp processing_node_test.cpp)
 target_link_libraries(common_test PRIVATE phm_common GTest::gmock GTest::gtest_main)
 target_compile_definitions(common_test PRIVATE PHM_DDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone-loopback.xml")
 include(GoogleTest)
