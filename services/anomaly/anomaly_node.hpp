@@ -9,7 +9,7 @@
 // twice. The feature reader is bounded (max_queued_samples, 1024).
 #pragma once
 
-#include "phm/anomaly/detector.hpp"
+#include "phm/anomaly/detection_track.hpp"
 #include "phm/common/processing_node.hpp"
 #include "phm/common/service.hpp"
 
@@ -21,34 +21,16 @@
 
 namespace phm::anomaly {
 
-struct AnomalyNodeConfig {
-  DetectorConfig detector;
-  std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
-  service::ProcessingOptions processing;
-
-  // Its keys (docs/services/anomaly.md, "Configuration"), and the rules between them (service::node_main).
-  void declare(service::Parameters& p);
-  void finish(const service::Parameters& p, service::CommonOptions& common);
-};
-
 class AnomalyNode {
  public:
-  using Config = AnomalyNodeConfig;
-  AnomalyNode(service::ServiceRuntime& runtime, AnomalyNodeConfig config);
+  using Config = DetectionConfig;
+  AnomalyNode(service::ServiceRuntime& runtime, DetectionConfig config);
   void on_feature(const phm_FeatureSample& s, const dds_sample_info_t& info);
 
  private:
-  struct Track {
-    std::unique_ptr<Detector> detector;
-    uint64_t last_test_id = 0;
-    double last_flight_hours = 0.0;
-  };
-  // Hands the batch's record to the state writer (after the batch's publications).
-  void flush();
-
-  AnomalyNodeConfig config_;
+  DetectionConfig config_;
   service::ProcessingNode node_;
-  std::map<std::string, Track> tracks_;
+  std::map<std::string, DetectionTrack> tracks_;
   dds::Subscription<phm_FeatureSample> features_;
   dds::Publisher<phm_AnomalyStatus> status_;
 };

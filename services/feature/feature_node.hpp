@@ -19,6 +19,7 @@
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/common/state_writer.hpp"
+#include "phm/feature/feature_config.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/feature/test_id_tracker.hpp"
 #include "phm/feature/window_cdr.hpp"
@@ -32,22 +33,6 @@
 
 namespace phm::feature {
 
-struct FeatureNodeConfig {
-  ValidationLimits limits;
-  FeatureOptions options;
-  service::ProcessingOptions processing;  // state_dir and max_uncommitted (the rest is in limits)
-  // Resource limit of the window reader (max_samples): how many received windows wait in it at most.
-  // A reliable reader whose history is full refuses the next window without acknowledging it, so the
-  // writer keeps it and retransmits it later (back-pressure, nothing lost); 0: unlimited.
-  int32_t max_queued_windows = 64;
-  std::size_t workers = 0;  // threads computing features, the loop's included; 0: one per CPU (at most 8)
-  std::size_t batch = 32;   // windows taken per loop wake-up
-
-  // Its keys (docs/services/feature.md, "Configuration"), and the rules between them (service::node_main).
-  void declare(service::Parameters& p);
-  void finish(const service::Parameters& p, service::CommonOptions& common);
-};
-
 // A window taken from the bus: its view (into Cyclone's received data or a deserialised sample), its
 // role and its source timestamp.
 struct ReceivedWindow {
@@ -58,8 +43,10 @@ struct ReceivedWindow {
 
 class FeatureNode {
  public:
-  using Config = FeatureNodeConfig;
-  FeatureNode(service::ServiceRuntime& runtime, FeatureNodeConfig config);
+  using Config = FeatureConfig;
+  // The features of a batch of windows leave in one send (on_windows): Cyclone's write batching.
+  static void adjust_common(service::CommonOptions& common) { common.write_batch = true; }
+  FeatureNode(service::ServiceRuntime& runtime, FeatureConfig config);
 
   // Handles one batch of windows from the bus; public for tests of the node's accounting.
   void on_windows(std::span<const ReceivedWindow> windows);
@@ -67,7 +54,7 @@ class FeatureNode {
  private:
   void reject(const std::string& actuator, const Rejection& rejection);
 
-  FeatureNodeConfig config_;
+  FeatureConfig config_;
   service::ProcessingNode node_;
   TestIdTracker tracker_;
   dds::Subscription<phm_PhaseCurrentWindow> windows_;

@@ -14,74 +14,9 @@ namespace {
 constexpr const char* kNs = "prognostics";
 constexpr const char* kNsFeature = "prognostics/feature";
 
-// Failure threshold per feature: its mean value at the end-of-life fault ratio W_f = 0.6 in our plant
-// model (as the paper's 24 A was in its own), measured by
-//   phm-feature-analysis --levels 15 --seeds 40 --seed 1   (docs/services/feature.md)
-std::optional<double> default_threshold(const std::string& feature) {
-  if (feature == "f1") return 11.50;
-  if (feature == "f2") return 0.543;
-  if (feature == "f3") return 0.660;
-  if (feature == "fv") return 0.0234;
-  if (feature == "i_neg") return 0.685;
-  if (feature == "neg_seq_ratio") return 0.0440;
-  if (feature == "z_neg") return 10.32;
-  return std::nullopt;
-}
-
 }  // namespace
 
-void PrognosticsNodeConfig::declare(service::Parameters& p) {
-  p.add("feature", feature, "the feature the prognosis runs on").check(idl::check_feature_name, "a feature name");
-  p.add("model", model_key_, "the degradation model: Eq. 24 in flight hours, or Eq. 7 in thermal exposure")
-      .choices({"paper", "exposure"});
-  p.add("threshold", threshold_, "failure threshold on the feature").default_text("per feature");
-  p.add("history_size", history_size, "features before detection a start runs over (0: every feature)");
-  p.add("history_threads", history_threads, "threads of a start's pass over the history").range(1u, 2u);
-  p.add("history_table", history_table, "the two-thread start's variates made at start-up");
-  processing.declare_store(p);
-  processing.declare_inputs(p);
-  p.add_object("prognoser", [this](const nlohmann::json& j) -> std::string {
-    ConfigParseResult r = parse_prognoser_config(j);
-    if (!r.config) return r.error;
-    prognoser = *r.config;
-    hazard_zone_given_ = j.contains("hazard_lower") || j.contains("hazard_upper");
-    return "";
-  }, "the particle filter and its fit (section \"The prognoser's keys\")",
-     service::keys_of(prognoser_config_to_json(PrognoserConfig{}), {"failure_threshold"}));
-  p.add_object("exposure", [this](const nlohmann::json& j) -> std::string {
-    ExposureConfigParse r = parse_exposure_config(j);
-    if (!r.config) return r.error;
-    exposure = *r.config;
-    return "";
-  }, "the exposure model's settings (section \"The exposure model\")",
-     service::keys_of(exposure_config_to_json(ExposureConfig{}), {"climate_file"}));
-}
-
-void PrognosticsNodeConfig::finish(const service::Parameters& p, service::CommonOptions&) {
-  if (p.given("threshold")) {
-    prognoser.with_threshold(threshold_);
-  } else if (!hazard_zone_given_) {
-    const auto t = default_threshold(feature);
-    if (!t) throw service::ConfigError("no default threshold for feature '" + feature + "': set 'threshold'");
-    prognoser.with_threshold(*t);
-  }
-  if (auto err = prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
-  if (history_size != 0 && history_size < prognoser.min_fit_points) {
-    throw service::ConfigError("history_size must be 0 (every feature) or at least prognoser.min_fit_points");
-  }
-  model = model_key_ == "exposure" ? ModelKind::kExposure : ModelKind::kPaper;
-  if (model == ModelKind::kExposure) {
-    if (prognoser.health_map.empty() || prognoser.scale != FeatureScale::kLog) {
-      throw service::ConfigError("model: \"exposure\" needs prognoser.health_map (feature to W_f) and feature_scale \"log\"");
-    }
-    if (history_size != 0 && history_size < exposure.min_fit_points) {
-      throw service::ConfigError("history_size must be 0 (every feature) or at least exposure.min_fit_points");
-    }
-    future = std::make_shared<const FutureExposure>(exposure);
-  }
-}
-
-PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsNodeConfig config)
+PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsConfig config)
     : config_(std::move(config)),
       node_(runtime, config_.processing, "prognostics.db", kNs, kNsFeature),
       features_(runtime.participant(), service::bounded_reader_qos(dds::TopicTraits<phm_FeatureSample>::reader_qos(),

@@ -1,10 +1,10 @@
-# phm-eval (issue 7): the paper's evaluation on 20 seeded lives, in-process through the services' libraries
-# (phm_eval) and, with --bus, through the live processes. Needs the plant model.
+# phm-eval (issue 7): the paper's evaluation on 20 seeded lives, in-process through the services' cores (the
+# configurations and per-actuator rules the services run; phm_eval) and, with --bus, through the live processes. Needs the plant model.
 if(TARGET phm_plant_sim AND TARGET phm_feature_analysis)
   add_library(phm_eval STATIC eval_pipeline.cpp eval_summary.cpp eval_report.cpp eval_bus.cpp)
   target_include_directories(phm_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(phm_eval PUBLIC phm_plant_sim phm_ema_sim_core phm_sequencer_core phm_feature_node
-                        phm_anomaly_node phm_prognostics_node phm_prognostics_metrics Threads::Threads)
+  target_link_libraries(phm_eval PUBLIC phm_plant_sim phm_ema_sim_core phm_sequencer_core phm_feature_core
+                        phm_anomaly_core phm_prognostics_core phm_prognostics_metrics phm_common Threads::Threads)
 
   add_executable(phm-eval main.cpp)
   target_link_libraries(phm-eval PRIVATE phm_eval phm_feature_analysis CLI11::CLI11)

@@ -1,8 +1,8 @@
 // eval_pipeline.cpp: see eval_pipeline.hpp.
 #include "eval_pipeline.hpp"
 
-#include "phm/anomaly/detector_factory.hpp"
-#include "phm/common/feature_field.hpp"
+#include "phm/anomaly/detection_track.hpp"
+#include "phm/common/service.hpp"
 #include "phm/feature/test_id_tracker.hpp"
 #include "phm/plant_sim/pair_test.hpp"
 #include "phm/sequencer/check_schedule.hpp"
@@ -160,7 +160,7 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   a.erase("fit");
   a["feature"] = feature;
   a["detector"]["kind"] = detector;
-  c.anomaly = service::config_from_json<anomaly::AnomalyNodeConfig>("phm-anomaly", a);
+  c.anomaly = service::config_from_json<anomaly::DetectionConfig>("phm-anomaly", a);
   nlohmann::json p = prognostics_file;
   if (p.value("feature", std::string("fv")) != feature) {
     // The threshold and the scale settings belong to the file's feature (the health map is fv's): another
@@ -172,7 +172,7 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   }
   p["feature"] = feature;
   p["model"] = c.model;
-  c.prognostics = service::config_from_json<prognostics::PrognosticsNodeConfig>("phm-prognostics", p);
+  c.prognostics = service::config_from_json<prognostics::PrognosticsConfig>("phm-prognostics", p);
   c.anomaly_json = a;
   c.prognostics_json = p;
   return c;
@@ -186,25 +186,6 @@ Configuration make_configuration(const std::filesystem::path& config_dir, const 
 }
 
 // ---- the nodes' per-actuator rules ----------------------------------------------------------------
-
-std::optional<AnomalyRecord> DetectionTrack::on_feature(std::uint64_t test_id, double flight_hours, double value) {
-  if (!std::isfinite(value) || !std::isfinite(flight_hours) || flight_hours < 0.0) {
-    ++rejected_;
-    return std::nullopt;
-  }
-  if (!detector_) {
-    anomaly::Result<std::unique_ptr<anomaly::Detector>> d = anomaly::make_detector(config_->detector);
-    if (!d) throw std::logic_error("validated detector config refused: " + d.error);
-    detector_ = std::move(*d.value);
-  } else if (test_id <= last_test_id_ || flight_hours < last_flight_hours_) {
-    ++rejected_;
-    return std::nullopt;
-  }
-  const anomaly::AnomalyResult r = detector_->observe(value, flight_hours);
-  last_test_id_ = test_id;
-  last_flight_hours_ = flight_hours;
-  return AnomalyRecord{test_id, flight_hours, r.confidence, r.detected};
-}
 
 // ---- one life -------------------------------------------------------------------------------------
 
@@ -333,16 +314,7 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
         if (!feature::validate_and_track(v, o.feature.limits, tracker)) {
           rec.feature_ok = true;
           const feature::Features f = feature::compute_features(v, o.feature.options);
-          phm_FeatureSample s{};
-          s.f1 = f.f1;
-          s.f2 = f.f2;
-          s.f3 = f.f3;
-          s.fv = f.fv;
-          s.i_neg_a = f.i_neg_a;
-          s.i_pos_a = f.i_pos_a;
-          s.neg_seq_ratio = f.neg_seq_ratio;
-          s.z_neg_ohm = f.z_neg_ohm;
-          for (std::size_t k = 0; k < kFeatureCount; ++k) rec.features[k] = *idl::feature_field(s, feature::kFeatureNames[k]);
+          for (std::size_t k = 0; k < kFeatureCount; ++k) rec.features[k] = *feature::feature_value(f, feature::kFeatureNames[k]);
         }
       }
       for (int a = 0; a < 2; ++a) max_fault_ratio = std::max(max_fault_ratio, rec.wf_true[a]);
@@ -390,7 +362,22 @@ void score_life(LifeResult& life, const PipelineOptions& o) {
   // they do not interact, so one configuration after the other computes what the services would.
   for (std::size_t c = 0; c < nc; ++c) {
     const Configuration& cfg = o.configurations[c];
-    std::array<DetectionTrack, 2> detect{DetectionTrack(cfg.anomaly), DetectionTrack(cfg.anomaly)};
+    std::array<anomaly::DetectionTrack, 2> detect{anomaly::DetectionTrack(cfg.anomaly.detector),
+                                                  anomaly::DetectionTrack(cfg.anomaly.detector)};
+    std::array<std::size_t, 2> anomaly_rejected{0, 0};
+    // What phm-anomaly publishes for one feature (AnomalyNode::on_feature), the same track's rules.
+    const auto status = [&](int a, const TestRecord& rec, double value) -> std::optional<AnomalyRecord> {
+      if (anomaly::DetectionTrack::check(rec.flight_hours, value, cfg.feature)) {
+        ++anomaly_rejected[a];
+        return std::nullopt;
+      }
+      const anomaly::DetectionTrack::Step step = detect[a].on_feature(rec.test_id, rec.flight_hours, value);
+      if (step.refusal) {
+        ++anomaly_rejected[a];
+        return std::nullopt;
+      }
+      return AnomalyRecord{rec.test_id, rec.flight_hours, step.status->confidence, step.status->detected};
+    };
     std::array<prognostics::ActuatorTrack, 2> prog{prognostics::ActuatorTrack(cfg.prognostics.track()),
                                                    prognostics::ActuatorTrack(cfg.prognostics.track())};
     std::array<std::size_t, 2> prog_rejected{0, 0};
@@ -405,7 +392,7 @@ void score_life(LifeResult& life, const PipelineOptions& o) {
       ActuatorOutputs& out = life.outputs[c][mon];
       // phm-prognostics gets the feature; phm-anomaly's status for it follows.
       take(prog[mon].on_feature(rec.test_id, rec.flight_hours, value), out, prog_rejected[mon]);
-      if (auto a = detect[mon].on_feature(rec.test_id, rec.flight_hours, value)) {
+      if (auto a = status(mon, rec, value)) {
         out.anomaly.push_back(*a);
         if (a->detected && !out.detection_test) {
           out.detection_test = a->test_id;
@@ -416,7 +403,7 @@ void score_life(LifeResult& life, const PipelineOptions& o) {
       }
     }
     for (int a = 0; a < 2; ++a) {
-      life.outputs[c][a].anomaly_rejected = detect[a].rejected();
+      life.outputs[c][a].anomaly_rejected = anomaly_rejected[a];
       life.outputs[c][a].prognostics_rejected = prog_rejected[a];
     }
   }

@@ -14,14 +14,14 @@
 // the expensive part and every feature of a window is computed anyway.
 #pragma once
 
-#include "anomaly_node.hpp"
-#include "feature_node.hpp"
+#include "phm/anomaly/detection_track.hpp"
+#include "phm/feature/feature_config.hpp"
 #include "phm/ema_sim/degradation.hpp"
 #include "phm/ema_sim/scenario.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/plant_sim/params.hpp"
 #include "phm/prognostics/actuator_track.hpp"
-#include "prognostics_node.hpp"
+#include "phm/prognostics/prognostics_config.hpp"
 
 #include <array>
 #include <cmath>
@@ -72,8 +72,8 @@ struct Configuration {
   std::string feature;
   std::string detector;  // "data" | "pf"
   std::string model = "paper";  // phm-prognostics' "model": "paper" | "exposure"
-  anomaly::AnomalyNodeConfig anomaly;
-  prognostics::PrognosticsNodeConfig prognostics;
+  anomaly::DetectionConfig anomaly;
+  prognostics::PrognosticsConfig prognostics;
   nlohmann::json anomaly_json, prognostics_json;  // the files --bus hands to the services
   std::string name() const { return feature + "/" + detector + (model == "paper" ? "" : "/" + model); }
   // File-name form: feature_detector, and _exposure for the exposure model.
@@ -94,7 +94,7 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
 nlohmann::json read_json_file(const std::filesystem::path& path);
 
 struct PipelineOptions {
-  feature::FeatureNodeConfig feature;  // deploy/config/feature.json
+  feature::FeatureConfig feature;  // deploy/config/feature.json
   std::vector<Configuration> configurations;
   plant::PlantParams params = plant::default_params();
   ema_sim::DegradationLaw law = ema_sim::default_law();
@@ -192,20 +192,5 @@ LifeResult read_life_record(const std::filesystem::path& path);
 // Runs every life on `jobs` threads (each life independent and seeded: the results do not depend on jobs).
 std::vector<LifeResult> run_lives(const std::vector<Dataset>& datasets, const PipelineOptions& options, int jobs,
                                   Progress* progress = nullptr);
-
-// The anomaly node's per-actuator rules (services/anomaly/anomaly_node.cpp), without DDS.
-class DetectionTrack {
- public:
-  explicit DetectionTrack(const anomaly::AnomalyNodeConfig& config) : config_(&config) {}
-  std::optional<AnomalyRecord> on_feature(std::uint64_t test_id, double flight_hours, double value);
-  std::size_t rejected() const { return rejected_; }
-
- private:
-  const anomaly::AnomalyNodeConfig* config_;
-  std::unique_ptr<anomaly::Detector> detector_;
-  std::uint64_t last_test_id_ = 0;
-  double last_flight_hours_ = 0.0;
-  std::size_t rejected_ = 0;
-};
 
 }  // namespace phm::eval

@@ -10,6 +10,7 @@
 #include "eval_report.hpp"
 #include "eval_summary.hpp"
 #include "feature_analysis.hpp"
+#include "phm/common/service.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -180,7 +181,7 @@ int run(const Options& o, const std::string& command_line) {
   }
   std::vector<std::string> detectors = o.detectors.empty() ? std::vector<std::string>{"data", "pf"} : o.detectors;
   eval::PipelineOptions po;
-  po.feature = service::config_from_json<feature::FeatureNodeConfig>("phm-feature", feature_file);
+  po.feature = service::config_from_json<feature::FeatureConfig>("phm-feature", feature_file);
   po.max_hours = o.hours;
   po.plant_path = plant::parse_plant_path(o.plant);
   nlohmann::json skipped = nlohmann::json::array();

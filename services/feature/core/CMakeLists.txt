@@ -5,11 +5,11 @@ set(_phm_feature_core_sources
   ${CMAKE_CURRENT_SOURCE_DIR}/src/symmetrical_components.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/features.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/window_cdr.cpp)
-add_library(phm_feature_core STATIC ${_phm_feature_core_sources})
+add_library(phm_feature_core STATIC ${_phm_feature_core_sources} ${CMAKE_CURRENT_SOURCE_DIR}/src/feature_config.cpp)
 add_library(phm::feature_core ALIAS phm_feature_core)
 target_include_directories(phm_feature_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(phm_feature_core PUBLIC cxx_std_20)
-target_link_libraries(phm_feature_core PUBLIC phm_util nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
+target_link_libraries(phm_feature_core PUBLIC phm_util phm_parameters nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
 
 # The libFuzzer test in tests/feature/ recompiles these sources with clang and the fuzzer runtime.
 set_property(GLOBAL PROPERTY PHM_FEATURE_CORE_SOURCES ${_phm_feature_core_sources})

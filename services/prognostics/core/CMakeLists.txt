@@ -11,6 +11,7 @@ add_library(phm_prognostics_core STATIC
   src/prognoser.cpp
   src/prognoser_config.cpp
   src/prognoser_history.cpp
+  src/prognostics_config.cpp
   src/uncertainty.cpp
   src/variate_stream.cpp)
 add_library(phm::prognostics_core ALIAS phm_prognostics_core)
@@ -20,7 +21,7 @@ target_compile_features(phm_prognostics_core PUBLIC cxx_std_20)
 # The thermal exposure (plant_sim/exposure.hpp, shared with the simulator) and the mission climatology
 # (the sequencer's MissionPlanner) of the exposure model.
 target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json phm_plant_thermal phm_sequencer_core
-                                           PRIVATE Threads::Threads)
+                                           phm_parameters PRIVATE phm_feature_core Threads::Threads)
 
 add_library(phm_prognostics_metrics STATIC src/metrics.cpp)
 add_library(phm::prognostics_metrics ALIAS phm_prognostics_metrics)

@@ -15,6 +15,7 @@
 #pragma once
 
 #include "phm/common/parameters.hpp"
+#include "phm/common/processing_options.hpp"
 #include "phm/common/service.hpp"
 #include "phm/common/state_store.hpp"
 #include "phm/common/state_writer.hpp"
@@ -28,27 +29,6 @@
 #include <vector>
 
 namespace phm::service {
-
-// The options of a processing node, keys of its configuration.
-struct ProcessingOptions {
-  std::string state_dir;  // empty: no persistence (tests, ad-hoc runs)
-  // Processed test ids handed to the state writer and not yet committed, at most (then the loop waits):
-  // well below the inputs' replay depth (1024 per actuator, topics.hpp).
-  std::size_t max_uncommitted = 256;
-  std::vector<std::string> allowed_actuators;  // empty: any printable id
-  // Resource limit of each input reader: samples received and not yet taken, at most; a full reliable
-  // reader does not acknowledge the next sample (back-pressure, up to the writers upstream). 0:
-  // unlimited. Safe with Cyclone 0.10 only because no writer of the chain waits for acknowledgements
-  // while its consumers are merely slow (service_dds_config, --max-unacked-kib; docs/reliability.md,
-  // "Bounded readers").
-  int32_t max_queued_samples = 1024;
-  std::size_t max_actuators = 4096;  // actuators a node keeps state for; beyond, rejected
-
-  // state_dir and max_uncommitted.
-  void declare_store(Parameters& p);
-  // allowed_actuators, max_queued_samples and max_actuators.
-  void declare_inputs(Parameters& p);
-};
 
 // `q` with at most `max_queued` samples held by the reader (0: unlimited).
 dds::Qos bounded_reader_qos(dds::Qos q, int32_t max_queued);

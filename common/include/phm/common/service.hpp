@@ -289,6 +289,16 @@ int guarded_main(const std::string& service, const std::function<int()>& body);
 
 // A service's configuration read from `config` through the same declarations and rules as node_main (for
 // tools that run a service's rules in-process, such as phm-eval); the common keys are allowed and dropped.
+// Config::finish, with the common options when it takes them.
+template <typename Config>
+void finish_config(Config& config, const Parameters& params, CommonOptions& common) {
+  if constexpr (requires { config.finish(params, common); }) {
+    config.finish(params, common);
+  } else {
+    config.finish(params);
+  }
+}
+
 template <typename Config>
 Config config_from_json(const std::string& service, const nlohmann::json& config) {
   Config out;
@@ -298,7 +308,7 @@ Config config_from_json(const std::string& service, const nlohmann::json& config
   add_common_options(app, params, common);
   out.declare(params);
   params.apply(config);
-  out.finish(params, common);
+  finish_config(out, params, common);
   return out;
 }
 
@@ -313,7 +323,8 @@ int run_node(const std::string& service, ShutdownSignals& signals, Parameters& p
   return guarded_main(service, [&] {
     load_config(params, common);
     setup_logging(service, common.log_level);
-    config.finish(params, common);
+    finish_config(config, params, common);
+    if constexpr (requires { Node::adjust_common(common); }) Node::adjust_common(common);  // what the node needs of the bus
     ServiceRuntime rt(service, common, signals);
     Node node(rt, std::move(config));
     rt.ready();
@@ -325,6 +336,7 @@ int run_node(const std::string& service, ShutdownSignals& signals, Parameters& p
 // are read:
 //   void declare(Parameters&);                       // every key, once
 //   void finish(const Parameters&, CommonOptions&);  // cross-key rules, files it names; throws ConfigError
+//                                                    // (or finish(const Parameters&): a core's configuration)
 // and `Node(ServiceRuntime&, Config)` does the wiring. --config-keys prints the key table and exits 0.
 template <typename Node, typename Config = typename Node::Config>
 int node_main(const std::string& service, const std::string& description, int argc, char** argv) {

@@ -101,6 +101,13 @@ bool is_feature_name(std::string_view name) {
   return std::find(kFeatureNames.begin(), kFeatureNames.end(), name) != kFeatureNames.end();
 }
 
+std::optional<std::string> check_feature_name(const std::string& name) {
+  if (is_feature_name(name)) return std::nullopt;
+  std::string known;
+  for (std::string_view n : kFeatureNames) known += (known.empty() ? "" : ", ") + std::string(n);
+  return "must be a feature name (" + known + "), not \"" + name + "\"";
+}
+
 std::optional<double> feature_value(const Features& f, std::string_view name) {
   if (name == "f1") return f.f1;
   if (name == "f2") return f.f2;

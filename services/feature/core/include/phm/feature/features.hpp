@@ -12,6 +12,7 @@
 #include <array>
 #include <limits>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "phm/feature/symmetrical_components.hpp"
@@ -60,6 +61,8 @@ inline constexpr std::array<std::string_view, 8> kFeatureNames{"f1",    "f2",   
                                                                 "fv",    "i_pos", "i_neg",
                                                                 "neg_seq_ratio", "z_neg"};
 bool is_feature_name(std::string_view name);
+// A configuration check of a feature name (service::Parameters): nullopt if it is one, else why not.
+std::optional<std::string> check_feature_name(const std::string& name);
 // The value of the named feature (may be NaN when not computable); nullopt for an unknown name.
 std::optional<double> feature_value(const Features& features, std::string_view name);
 
