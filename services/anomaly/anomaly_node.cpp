@@ -1,8 +1,8 @@
 // anomaly_node.cpp: see anomaly_node.hpp.
 #include "anomaly_node.hpp"
 
-#include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
+#include "phm/feature/feature_sample.hpp"
 
 namespace phm::anomaly {
 
@@ -35,7 +35,7 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t
   rt.count_received();
   const std::string actuator = idl::get_string(s.actuator_id);
   if (!node_.accept_actuator(actuator) || node_.skip_processed(actuator, s.test_id, info)) return;
-  const double value = *idl::feature_field(s, config_.feature);
+  const double value = *feature::sample_feature(s, config_.feature);
   if (auto bad = DetectionTrack::check(s.flight_hours, value, config_.feature)) return node_.reject(actuator, bad->key, bad->why);
   auto it = tracks_.find(actuator);
   if (it == tracks_.end()) {

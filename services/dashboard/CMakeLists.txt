@@ -14,7 +14,7 @@ add_custom_command(OUTPUT ${_assets_cpp}
 
 add_library(phm_dashboard_core STATIC core/src/fleet_model.cpp core/src/event_hub.cpp ${_assets_cpp})
 target_include_directories(phm_dashboard_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
-target_link_libraries(phm_dashboard_core PUBLIC phm_common)
+target_link_libraries(phm_dashboard_core PUBLIC phm_common phm_feature_sample)
 
 # The only translation unit that includes httplib.h.
 add_executable(phm-dashboard main.cpp dashboard_node.cpp)

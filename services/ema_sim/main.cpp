@@ -47,14 +47,13 @@ int run_test(const RunTestOptions& o) {
   const feature::Features f = feature::compute_features(w, feature::FeatureOptions{});
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j{{"fault_ratio", o.fault_ratio}, {"phase", o.phase}, {"seed", o.seed}, {"inverter", o.inverter},
-                   {"fault_model", o.fault_model}, {"f1", num(f.f1)}, {"f2", num(f.f2)}, {"f3", num(f.f3)},
-                   {"fv", num(f.fv)}, {"i_neg_a", num(f.i_neg_a)}, {"i_pos_a", num(f.i_pos_a)},
-                   {"neg_seq_ratio", num(f.neg_seq_ratio)}, {"z_neg_ohm", num(f.z_neg_ohm)},
+                   {"fault_model", o.fault_model},
                    {"rms_a", {f.rms_a[0], f.rms_a[1], f.rms_a[2]}},
                    {"fault_current_rms_a", r.monitored_truth.fault_current_rms_a},
                    {"winding_temp_c", r.monitored.winding_temp_c}, {"ambient_temp_c", r.ambient_temp_c},
                    {"samples", r.monitored.i_a.size()}, {"sample_rate_hz", r.monitored.sample_rate_hz},
                    {"wall_time_s", r.wall_time_s}};
+  for (const feature::FeatureInfo& i : feature::kFeatureTable) j[std::string(i.json_key)] = num(f.*i.member);
   if (o.json) {
     std::cout << j.dump() << '\n';
   } else {

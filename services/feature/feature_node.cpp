@@ -2,6 +2,7 @@
 #include "feature_node.hpp"
 
 #include "phm/common/idl_util.hpp"
+#include "phm/feature/feature_sample.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -164,14 +165,7 @@ void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
     idl::set_string(out.actuator_id, std::string(w.actuator_id));
     out.test_id = w.test_id;
     out.flight_hours = w.flight_hours;
-    out.f1 = f.f1;
-    out.f2 = f.f2;
-    out.f3 = f.f3;
-    out.fv = f.fv;
-    out.i_neg_a = f.i_neg_a;
-    out.i_pos_a = f.i_pos_a;
-    out.neg_seq_ratio = f.neg_seq_ratio;
-    out.z_neg_ohm = f.z_neg_ohm;
+    set_features(out, f);
     service::publish_output(node_.runtime(), features_, out, /*queued=*/true);
     node_.runtime().count_published();
   }

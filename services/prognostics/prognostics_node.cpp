@@ -1,8 +1,8 @@
 // prognostics_node.cpp: see prognostics_node.hpp.
 #include "prognostics_node.hpp"
 
-#include "phm/common/feature_field.hpp"
 #include "phm/common/idl_util.hpp"
+#include "phm/feature/feature_sample.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -178,7 +178,7 @@ void PrognosticsNode::on_feature(const phm_FeatureSample& s, const dds_sample_in
   if (!node_.accept_actuator(actuator) || node_.skip_processed(actuator, s.test_id, info)) return;
   ActuatorTrack* t = track(actuator);
   if (t == nullptr) return;
-  const TrackResult r = t->on_feature(s.test_id, s.flight_hours, *idl::feature_field(s, config_.feature));
+  const TrackResult r = t->on_feature(s.test_id, s.flight_hours, *feature::sample_feature(s, config_.feature));
   if (r.reject != TrackReject::kNone && r.reject != TrackReject::kFilterRefused) {
     return node_.reject(actuator, std::string(to_string(r.reject)), r.detail);
   }

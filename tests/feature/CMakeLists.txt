@@ -4,6 +4,10 @@ add_executable(feature_core_test features_test.cpp refinement_test.cpp window_va
 target_link_libraries(feature_core_test PRIVATE phm_feature_core GTest::gtest_main)
 gtest_discover_tests(feature_core_test PROPERTIES LABELS feature)
 
+add_executable(feature_table_test feature_table_test.cpp)
+target_link_libraries(feature_table_test PRIVATE phm_feature_sample phm_common phm_prognostics_core GTest::gtest_main)
+gtest_discover_tests(feature_table_test PROPERTIES LABELS feature)
+
 # libFuzzer over validation + features, built with clang at test time (the project compiler may be gcc).
 find_program(PHM_CLANGXX NAMES clang++ clang++-14 PATHS /usr/bin)
 if(PHM_CLANGXX)

@@ -75,22 +75,15 @@ const char* to_string(Health h) {
 }
 
 const std::vector<std::string>& feature_names() {
-  static const std::vector<std::string> names = {"f1", "f2", "f3", "fv", "i_neg", "i_pos", "neg_seq_ratio", "z_neg"};
+  static const std::vector<std::string> names(feature::kFeatureNames.begin(), feature::kFeatureNames.end());
   return names;
 }
 
 std::optional<double> feature_value(const FeaturePoint& p, const std::string& name) {
-  double v = NAN;
-  if (name == "f1") v = p.f1;
-  else if (name == "f2") v = p.f2;
-  else if (name == "f3") v = p.f3;
-  else if (name == "fv") v = p.fv;
-  else if (name == "i_neg") v = p.i_neg_a;
-  else if (name == "i_pos") v = p.i_pos_a;
-  else if (name == "neg_seq_ratio") v = p.neg_seq_ratio;
-  else if (name == "z_neg") v = p.z_neg_ohm;
-  else return std::nullopt;
-  return finite(v);
+  for (std::size_t i = 0; i < p.values.size(); ++i) {
+    if (feature::kFeatureTable[i].name == name) return finite(p.values[i]);
+  }
+  return std::nullopt;
 }
 
 std::string escape_label(const std::string& value) {
@@ -116,7 +109,7 @@ std::string ActuatorState::displayed_feature() const {
   for (const std::string* n : {&rul_feature, &anomaly_feature}) {
     if (std::find(names.begin(), names.end(), *n) != names.end()) return *n;
   }
-  if (feature && std::isfinite(feature->fv)) return "fv";
+  if (feature && feature_value(*feature, "fv")) return "fv";  // finite
   return "f1";
 }
 
@@ -152,7 +145,8 @@ Applied FleetModel::apply(const phm_FeatureSample& s, Clock::time_point now) {
     out.reason = "phm_feature: test id " + std::to_string(s.test_id) + " not after " + std::to_string(a->feature->test_id);
     return out;
   }
-  const FeaturePoint p{s.test_id, s.flight_hours, s.f1, s.f2, s.f3, s.fv, s.i_neg_a, s.i_pos_a, s.neg_seq_ratio, s.z_neg_ohm};
+  FeaturePoint p{s.test_id, s.flight_hours, {}};
+  for (std::size_t i = 0; i < p.values.size(); ++i) p.values[i] = s.*feature::kSampleMembers[i];
   a->feature = p;
   a->flight_hours = std::max(a->flight_hours, s.flight_hours);
   a->last_update = now;

@@ -97,9 +97,14 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
   return f;
 }
 
-bool is_feature_name(std::string_view name) {
-  return std::find(kFeatureNames.begin(), kFeatureNames.end(), name) != kFeatureNames.end();
+const FeatureInfo* feature_info(std::string_view name) {
+  for (const FeatureInfo& i : kFeatureTable) {
+    if (i.name == name) return &i;
+  }
+  return nullptr;
 }
+
+bool is_feature_name(std::string_view name) { return feature_info(name) != nullptr; }
 
 std::optional<std::string> check_feature_name(const std::string& name) {
   if (is_feature_name(name)) return std::nullopt;
@@ -109,15 +114,9 @@ std::optional<std::string> check_feature_name(const std::string& name) {
 }
 
 std::optional<double> feature_value(const Features& f, std::string_view name) {
-  if (name == "f1") return f.f1;
-  if (name == "f2") return f.f2;
-  if (name == "f3") return f.f3;
-  if (name == "fv") return f.fv;
-  if (name == "i_pos") return f.i_pos_a;
-  if (name == "i_neg") return f.i_neg_a;
-  if (name == "neg_seq_ratio") return f.neg_seq_ratio;
-  if (name == "z_neg") return f.z_neg_ohm;
-  return std::nullopt;
+  const FeatureInfo* i = feature_info(name);
+  if (i == nullptr) return std::nullopt;
+  return f.*(i->member);
 }
 
 }  // namespace phm::feature

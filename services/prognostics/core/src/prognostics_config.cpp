@@ -3,28 +3,11 @@
 
 #include "phm/feature/features.hpp"
 
+#include <cmath>
 #include <limits>
 #include <optional>
 
 namespace phm::prognostics {
-
-namespace {
-
-// Failure threshold per feature: its mean value at the end-of-life fault ratio W_f = 0.6 in our plant
-// model (as the paper's 24 A was in its own), measured by
-//   phm-feature-analysis --levels 15 --seeds 40 --seed 1   (docs/services/feature.md)
-std::optional<double> default_threshold(const std::string& feature) {
-  if (feature == "f1") return 11.50;
-  if (feature == "f2") return 0.543;
-  if (feature == "f3") return 0.660;
-  if (feature == "fv") return 0.0234;
-  if (feature == "i_neg") return 0.685;
-  if (feature == "neg_seq_ratio") return 0.0440;
-  if (feature == "z_neg") return 10.32;
-  return std::nullopt;
-}
-
-}  // namespace
 
 void PrognosticsConfig::declare(service::Parameters& p) {
   p.add("feature", feature, "the feature the prognosis runs on").check(feature::check_feature_name, "a feature name");
@@ -57,9 +40,11 @@ void PrognosticsConfig::finish(const service::Parameters& p) {
   if (p.given("threshold")) {
     prognoser.with_threshold(threshold_);
   } else if (!hazard_zone_given_) {
-    const auto t = default_threshold(feature);
-    if (!t) throw service::ConfigError("no default threshold for feature '" + feature + "': set 'threshold'");
-    prognoser.with_threshold(*t);
+    const feature::FeatureInfo* f = feature::feature_info(feature);
+    if (f == nullptr || std::isnan(f->failure_threshold)) {
+      throw service::ConfigError("no default threshold for feature '" + feature + "': set 'threshold'");
+    }
+    prognoser.with_threshold(f->failure_threshold);
   }
   if (auto err = prognoser.validate()) throw service::ConfigError("prognoser: " + *err);
   if (history_size != 0 && history_size < prognoser.min_fit_points) {

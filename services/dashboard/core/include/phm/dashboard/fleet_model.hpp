@@ -10,9 +10,11 @@
 #pragma once
 
 #include "phm.h"
+#include "phm/feature/feature_sample.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -41,7 +43,7 @@ const char* to_string(Health h);
 struct FeaturePoint {
   uint64_t test_id = 0;
   double flight_hours = 0.0;
-  double f1, f2, f3, fv, i_neg_a, i_pos_a, neg_seq_ratio, z_neg_ohm;
+  std::array<double, feature::kFeatureTable.size()> values{};  // in feature::kFeatureTable's order
 };
 struct AnomalyPoint {
   uint64_t test_id = 0;
@@ -151,7 +153,7 @@ class FleetModel {
   std::map<std::string, std::string> surfaces_;  // actuator -> surface, from the test commands
 };
 
-// The names of the features a FeatureSample carries (common/feature_field.hpp).
+// The names of the features a FeatureSample carries (feature::kFeatureTable).
 const std::vector<std::string>& feature_names();
 std::optional<double> feature_value(const FeaturePoint& p, const std::string& name);
 

@@ -56,10 +56,39 @@ struct Features {
 // validation-free sums, 2 coarse-frequency passes, 2-4 Newton passes, 1 voltage phasor pass).
 Features compute_features(const WindowView& window, const FeatureOptions& options);
 
-// Names a configuration may select: "f1", "f2", "f3", "fv", "i_pos", "i_neg", "neg_seq_ratio", "z_neg".
-inline constexpr std::array<std::string_view, 8> kFeatureNames{"f1",    "f2",    "f3",
-                                                                "fv",    "i_pos", "i_neg",
-                                                                "neg_seq_ratio", "z_neg"};
+// The feature table: every place that names, stores, prints or thresholds a feature reads its row (the
+// services' configurations, phm-feature's samples, phm-eval, phm-ema-sim's JSON, phm-prognostics's default
+// threshold).
+struct FeatureInfo {
+  std::string_view name;      // what a configuration selects (the "feature" keys)
+  double Features::*member;   // its value in Features
+  std::string_view json_key;  // its key in JSON outputs: the name of its phm_FeatureSample member (phm.idl)
+  std::string_view unit;
+  // phm-prognostics's default failure threshold: the feature's mean at the end-of-life fault ratio W_f = 0.6
+  // in our plant model (as the paper's 24 A was in its own), measured by
+  //   phm-feature-analysis --levels 15 --seeds 40 --seed 1   (docs/services/feature.md); NaN: none.
+  double failure_threshold;
+};
+inline constexpr double kNoThreshold = std::numeric_limits<double>::quiet_NaN();
+inline constexpr std::array<FeatureInfo, 8> kFeatureTable{{
+    {"f1", &Features::f1, "f1", "A", 11.50},
+    {"f2", &Features::f2, "f2", "A", 0.543},
+    {"f3", &Features::f3, "f3", "A", 0.660},
+    {"fv", &Features::fv, "fv", "", 0.0234},
+    {"i_pos", &Features::i_pos_a, "i_pos_a", "A", kNoThreshold},
+    {"i_neg", &Features::i_neg_a, "i_neg_a", "A", 0.685},
+    {"neg_seq_ratio", &Features::neg_seq_ratio, "neg_seq_ratio", "", 0.0440},
+    {"z_neg", &Features::z_neg_ohm, "z_neg_ohm", "ohm", 10.32},
+}};
+
+// The names a configuration may select, in the table's order.
+inline constexpr std::array<std::string_view, kFeatureTable.size()> kFeatureNames = [] {
+  std::array<std::string_view, kFeatureTable.size()> n{};
+  for (std::size_t i = 0; i < n.size(); ++i) n[i] = kFeatureTable[i].name;
+  return n;
+}();
+// The row of a name; nullptr for an unknown one.
+const FeatureInfo* feature_info(std::string_view name);
 bool is_feature_name(std::string_view name);
 // A configuration check of a feature name (service::Parameters): nullopt if it is one, else why not.
 std::optional<std::string> check_feature_name(const std::string& name);
