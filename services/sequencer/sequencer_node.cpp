@@ -182,19 +182,15 @@ void SequencerNode::pump() {
     }
   }
   if (now < resume_at_) return;
-  if (schedule_.between_checks()) {
-    // The hour limit ends the run after a post-flight check, so every mission flown is checked.
-    if (config_.max_hours > 0.0 && schedule_.current_check() == CheckKind::kPostFlight &&
-        schedule_.flight_hours() >= config_.max_hours) {
-      finish("flight-hour limit reached");
-      return;
-    }
-    const double h = schedule_.fly();
-    if (config_.rate_h_per_s > 0.0 && h > 0.0) {
-      resume_at_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(h / config_.rate_h_per_s));
-      return;
-    }
+  const std::optional<double> h = schedule_.advance(config_.max_hours);
+  if (!h) {
+    finish("flight-hour limit reached");
+    return;
+  }
+  if (config_.rate_h_per_s > 0.0 && *h > 0.0) {
+    resume_at_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(*h / config_.rate_h_per_s));
+    return;
   }
   // A simulator that left the bus (killed, restarting) is waited for up to --sim-wait before the
   // next test; after that the test is commanded anyway and ends aborted or timed out, so a missing

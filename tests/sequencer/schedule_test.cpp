@@ -116,3 +116,43 @@ TEST(CheckSchedule, RestartContinuesTheSameSequence) {
 
 }  // namespace
 }  // namespace phm::sequencer
+
+namespace phm::sequencer {
+namespace {
+
+// Runs one check (its two tests) to completion.
+void run_check(CheckSchedule& s) {
+  for (int k = 0; k < 2; ++k) {
+    const std::optional<PlannedTest> t = s.next_test();
+    ASSERT_TRUE(t);
+    ASSERT_TRUE(s.complete(t->test_id, false));
+  }
+}
+
+// The rule phm-sequencer and phm-eval share: nothing flown during a check, the legs flown between checks,
+// and the end after the post-flight check that reaches the hour limit (every mission flown is checked).
+TEST(CheckSchedule, AdvanceFliesBetweenChecksAndEndsAfterThePostFlightCheckAtTheLimit) {
+  CheckSchedule s(ScheduleConfig{});
+  EXPECT_EQ(s.advance(1.0), 0.0);  // the first pre-flight check is due: nothing to fly
+  double flown = 0.0;
+  for (int mission = 0; mission < 100; ++mission) {
+    run_check(s);  // pre-flight
+    const std::optional<double> leg = s.advance(1.0);
+    ASSERT_TRUE(leg) << "a pre-flight check never ends the run";
+    EXPECT_GT(*leg, 0.0);  // the mission
+    flown += *leg;
+    EXPECT_EQ(s.advance(1.0), 0.0) << "the post-flight check is due";
+    run_check(s);  // post-flight
+    if (s.flight_hours() >= 1.0) {
+      EXPECT_EQ(s.advance(1.0), std::nullopt);
+      EXPECT_EQ(s.advance(0.0), 0.0) << "without a limit the ground turnaround (0 h) is flown";
+      EXPECT_DOUBLE_EQ(flown, s.flight_hours());
+      return;
+    }
+    ASSERT_EQ(s.advance(1.0), 0.0);  // the ground turnaround
+  }
+  FAIL() << "the hour limit was never reached";
+}
+
+}  // namespace
+}  // namespace phm::sequencer

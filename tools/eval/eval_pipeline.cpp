@@ -269,12 +269,7 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
   try {
     for (;;) {
       // phm-sequencer pump(): the hour limit after a post-flight check, then fly, then the next test.
-      if (schedule.between_checks()) {
-        if (max_hours > 0.0 && schedule.current_check() == sequencer::CheckKind::kPostFlight &&
-            schedule.flight_hours() >= max_hours)
-          break;
-        schedule.fly();
-      }
+      if (!schedule.advance(max_hours)) break;
       std::optional<sequencer::PlannedTest> t = schedule.next_test();
       if (!t) throw std::logic_error("check schedule gave no test");
       std::vector<ema_sim::SegmentInput> segs;

@@ -57,6 +57,12 @@ bool CheckSchedule::complete(uint64_t test_id, bool aborted) {
 
 bool CheckSchedule::between_checks() const { return !outstanding_ && step_ >= 2; }
 
+std::optional<double> CheckSchedule::advance(double max_hours) {
+  if (!between_checks()) return 0.0;
+  if (max_hours > 0.0 && check_ == CheckKind::kPostFlight && flight_hours_ >= max_hours) return std::nullopt;
+  return fly();
+}
+
 double CheckSchedule::fly() {
   if (!between_checks()) throw std::logic_error("fly() with a check in progress");
   step_ = 0;

@@ -53,6 +53,10 @@ class CheckSchedule {
   // Flies the mission between the pre- and post-flight checks, or starts the next mission after a
   // post-flight check. Returns the flight hours flown (0 for the ground turnaround).
   double fly();
+  // The sequencer's rule between two tests (phm-sequencer and phm-eval): between checks, the run ends
+  // after a post-flight check once `max_hours` (> 0) are flown, so that every mission flown is checked
+  // (nullopt); otherwise the next leg is flown (its flight hours). Not between checks: 0, nothing flown.
+  std::optional<double> advance(double max_hours);
 
   CheckKind current_check() const { return check_; }
   double flight_hours() const { return flight_hours_; }
