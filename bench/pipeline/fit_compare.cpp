@@ -49,7 +49,8 @@ double cpu_seconds() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// A measurement tool: an exception out of it ends it through std::terminate, which prints it.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::string record;
   std::size_t life = 200;
   int repeat = 5;

@@ -120,6 +120,8 @@ void get_segs(const json& j, const char* key, dds_sequence_phm_MissionSegment& v
 #define PHM_SEQ_PUT(field, idx) put_seq(j, #field, s.field, idx);
 #define PHM_SEQ_GET(field, idx) get_seq(j, #field, out.sample.field, out.sequences[idx]);
 
+// CType is a type: `(CType){}` would not compile.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define PHM_JSON_IO(CType, FIELDS, SEQS, SEQ_PUT, SEQ_GET)                       \
   json to_json(const CType& s) {                                                 \
     json j = json::object();                                                     \
@@ -133,6 +135,7 @@ void get_segs(const json& j, const char* key, dds_sequence_phm_MissionSegment& v
     FIELDS(PHM_GET)                                                              \
     SEQS(SEQ_GET)                                                                \
   }
+// NOLINTEND(bugprone-macro-parentheses)
 
 #define PHM_NO_SEQS(X)
 

@@ -188,17 +188,19 @@ TEST(DashboardBus, MetricsPassPromtoolAndCarryThePublishedPercentilesAndServiceC
   EXPECT_NE(promtool_check(bus.dir(), "phm_x{a=\"1} 1\n").first, 0);
 }
 
-// A free TCP port on 127.0.0.1 (bound and released: another process could take it in between).
+// A free TCP port on 127.0.0.1 (bound and released: another process could take it in between); 0 when
+// none could be bound.
 int free_port() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return 0;
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t len = sizeof a;
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  const bool bound = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                     ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
   ::close(fd);
-  return ntohs(a.sin_port);
+  return bound ? ntohs(a.sin_port) : 0;
 }
 
 TEST(DashboardBus, APrometheusServerScrapesItOnLoopbackAndAnswersWithThePublishedPercentile) {
@@ -215,6 +217,7 @@ TEST(DashboardBus, APrometheusServerScrapesItOnLoopbackAndAnswersWithThePublishe
   std::ofstream(config) << "global:\n  scrape_interval: 1s\nscrape_configs:\n  - job_name: phm\n    static_configs:\n"
                         << "      - targets: [\"127.0.0.1:" << port << "\"]\n";
   const int prom_port = free_port();
+  ASSERT_GT(prom_port, 0);
   ChildProcess prom("prometheus", {PHM_PROMETHEUS, "--config.file=" + config.string(),
                                    "--storage.tsdb.path=" + (bus.dir() / "tsdb").string(),
                                    "--web.listen-address=127.0.0.1:" + std::to_string(prom_port), "--log.level=warn"},

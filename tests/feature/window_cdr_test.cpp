@@ -50,8 +50,11 @@ bool same_bits(std::span<const float> a, std::span<const float> b) {
 void expect_same(const CdrWindow& got, const WindowView& want, std::string_view surface, uint32_t role) {
   EXPECT_EQ(got.view.actuator_id, want.actuator_id);
   EXPECT_EQ(got.view.test_id, want.test_id);
+  // Bit for bit (NaN payloads, -0.0): the object representation is what the CDR round trip must keep.
+  // NOLINTBEGIN(bugprone-suspicious-memory-comparison)
   EXPECT_EQ(std::memcmp(&got.view.flight_hours, &want.flight_hours, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&got.view.sample_rate_hz, &want.sample_rate_hz, sizeof(double)), 0);
+  // NOLINTEND(bugprone-suspicious-memory-comparison)
   const auto g = got.view.channels();
   const auto w = want.channels();
   for (int c = 0; c < 9; ++c) EXPECT_TRUE(same_bits(g[c], w[c])) << "channel " << c;

@@ -85,12 +85,15 @@ std::vector<Event> interleave(std::uint64_t seed, std::size_t feature_lead) {
     const bool can_f = f < s.features.size() && f < c + feature_lead;  // lead 0: after its command
     const bool can_a = a < s.statuses.size() && a < f;
     const unsigned pick = static_cast<unsigned>(rng() % 3);
+    // The drawn stream if it can go, else the first that can: the fallbacks repeat the drawn branches.
+    // NOLINTBEGIN(bugprone-branch-clone)
     if (pick == 0 && can_c) out.push_back(s.commands[c++]);
     else if (pick == 1 && can_f) out.push_back(s.features[f++]);
     else if (pick == 2 && can_a) out.push_back(s.statuses[a++]);
     else if (can_c) out.push_back(s.commands[c++]);
     else if (f < s.features.size()) out.push_back(s.features[f++]);
     else out.push_back(s.statuses[a++]);
+    // NOLINTEND(bugprone-branch-clone)
   }
   return out;
 }

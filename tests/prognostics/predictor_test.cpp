@@ -50,9 +50,11 @@ TEST(Predictor, PercentilesUseTheWeightsNotTheParticleCount) {
   const Predictor p(PredictorOptions{}, HazardZone{24.0, 24.0});
   const Eigen::ArrayXd level = Eigen::ArrayXd::Constant(kN, 10.0);
   Eigen::ArrayXd rate = Eigen::ArrayXd::Ones(kN);
+  // NOLINTBEGIN(bugprone-integer-division): kN is even, kN / 2 the exact half
   Eigen::ArrayXd weight = Eigen::ArrayXd::Constant(kN, 0.9 / (kN / 2));
   rate.head(kN / 2).setConstant(2.0);
   weight.head(kN / 2).setConstant(0.1 / (kN / 2));
+  // NOLINTEND(bugprone-integer-division)
   const Prediction r = p.predict(quadratic_curves(1.0), 200.0, level, rate, weight);
   const double fast = crossing_h(10.0, 2.0, 200.0, 24.0) - 200.0;
   const double slow = crossing_h(10.0, 1.0, 200.0, 24.0) - 200.0;

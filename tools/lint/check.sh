@@ -2,6 +2,7 @@
 # tools/lint/check.sh: the code habits CI checks after `./phm test` (docs/architecture.md, "Code habits").
 #
 #   tools/lint/check.sh [format|tidy|all]   (default all)
+#   tools/lint/check.sh unformatted         print the C++ files clang-format would change (for the list below)
 #
 #   format  clang-format --dry-run --Werror (.clang-format) on every tracked C++ file under common/,
 #           services/, plant_sim/, tools/, bench/ and tests/. The files of tools/lint/format-pending.txt
@@ -96,9 +97,19 @@ check_tidy() {
   log "tidy: clean"
 }
 
+list_unformatted() {
+  need clang-format
+  local f
+  while IFS= read -r f; do
+    [ -f "$ROOT/$f" ] || continue
+    clang-format --dry-run --Werror "$ROOT/$f" >/dev/null 2>&1 || printf '%s\n' "$f"
+  done < <(cxx_files)
+}
+
 what="${1:-all}"
 case "$what" in
   format) check_format ;;
+  unformatted) list_unformatted ;;
   tidy) check_tidy ;;
   all)
     rc=0
@@ -106,6 +117,6 @@ case "$what" in
     check_tidy || rc=1
     exit "$rc"
     ;;
-  -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' ;;
+  -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//' ;;
   *) log "unknown check '$what' (format, tidy or all)"; exit 2 ;;
 esac

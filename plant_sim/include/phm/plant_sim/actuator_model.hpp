@@ -161,7 +161,6 @@ class ActuatorModel {
   double theta_meas_prev_ = 0.0, speed_est_ = 0.0, pos_est_ = 0.0, force_est_ = 0.0;
   bool first_sample_ = true;
   std::uint64_t sampled_step_ = 0;
-  double last_force_meas_ = 0.0;
   double xi_d_dig_ = 0.0, xi_q_dig_ = 0.0;
   Vec3 next_duty_{0.5, 0.5, 0.5};
   std::array<double, 3> pole_q_{0.5, 0.5, 0.5};

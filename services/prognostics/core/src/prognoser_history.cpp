@@ -80,6 +80,7 @@ std::size_t Prognoser::history_start_chunks(const PrognoserConfig& config, std::
   // Per accepted sample at most one filter call: two batches of N normals ((N + 1) / 2 polar points each,
   // an accepted point per π/4 words on average) and a resampling uniform; 3 % over the mean, plus a chunk.
   const double points = static_cast<double>(history_size + 1) * 2.0 *
+                        // NOLINTNEXTLINE(bugprone-integer-division): (N + 1) / 2 whole points, as the filter draws
                         static_cast<double>((config.filter.particle_count + 1) / 2);
   const double words = (points / (std::numbers::pi / 4.0) + static_cast<double>(history_size)) * 1.03;
   return static_cast<std::size_t>(std::ceil(words / static_cast<double>(detail::VariateChunk::kWords))) + 1;

@@ -48,6 +48,7 @@ namespace phm::prognostics::detail {
 inline constexpr std::size_t kPacket =
     Eigen::internal::packet_traits<double>::Vectorizable ? Eigen::internal::packet_traits<double>::size : 1;
 
+// NOLINTNEXTLINE(cppcoreguidelines-pro-type-member-init): fill() writes the arrays, see below
 struct VariateChunk {
   static constexpr std::size_t kWords = 2048;
   // Written by fill() before the chunk is linked (the arrays are not zeroed on allocation). The arrays are
