@@ -105,7 +105,8 @@ Stats run_phase(dds::Publisher<phm_RulEstimate>& pub, testing::http::EventStream
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// A measurement tool: an exception out of it ends it through std::terminate, which prints it.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   int clients = 100, samples = 300, domain = 168;
   double rate = 50.0;
   for (int i = 1; i + 1 < argc; i += 2) {

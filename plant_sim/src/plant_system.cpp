@@ -477,6 +477,7 @@ void PlantSystem::advance_switching(std::uint64_t k) {
     const bool in_window = pwm_index / static_cast<std::uint64_t>(pwm_per_acq_) >= acq_first_ &&
                            pwm_index / static_cast<std::uint64_t>(pwm_per_acq_) < acq_end_;
     if (pwm_index % static_cast<std::uint64_t>(pwm_per_acq_) == 0 && in_window) {
+      // NOLINTNEXTLINE(bugprone-integer-division): the acquisition sample's index, exact (remainder 0 above)
       const double ts = static_cast<double>(pwm_index / static_cast<std::uint64_t>(pwm_per_acq_)) / f_acq_;
       for (int i = 0; i < n_act_; ++i) acts_[i]->acquire(ts, actuator_state(i), rod_force(i));
     }

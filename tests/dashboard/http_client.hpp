@@ -212,7 +212,10 @@ class EventStream {
     auto r = c_.read_head(Clock::now() + timeout);
     if (r) {
       chunked_ = r->headers.count("transfer-encoding") > 0;
-      if (!chunked_) text_ = std::move(c_.buffer());
+      if (!chunked_) {
+        text_ = std::move(c_.buffer());
+        c_.buffer().clear();  // moved from: unspecified until cleared, and next() appends to it
+      }
     }
     return r;
   }

@@ -120,7 +120,10 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
   }
   PrognoserConfig c;
   try {
-    for (const auto& [key, v] : j.items()) {
+    for (const auto& item : j.items()) {
+      // Named references, not a structured binding: clang before 16 cannot capture one in the lambdas.
+      const std::string& key = item.key();
+      const nlohmann::json& v = item.value();
       const auto need_number = [&]() {
         if (!v.is_number()) throw std::invalid_argument(key + ": must be a number");
       };
