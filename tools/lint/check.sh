@@ -78,7 +78,8 @@ check_tidy() {
   need run-clang-tidy clang-tidy
   local db="$BUILD/compile_commands.json"
   if [ ! -f "$db" ]; then
-    log "no $db: run ./phm build first (it configures with the compile database and generates the IDL headers)"
+    log "no $db: run ./phm build first, or only configure it and generate the IDL headers clang-tidy needs:"
+    log "  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release && cmake --build build --target phm_idl phm_inject_wide"
     exit 2
   fi
   # run-clang-tidy takes a regex over the database's file names: the project's own sources, not the
