@@ -116,9 +116,9 @@ void EmaSimConfig::finish(const service::Parameters&, service::CommonOptions& co
     }
   }
   params = load_plant_params(params_file_);
-  inverter = parse_inverter(inverter_);
-  fault_model = parse_fault_model(fault_model_);
-  plant_path = plant::parse_plant_path(plant_);
+  plant.inverter = parse_inverter(inverter_);
+  plant.fault_model = parse_fault_model(fault_model_);
+  plant.plant_path = plant::parse_plant_path(plant_);
 }
 
 EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
@@ -309,17 +309,14 @@ void EmaSimNode::on_command(const phm_TestCommand& c) {
   }
   last_test_id_ = c.test_id;
   // Age the windings by the segments flown since the previous check (Eq. 4, Eq. 7).
-  std::vector<SegmentInput> segs;
+  std::vector<SegmentInput> reported;
   for (uint32_t i = 0; c.segments._buffer != nullptr && i < c.segments._length; ++i) {
     const phm_MissionSegment& m = c.segments._buffer[i];
-    const SegmentInput seg{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission};
-    if (const char* why = plant::segment_problem(seg.flight())) {
-      rt_.count_rejected(std::string("bad_segment: ") + why);
-      continue;
-    }
-    segs.push_back(seg);
+    reported.push_back(SegmentInput{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission});
   }
-  apply_missions(health_, config_.scenario, config_.law, config_.params, segs);
+  const ScreenedSegments segs = screen_segments(reported);
+  for (const std::string& why : segs.refused) rt_.count_rejected(why);
+  apply_missions(health_, config_.scenario, config_.law, config_.params, segs.flown);
   persist();
 
   const bool is_monitored = monitored == me;
@@ -356,14 +353,7 @@ void EmaSimNode::on_command(const phm_TestCommand& c) {
 
 std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole role, const std::string& partner,
                                  plant::AcquisitionWindow& window, plant::ActuatorTruth& truth) {
-  plant::TestOptions opt;
-  opt.seed = c.seed;
-  opt.inverter = config_.inverter;
-  opt.fault_model = config_.fault_model;
-  opt.ambient_temp_c = c.ambient_temp_c;
-  opt.voltage_sensors = config_.voltage_sensors;
-  opt.execution = plant::ExecutionMode::kCoSimulation;
-  plant::apply_plant_path(config_.plant_path, opt);  // both processes of a pair must run the same path
+  const plant::TestOptions opt = test_options(config_.plant, c.seed, c.ambient_temp_c);  // the pair's settings
   // Both processes draw the same plan from the command's seed; each takes its own actuator's spec.
   const bool monitored = role == plant::ActuatorRole::kMonitored;
   const plant::HealthState healthy{};

@@ -20,6 +20,7 @@
 #include "phm/common/state_store.hpp"
 #include "phm/ema_sim/degradation.hpp"
 #include "phm/ema_sim/scenario.hpp"
+#include "phm/ema_sim/test_command.hpp"
 #include "phm/plant_sim/cosim.hpp"
 #include "phm/plant_sim/params.hpp"
 
@@ -33,10 +34,7 @@ struct EmaSimConfig {
   std::string surface_id;
   ActuatorScenario scenario;      // this actuator's part of the scenario
   plant::PlantParams params = plant::default_params();
-  plant::InverterLevel inverter = plant::InverterLevel::kAveraged;
-  plant::FaultModel fault_model = plant::FaultModel::kInterTurn;
-  plant::PlantPath plant_path = plant::PlantPath::kReference;  // --plant: reference or fast
-  bool voltage_sensors = true;
+  PlantSettings plant;  // keys inverter, fault_model, plant
   DegradationLaw law = default_law();
   double partner_timeout_s = 3.0;
   std::string state_dir;

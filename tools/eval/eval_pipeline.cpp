@@ -272,10 +272,14 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
       if (!schedule.advance(max_hours)) break;
       std::optional<sequencer::PlannedTest> t = schedule.next_test();
       if (!t) throw std::logic_error("check schedule gave no test");
-      std::vector<ema_sim::SegmentInput> segs;
+      std::vector<ema_sim::SegmentInput> reported;
       for (const sequencer::Segment& s : t->segments) {
-        segs.push_back(ema_sim::SegmentInput{s.duration_h, s.ambient_start_c, s.ambient_end_c, s.load_fraction, s.mission});
+        reported.push_back(ema_sim::SegmentInput{s.duration_h, s.ambient_start_c, s.ambient_end_c, s.load_fraction, s.mission});
       }
+      // phm-ema-sim on_command(), both processes: screen the segments, age the windings, then the test
+      // in lockstep (ema_sim/test_command.hpp).
+      const ema_sim::ScreenedSegments screened = ema_sim::screen_segments(reported);
+      const std::vector<ema_sim::SegmentInput>& segs = screened.flown;
       const int mon = t->monitored == life.actuators[0] ? 0 : 1;
       TestRecord rec;
       rec.test_id = t->test_id;
@@ -284,17 +288,12 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
       rec.post_flight = t->kind == sequencer::CheckKind::kPostFlight;
       rec.ambient_c = t->ambient_c;
       rec.segments = segs;
-      // phm-ema-sim on_command(), both processes: age the windings, then the test in lockstep.
       for (int a = 0; a < 2; ++a) {
         ema_sim::apply_missions(health[a], sc.actuators[a], o.law, o.params, segs);
         truth[a].advance(sc.actuators[a], o.law, o.params, segs, o.eol_fault_ratio);
         rec.wf_true[a] = max_wf(health[a].health);
       }
-      plant::TestOptions opt;
-      opt.seed = t->seed;
-      opt.ambient_temp_c = t->ambient_c;
-      opt.execution = plant::ExecutionMode::kCoSimulation;
-      plant::apply_plant_path(o.plant_path, opt);
+      const plant::TestOptions opt = ema_sim::test_options(o.plant, t->seed, t->ambient_c);
       plant::PairTestResult r;
       try {
         r = plant::run_pair_test(o.params, health[mon].health, health[1 - mon].health, opt);

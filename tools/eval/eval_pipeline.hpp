@@ -17,6 +17,7 @@
 #include "phm/anomaly/detection_track.hpp"
 #include "phm/feature/feature_config.hpp"
 #include "phm/ema_sim/degradation.hpp"
+#include "phm/ema_sim/test_command.hpp"
 #include "phm/ema_sim/scenario.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/plant_sim/params.hpp"
@@ -100,7 +101,7 @@ struct PipelineOptions {
   ema_sim::DegradationLaw law = ema_sim::default_law();
   double eol_fault_ratio = 0.6;  // phm-sequencer --eol-fault-ratio default (§6.1)
   double max_hours = 0.0;        // phm-sequencer --hours (0: until end of life)
-  plant::PlantPath plant_path = plant::PlantPath::kReference;  // phm-ema-sim --plant
+  ema_sim::PlantSettings plant;  // phm-ema-sim inverter, fault_model, plant (its defaults)
 };
 
 struct TestRecord {

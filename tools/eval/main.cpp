@@ -183,7 +183,7 @@ int run(const Options& o, const std::string& command_line) {
   eval::PipelineOptions po;
   po.feature = service::config_from_json<feature::FeatureConfig>("phm-feature", feature_file);
   po.max_hours = o.hours;
-  po.plant_path = plant::parse_plant_path(o.plant);
+  po.plant.plant_path = plant::parse_plant_path(o.plant);
   nlohmann::json skipped = nlohmann::json::array();
   // The prognostics file's model first, then the other one (scored side by side).
   std::vector<std::string> models = o.models;
