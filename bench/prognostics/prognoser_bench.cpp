@@ -105,10 +105,10 @@ BENCHMARK(BM_DeserializeState)->Unit(benchmark::kMicrosecond);
 PrognoserConfig deployed_config() {
   std::ifstream in(PHM_DEPLOYED_PROGNOSTICS_CONFIG);
   const nlohmann::json j = nlohmann::json::parse(in);
-  phm::prognostics::ConfigParseResult r = parse_prognoser_config(j.at("prognoser"));
-  if (!r.config) throw std::runtime_error("deployed prognostics config: " + r.error);
-  r.config->with_threshold(j.at("threshold").get<double>());
-  return *r.config;
+  auto r = parse_prognoser_config(j.at("prognoser"));
+  if (!r) throw std::runtime_error("deployed prognostics config: " + r.error);
+  r.value->with_threshold(j.at("threshold").get<double>());
+  return *r.value;
 }
 
 std::vector<FeatureSample> deployed_history(std::size_t n) {
@@ -193,12 +193,12 @@ const ExposureSetup& exposure_setup() {
     std::ifstream f(PHM_DEPLOYED_PROGNOSTICS_CONFIG);
     const nlohmann::json j = nlohmann::json::parse(f);
     auto parsed = parse_prognoser_config(j.at("prognoser"));
-    if (!parsed.config) throw std::runtime_error(parsed.error);
-    x.pc = *parsed.config;
+    if (!parsed) throw std::runtime_error(parsed.error);
+    x.pc = *parsed.value;
     x.pc.with_threshold(j.at("threshold").get<double>());
     auto e = phm::prognostics::parse_exposure_config(j.at("exposure"));
-    if (!e.config) throw std::runtime_error(e.error);
-    x.ec = *e.config;
+    if (!e) throw std::runtime_error(e.error);
+    x.ec = *e.value;
     x.future = std::make_shared<const FutureExposure>(x.ec);
     // ln W_f = ln 1e-4 + 0.05·E, E at 0.55 per flight hour; fv the map's feature at W_f with 20 % noise.
     std::mt19937_64 rng(3);

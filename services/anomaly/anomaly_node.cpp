@@ -17,9 +17,8 @@ AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, DetectionConfig confi
                                                                    config_.processing.max_queued_samples)),
       status_(runtime.participant()) {
   const std::size_t restored = node_.restore([this](const std::string& actuator, const std::string& blob) -> std::string {
-    std::string error;
-    std::optional<DetectionTrack> t = DetectionTrack::deserialize(blob, &error);
-    if (!t) return error;
+    Result<DetectionTrack> t = DetectionTrack::deserialize(blob);
+    if (!t) return t.error;
     tracks_.emplace(actuator, std::move(*t));
     return "";
   });

@@ -36,9 +36,8 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsCo
     }
   }
   const std::size_t restored = node_.restore([this](const std::string& actuator, const std::string& blob) -> std::string {
-    std::string err;
-    std::optional<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob, &err);
-    if (!t) return "corrupt track: " + err;
+    util::Result<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob);
+    if (!t) return "corrupt track: " + t.error;
     tracks_.emplace(actuator, std::move(*t));
     return "";
   });

@@ -90,10 +90,9 @@ Published run(const std::vector<Event>& events, std::size_t restart_every = 0, s
     EXPECT_EQ(r.forced_releases, 0u);
     for (const TrackOutput& o : r.outputs) out.emplace_back(o.test_id, key(o));
     if (restart_every > 0 && k % restart_every == restart_every - 1) {
-      std::string error;
       const std::string saved = t.serialize();
-      auto restored = ActuatorTrack::deserialize(config(history, threads), saved, &error);
-      EXPECT_TRUE(restored.has_value()) << error;
+      auto restored = ActuatorTrack::deserialize(config(history, threads), saved);
+      EXPECT_TRUE(restored.has_value()) << restored.error;
       if (!restored) return out;
       EXPECT_EQ(restored->serialize(), saved);
       t = std::move(*restored);
@@ -202,17 +201,16 @@ TEST(ActuatorTrack, AHistoryTrackReadInStreamingModeObservesItsHistory) {
     old.on_feature(f[i].test_id, f[i].flight_hours, f[i].value);
     old.on_anomaly(f[i].test_id, false);
   }
-  std::string error;
-  auto t = ActuatorTrack::deserialize(config(0), old.serialize(), &error);
-  ASSERT_TRUE(t.has_value()) << error;
+  auto t = ActuatorTrack::deserialize(config(0), old.serialize());
+  ASSERT_TRUE(t.has_value()) << t.error;
   EXPECT_TRUE(t->streaming());
   Prognoser p(config(0).prognoser);
   for (std::size_t i = cut - 150; i < cut; ++i) p.observe(f[i].flight_hours, f[i].value);
   ASSERT_TRUE(t->prognoser().has_value());
   EXPECT_EQ(t->prognoser()->serialize(), p.serialize());
   // It stays a streaming track across a restart, whatever the configuration then.
-  auto again = ActuatorTrack::deserialize(config(150), t->serialize(), &error);
-  ASSERT_TRUE(again.has_value()) << error;
+  auto again = ActuatorTrack::deserialize(config(150), t->serialize());
+  ASSERT_TRUE(again.has_value()) << again.error;
   EXPECT_TRUE(again->streaming());
 }
 
@@ -258,20 +256,19 @@ TEST(ActuatorTrack, ReadsTheStateOfTheServiceBeforeThisClass) {
   // The node's former format: history [t "%a", y "%a", test id], no prognoser yet.
   const std::string legacy = R"({"history":[["0x0p+0","0x1.4p+2",1],["0x1.8p-1","0x1.4p+2",2]],)"
                              R"("detected_at_test":0,"pending_detection":null,"last_test_id":2,"prognoser":null})";
-  std::string error;
-  auto t = ActuatorTrack::deserialize(config(), legacy, &error);
-  ASSERT_TRUE(t.has_value()) << error;
+  auto t = ActuatorTrack::deserialize(config(), legacy);
+  ASSERT_TRUE(t.has_value()) << t.error;
   EXPECT_EQ(t->last_test_id(), 2u);
   EXPECT_EQ(t->on_feature(2, 1.5, 5.0).reject, TrackReject::kOutOfOrderTestId);
   EXPECT_EQ(t->on_feature(3, 0.5, 5.0).reject, TrackReject::kTimeWentBackwards);  // last at 0.75 h
   // Read with history_size 0, the same state streams from then on: its history fed to a prognoser.
-  auto streaming = ActuatorTrack::deserialize(config(0), legacy, &error);
-  ASSERT_TRUE(streaming.has_value()) << error;
+  auto streaming = ActuatorTrack::deserialize(config(0), legacy);
+  ASSERT_TRUE(streaming.has_value()) << streaming.error;
   EXPECT_TRUE(streaming->streaming());
   ASSERT_TRUE(streaming->prognoser().has_value());
   EXPECT_EQ(streaming->prognoser()->accepted_count(), 2u);
-  EXPECT_FALSE(ActuatorTrack::deserialize(config(), "{", &error).has_value());
-  EXPECT_FALSE(ActuatorTrack::deserialize(config(), R"({"format":"other","prognoser":null,"detected_at_test":0})", &error));
+  EXPECT_FALSE(ActuatorTrack::deserialize(config(), "{").has_value());
+  EXPECT_FALSE(ActuatorTrack::deserialize(config(), R"({"format":"other","prognoser":null,"detected_at_test":0})"));
 }
 
 TEST(ActuatorTrack, ReadsFormatOne) {
@@ -290,17 +287,16 @@ TEST(ActuatorTrack, ReadsFormatOne) {
   j.erase("started");
   // The Prognoser of then: format /1, arrays of hex-float strings, embedded as a text.
   j["prognoser"] = test::as_prognoser_format_v1(j["prognoser"]).dump();
-  std::string error;
-  auto v1 = ActuatorTrack::deserialize(config(150), j.dump(), &error);
-  ASSERT_TRUE(v1.has_value()) << error;
+  auto v1 = ActuatorTrack::deserialize(config(150), j.dump());
+  ASSERT_TRUE(v1.has_value()) << v1.error;
   EXPECT_EQ(v1->serialize(), t.serialize());
   // Inconsistent modes are refused.
   j = nlohmann::json::parse(t.serialize());
   j["started"] = false;
-  EXPECT_FALSE(ActuatorTrack::deserialize(config(150), j.dump(), &error).has_value());
+  EXPECT_FALSE(ActuatorTrack::deserialize(config(150), j.dump()).has_value());
   j["streaming"] = true;
   j["history"] = nlohmann::json::array({{1, "0x0p+0", "0x1p+0"}});
-  EXPECT_FALSE(ActuatorTrack::deserialize(config(0), j.dump(), &error).has_value());
+  EXPECT_FALSE(ActuatorTrack::deserialize(config(0), j.dump()).has_value());
 }
 
 }  // namespace

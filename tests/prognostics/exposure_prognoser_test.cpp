@@ -138,9 +138,8 @@ TEST(ExposurePrognoser, ARestoredFilterContinuesBitForBit) {
   for (std::size_t cut : {std::size_t{10}, std::size_t{60}}) {
     ExposurePrognoser a(log_config(), e, future);
     for (std::size_t k = 0; k < cut; ++k) a.observe(s.hours[k], s.exposure[k], s.feature[k]);
-    std::string why;
-    std::optional<ExposurePrognoser> b = ExposurePrognoser::deserialize(log_config(), e, future, a.serialize(), &why);
-    ASSERT_TRUE(b) << why;
+    auto b = ExposurePrognoser::deserialize(log_config(), e, future, a.serialize());
+    ASSERT_TRUE(b) << b.error;
     for (std::size_t k = cut; k < s.hours.size(); ++k) {
       a.observe(s.hours[k], s.exposure[k], s.feature[k]);
       b->observe(s.hours[k], s.exposure[k], s.feature[k]);
@@ -156,17 +155,18 @@ TEST(ExposurePrognoser, ARestoredFilterContinuesBitForBit) {
 TEST(ExposurePrognoser, ACorruptStateIsRefusedWithItsReason) {
   const ExposureConfig e = steady_climate();
   auto future = std::make_shared<const FutureExposure>(e);
-  std::string why;
-  EXPECT_FALSE(ExposurePrognoser::deserialize(log_config(), e, future, "{\"format\": \"other\"}", &why));
-  EXPECT_NE(why.find("format"), std::string::npos) << why;
-  EXPECT_FALSE(ExposurePrognoser::deserialize(log_config(), e, future, "not json", &why));
+  const auto other = ExposurePrognoser::deserialize(log_config(), e, future, "{\"format\": \"other\"}");
+  EXPECT_FALSE(other);
+  EXPECT_NE(other.error.find("format"), std::string::npos) << other.error;
+  EXPECT_FALSE(ExposurePrognoser::deserialize(log_config(), e, future, "not json"));
   ExposurePrognoser a(log_config(), e, future);
   const Series s = make_series(e, std::log(0.02), 0.01, 0.1, 40, 2);
   for (std::size_t k = 0; k < s.hours.size(); ++k) a.observe(s.hours[k], s.exposure[k], s.feature[k]);
   PrognoserConfig fewer = log_config();
   fewer.filter.particle_count = 100;
-  EXPECT_FALSE(ExposurePrognoser::deserialize(fewer, e, future, a.serialize(), &why));
-  EXPECT_NE(why.find("particle count"), std::string::npos) << why;
+  const auto mismatched = ExposurePrognoser::deserialize(fewer, e, future, a.serialize());
+  EXPECT_FALSE(mismatched);
+  EXPECT_NE(mismatched.error.find("particle count"), std::string::npos) << mismatched.error;
 }
 
 TEST(ExposurePrognoser, BadSamplesAreRefusedAndLeaveTheStateAlone) {
@@ -206,19 +206,19 @@ TEST(ExposureConfig, AClimateFileIsAnotherClimate) {
   {
     std::ofstream(file) << R"({"description": "a hot base", "ground_min_c": 25, "ground_max_c": 45})";
   }
-  const ExposureConfigParse hot = parse_exposure_config(nlohmann::json{{"climate_file", file}, {"future_paths", 8}, {"future_missions", 64}});
-  ASSERT_TRUE(hot.config) << hot.error;
-  EXPECT_EQ(hot.config->climate.ground_min_c, 25.0);
-  EXPECT_EQ(hot.config->climate.ground_max_c, 45.0);
+  const auto hot = parse_exposure_config(nlohmann::json{{"climate_file", file}, {"future_paths", 8}, {"future_missions", 64}});
+  ASSERT_TRUE(hot.value) << hot.error;
+  EXPECT_EQ(hot.value->climate.ground_min_c, 25.0);
+  EXPECT_EQ(hot.value->climate.ground_max_c, 45.0);
   ExposureConfig temperate;
   temperate.future_paths = 8;
   temperate.future_missions = 64;
   // The same fault needs fewer flight hours in the hot climate.
-  EXPECT_LT(FutureExposure(*hot.config).hours_to(0, 100.0), FutureExposure(temperate).hours_to(0, 100.0));
+  EXPECT_LT(FutureExposure(*hot.value).hours_to(0, 100.0), FutureExposure(temperate).hours_to(0, 100.0));
   {
     std::ofstream(file) << R"({"ground_min_c": 25, "snow": true})";
   }
-  const ExposureConfigParse bad = parse_exposure_config(nlohmann::json{{"climate_file", file}});
+  const auto bad = parse_exposure_config(nlohmann::json{{"climate_file", file}});
   EXPECT_NE(bad.error.find("snow: unknown key"), std::string::npos) << bad.error;
   std::remove(file.c_str());
 }
@@ -228,9 +228,9 @@ TEST(ExposureConfig, TheJsonRoundTrips) {
   c.law.alpha_per_c = 0.0520;
   c.rate_noise_per_sqrt_exposure = 0.013;
   const nlohmann::json j = exposure_config_to_json(c);
-  const ExposureConfigParse back = parse_exposure_config(j);
-  ASSERT_TRUE(back.config) << back.error;
-  EXPECT_EQ(exposure_config_to_json(*back.config), j);
+  const auto back = parse_exposure_config(j);
+  ASSERT_TRUE(back.value) << back.error;
+  EXPECT_EQ(exposure_config_to_json(*back.value), j);
 }
 
 TEST(ExposureSegments, ImpossibleSegmentsAreNamed) {

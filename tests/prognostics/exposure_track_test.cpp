@@ -124,10 +124,9 @@ RunResult run(const std::vector<Event>& events, std::size_t restart_every = 0, s
     out.forced += r.forced_releases;
     for (const TrackOutput& o : r.outputs) out.published.emplace_back(o.test_id, key(o));
     if (restart_every > 0 && k % restart_every == restart_every - 1) {
-      std::string error;
       const std::string saved = t.serialize();
-      auto restored = ActuatorTrack::deserialize(cfg, saved, &error);
-      EXPECT_TRUE(restored.has_value()) << error;
+      auto restored = ActuatorTrack::deserialize(cfg, saved);
+      EXPECT_TRUE(restored.has_value()) << restored.error;
       if (!restored) return out;
       EXPECT_EQ(restored->serialize(), saved);
       t = std::move(*restored);
@@ -228,9 +227,9 @@ TEST(ExposureTrack, ADeserializedTrackOfTheOtherModelIsRefused) {
   }
   TrackConfig paper = config();
   paper.model = ModelKind::kPaper;
-  std::string error;
-  EXPECT_FALSE(ActuatorTrack::deserialize(paper, t.serialize(), &error));
-  EXPECT_FALSE(error.empty());
+  const auto as_paper = ActuatorTrack::deserialize(paper, t.serialize());
+  EXPECT_FALSE(as_paper);
+  EXPECT_FALSE(as_paper.error.empty());
 }
 
 }  // namespace

@@ -25,31 +25,31 @@ TEST(PrognoserConfig, JsonRoundTripIsExact) {
   c.hazard = HazardZone{20.0, 26.5};
   c.scale = FeatureScale::kLog;
   c.log_floor = 1e-9;
-  const ConfigParseResult r = parse_prognoser_config(prognoser_config_to_json(c));
-  ASSERT_TRUE(r.config.has_value()) << r.error;
-  EXPECT_EQ(prognoser_config_to_json(*r.config), prognoser_config_to_json(c));
-  EXPECT_EQ(r.config->filter.level_noise_ratio, c.filter.level_noise_ratio);
-  EXPECT_EQ(r.config->filter.increment_noise_ratio, 1.3);
-  EXPECT_EQ(r.config->filter.seed, c.filter.seed);
-  EXPECT_EQ(r.config->scale, FeatureScale::kLog);
-  EXPECT_EQ(r.config->log_floor, 1e-9);
+  const auto r = parse_prognoser_config(prognoser_config_to_json(c));
+  ASSERT_TRUE(r.value.has_value()) << r.error;
+  EXPECT_EQ(prognoser_config_to_json(*r.value), prognoser_config_to_json(c));
+  EXPECT_EQ(r.value->filter.level_noise_ratio, c.filter.level_noise_ratio);
+  EXPECT_EQ(r.value->filter.increment_noise_ratio, 1.3);
+  EXPECT_EQ(r.value->filter.seed, c.filter.seed);
+  EXPECT_EQ(r.value->scale, FeatureScale::kLog);
+  EXPECT_EQ(r.value->log_floor, 1e-9);
   // In the log scale the hazard zone must lie above the floor.
-  EXPECT_FALSE(parse_prognoser_config(nlohmann::json{{"feature_scale", "log"}, {"failure_threshold", 0.0}}).config);
-  EXPECT_FALSE(parse_prognoser_config(nlohmann::json{{"feature_scale", "exp"}}).config);
+  EXPECT_FALSE(parse_prognoser_config(nlohmann::json{{"feature_scale", "log"}, {"failure_threshold", 0.0}}).value);
+  EXPECT_FALSE(parse_prognoser_config(nlohmann::json{{"feature_scale", "exp"}}).value);
 }
 
 TEST(PrognoserConfig, MissingKeysKeepDefaultsAndThresholdSetsBothBounds) {
-  const ConfigParseResult r = parse_prognoser_config(nlohmann::json{{"failure_threshold", 18.5}});
-  ASSERT_TRUE(r.config.has_value()) << r.error;
-  EXPECT_DOUBLE_EQ(r.config->hazard.lower, 18.5);
-  EXPECT_DOUBLE_EQ(r.config->hazard.upper, 18.5);
-  EXPECT_EQ(r.config->window_size, 100u);
+  const auto r = parse_prognoser_config(nlohmann::json{{"failure_threshold", 18.5}});
+  ASSERT_TRUE(r.value.has_value()) << r.error;
+  EXPECT_DOUBLE_EQ(r.value->hazard.lower, 18.5);
+  EXPECT_DOUBLE_EQ(r.value->hazard.upper, 18.5);
+  EXPECT_EQ(r.value->window_size, 100u);
 }
 
 TEST(PrognoserConfig, RejectsUnknownKeysWrongTypesAndInvalidValuesWithAReason) {
   const auto error_of = [](const nlohmann::json& j) {
-    const ConfigParseResult r = parse_prognoser_config(j);
-    EXPECT_FALSE(r.config.has_value());
+    const auto r = parse_prognoser_config(j);
+    EXPECT_FALSE(r.value.has_value());
     return r.error;
   };
   EXPECT_NE(error_of({{"windw_size", 100}}).find("unknown key"), std::string::npos);

@@ -265,9 +265,8 @@ TEST(Prognoser, KillAndRestartContinuesTheSameSequenceBitForBit) {
     for (std::size_t k = 0; k < s.size(); ++k) {
       if (restart_every > 0 && k > 0 && k % restart_every == 0) {
         const std::string saved = p.serialize();  // "kill": only the persisted text survives
-        std::string error;
-        std::optional<Prognoser> restored = Prognoser::deserialize(saved, &error);
-        EXPECT_TRUE(restored.has_value()) << error;
+        auto restored = Prognoser::deserialize(saved);
+        EXPECT_TRUE(restored.has_value()) << restored.error;
         if (!restored) return out;
         EXPECT_EQ(restored->serialize(), saved);
         p = std::move(*restored);
@@ -358,28 +357,28 @@ TEST(Prognoser, DeserializeRejectsCorruptState) {
   Prognoser p(test_config());
   for (const FeatureSample& x : test::make_series(curve, 2, 0.3, 100.0)) p.observe(x.flight_hours, x.feature);
   const std::string good = p.serialize();
-  std::string error;
-  EXPECT_FALSE(Prognoser::deserialize("{", &error).has_value());
-  EXPECT_FALSE(error.empty());
+  const auto broken = Prognoser::deserialize("{");
+  EXPECT_FALSE(broken.has_value());
+  EXPECT_FALSE(broken.error.empty());
   std::string wrong_format = good;
   wrong_format.replace(wrong_format.find("prognoser/2"), 11, "prognoser/9");
   EXPECT_FALSE(Prognoser::deserialize(wrong_format).has_value());
   nlohmann::json j = nlohmann::json::parse(good);
   j["particles"]["weight"] = j["window_y"];  // decodable, of the wrong length
-  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  EXPECT_FALSE(Prognoser::deserialize(j.dump()).has_value());
   j = nlohmann::json::parse(good);
   std::string w = j["particles"]["weight"];
   j["particles"]["weight"] = w.substr(0, w.size() - 4);  // not whole doubles
-  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  EXPECT_FALSE(Prognoser::deserialize(j.dump()).has_value());
   w[10] = '*';  // outside the alphabet
   j["particles"]["weight"] = w;
-  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  EXPECT_FALSE(Prognoser::deserialize(j.dump()).has_value());
   j = nlohmann::json::parse(good);
   j["model"]["d"] = "-0x1p+0";
-  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  EXPECT_FALSE(Prognoser::deserialize(j.dump()).has_value());
   j = nlohmann::json::parse(good);
   j["config"]["particle_count"] = 3;
-  EXPECT_FALSE(Prognoser::deserialize(j.dump(), &error).has_value());
+  EXPECT_FALSE(Prognoser::deserialize(j.dump()).has_value());
   EXPECT_TRUE(Prognoser::deserialize(good).has_value());
 }
 
@@ -389,9 +388,8 @@ TEST(Prognoser, ReadsFormatOne) {
   Prognoser p(test_config());
   for (const FeatureSample& x : test::make_series(curve, 2, 0.3, 100.0)) p.observe(x.flight_hours, x.feature);
   const nlohmann::json j = test::as_prognoser_format_v1(p.to_json());
-  std::string error;
-  const auto v1 = Prognoser::deserialize(j.dump(), &error);
-  ASSERT_TRUE(v1.has_value()) << error;
+  const auto v1 = Prognoser::deserialize(j.dump());
+  ASSERT_TRUE(v1.has_value()) << v1.error;
   EXPECT_EQ(v1->serialize(), p.serialize());
 }
 

@@ -20,7 +20,7 @@ target_compile_features(phm_prognostics_core PUBLIC cxx_std_20)
 # Eigen types appear in the public headers.
 # The thermal exposure (plant_sim/exposure.hpp, shared with the simulator) and the mission climatology
 # (the sequencer's MissionPlanner) of the exposure model.
-target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json phm_plant_thermal phm_sequencer_core
+target_link_libraries(phm_prognostics_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json phm::util phm_plant_thermal phm_sequencer_core
                                            phm_parameters PRIVATE phm_feature_core Threads::Threads)
 
 add_library(phm_prognostics_metrics STATIC src/metrics.cpp)

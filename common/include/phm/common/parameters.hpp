@@ -147,7 +147,6 @@ struct Parameters::Entry {
   int cli_values = 1;  // values the flag takes: 0 a boolean flag, -1 one or more
   std::vector<std::string> cli;  // the flag's values, after parsing
   CLI::Option* option = nullptr;
-  std::vector<std::string> choices;
   std::vector<std::string> members;  // an object's keys (add_object)
   virtual ~Entry() = default;
   // Reads `v` into the variable; throws ConfigError naming the key.
@@ -278,7 +277,6 @@ Parameters::Declaration<T>& Parameters::Declaration<T>::choices(std::vector<std:
   static_assert(std::is_same_v<T, std::string>, "choices() is for strings");
   std::string text;
   for (const auto& a : allowed) text += (text.empty() ? "" : ", ") + ("`" + a + "`");
-  entry_.choices = allowed;
   return check([allowed, text](const T& v) -> std::optional<std::string> {
     for (const auto& a : allowed) {
       if (v == a) return std::nullopt;

@@ -64,14 +64,11 @@ std::function<std::string()> DetectionTrack::snapshot() const {
   };
 }
 
-std::optional<DetectionTrack> DetectionTrack::deserialize(const std::string& text, std::string* error) {
+Result<DetectionTrack> DetectionTrack::deserialize(const std::string& text) {
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     Result<std::unique_ptr<Detector>> d = deserialize_detector(j.at("detector").get<std::string>());
-    if (!d) {
-      if (error) *error = "corrupt detector: " + d.error;
-      return std::nullopt;
-    }
+    if (!d) return Result<DetectionTrack>::failure("corrupt detector: " + d.error);
     DetectionTrack t;
     t.detector_ = std::move(*d.value);
     t.last_test_id_ = j.at("last_test_id").get<uint64_t>();
@@ -79,8 +76,7 @@ std::optional<DetectionTrack> DetectionTrack::deserialize(const std::string& tex
     t.observed_ = true;
     return t;
   } catch (const nlohmann::json::exception& e) {
-    if (error) *error = e.what();
-    return std::nullopt;
+    return Result<DetectionTrack>::failure(e.what());
   }
 }
 

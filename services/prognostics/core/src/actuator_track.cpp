@@ -272,20 +272,16 @@ std::string ActuatorTrack::serialize() const {
   return j.dump();
 }
 
-std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config, const std::string& text,
-                                                        std::string* error) {
-  const auto fail = [error](const std::string& why) -> std::optional<ActuatorTrack> {
-    if (error != nullptr) *error = why;
-    return std::nullopt;
-  };
+util::Result<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config, const std::string& text) {
+  const auto fail = [](const std::string& why) { return util::Result<ActuatorTrack>::failure(why); };
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     ActuatorTrack t(config);
     if (!j.at("prognoser").is_null()) {
-      std::string err;
       const nlohmann::json& p = j.at("prognoser");  // an object since /2, the text of one before
-      t.prognoser_ = p.is_string() ? Prognoser::deserialize(p.get<std::string>(), &err) : Prognoser::from_json(p, &err);
-      if (!t.prognoser_) return fail("prognoser: " + err);
+      util::Result<Prognoser> r = p.is_string() ? Prognoser::deserialize(p.get<std::string>()) : Prognoser::from_json(p);
+      if (!r) return fail("prognoser: " + r.error);
+      t.prognoser_ = std::move(r.value);
     }
     if (j.contains("pending_detection") && !j.at("pending_detection").is_null()) {
       t.pending_detection_ = j.at("pending_detection").get<std::uint64_t>();
@@ -326,10 +322,10 @@ std::optional<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& confi
       if (!std::isfinite(t.clock_.winding_temp_c) || !std::isfinite(t.clock_.exposure_h) || t.clock_.exposure_h < 0.0)
         return fail("exposure state not finite");
       if (!x.at("prognoser").is_null()) {
-        std::string err;
-        t.exposure_prognoser_ = ExposurePrognoser::deserialize(config.prognoser, config.exposure, config.future,
-                                                               x.at("prognoser").get<std::string>(), &err);
-        if (!t.exposure_prognoser_) return fail(err);
+        util::Result<ExposurePrognoser> r = ExposurePrognoser::deserialize(config.prognoser, config.exposure, config.future,
+                                                                            x.at("prognoser").get<std::string>());
+        if (!r) return fail(r.error);
+        t.exposure_prognoser_ = std::move(r.value);
       }
       if (t.prognoser_) return fail("the paper model's prognoser in an exposure-model track");
     } else if (j.contains("exposure")) {

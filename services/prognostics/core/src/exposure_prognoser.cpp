@@ -166,8 +166,8 @@ nlohmann::json climate_to_json(const sequencer::MissionProfile& c) {
 
 }  // namespace
 
-ExposureConfigParse parse_exposure_config(const nlohmann::json& j) {
-  ExposureConfigParse out;
+util::Result<ExposureConfig> parse_exposure_config(const nlohmann::json& j) {
+  util::Result<ExposureConfig> out;
   ExposureConfig c;
   try {
     if (!j.is_object()) throw KeyError{"exposure: must be an object"};
@@ -227,7 +227,7 @@ ExposureConfigParse parse_exposure_config(const nlohmann::json& j) {
     out.error = *why;
     return out;
   }
-  out.config = c;
+  out.value = c;
   return out;
 }
 
@@ -664,14 +664,11 @@ std::string ExposurePrognoser::serialize() const {
   return j.dump();
 }
 
-std::optional<ExposurePrognoser> ExposurePrognoser::deserialize(const PrognoserConfig& prognoser,
-                                                                const ExposureConfig& exposure,
-                                                                std::shared_ptr<const FutureExposure> future,
-                                                                const std::string& text, std::string* error) {
-  auto fail = [&](const std::string& why) -> std::optional<ExposurePrognoser> {
-    if (error) *error = "exposure prognoser: " + why;
-    return std::nullopt;
-  };
+util::Result<ExposurePrognoser> ExposurePrognoser::deserialize(const PrognoserConfig& prognoser,
+                                                               const ExposureConfig& exposure,
+                                                               std::shared_ptr<const FutureExposure> future,
+                                                               const std::string& text) {
+  auto fail = [](const std::string& why) { return util::Result<ExposurePrognoser>::failure("exposure prognoser: " + why); };
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     if (j.at("format").get<std::string>() != kFormat) return fail("format is not " + std::string(kFormat));

@@ -262,26 +262,22 @@ nlohmann::json Prognoser::to_json() const {
   return j;
 }
 
-std::optional<Prognoser> Prognoser::deserialize(const std::string& text, std::string* error) {
+util::Result<Prognoser> Prognoser::deserialize(const std::string& text) {
   try {
-    return from_json(nlohmann::json::parse(text), error);
+    return from_json(nlohmann::json::parse(text));
   } catch (const std::exception& e) {
-    if (error != nullptr) *error = std::string("malformed state: ") + e.what();
-    return std::nullopt;
+    return util::Result<Prognoser>::failure(std::string("malformed state: ") + e.what());
   }
 }
 
-std::optional<Prognoser> Prognoser::from_json(const nlohmann::json& j, std::string* error) {
-  const auto fail = [error](const std::string& why) -> std::optional<Prognoser> {
-    if (error != nullptr) *error = why;
-    return std::nullopt;
-  };
+util::Result<Prognoser> Prognoser::from_json(const nlohmann::json& j) {
+  const auto fail = [](const std::string& why) { return util::Result<Prognoser>::failure(why); };
   try {
     const std::string format = j.at("format").get<std::string>();
     if (format != kFormat && format != kFormatV1) return fail("unknown format " + j.at("format").dump());
-    const ConfigParseResult cfg = parse_prognoser_config(j.at("config"));
-    if (!cfg.config) return fail("config: " + cfg.error);
-    Prognoser p(*cfg.config);
+    const util::Result<PrognoserConfig> cfg = parse_prognoser_config(j.at("config"));
+    if (!cfg) return fail("config: " + cfg.error);
+    Prognoser p(*cfg);
     p.has_origin_ = j.at("has_origin").get<bool>();
     p.origin_h_ = unhex(j.at("origin_h"));
     p.last_t_h_ = unhex(j.at("last_t_h"));

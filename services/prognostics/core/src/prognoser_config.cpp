@@ -112,8 +112,8 @@ nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
                         {"prediction_horizon_h", c.prediction.horizon_h}};
 }
 
-ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
-  ConfigParseResult out;
+util::Result<PrognoserConfig> parse_prognoser_config(const nlohmann::json& j) {
+  util::Result<PrognoserConfig> out;
   if (!j.is_object()) {
     out.error = "prognoser config must be a JSON object";
     return out;
@@ -194,7 +194,7 @@ ConfigParseResult parse_prognoser_config(const nlohmann::json& j) {
     out.error = *why;
     return out;
   }
-  out.config = c;
+  out.value = c;
   return out;
 }
 

@@ -20,17 +20,17 @@ void PrognosticsConfig::declare(service::Parameters& p) {
   processing.declare_store(p);
   processing.declare_inputs(p);
   p.add_object("prognoser", [this](const nlohmann::json& j) -> std::string {
-    ConfigParseResult r = parse_prognoser_config(j);
-    if (!r.config) return r.error;
-    prognoser = *r.config;
+    util::Result<PrognoserConfig> r = parse_prognoser_config(j);
+    if (!r) return r.error;
+    prognoser = *r;
     hazard_zone_given_ = j.contains("hazard_lower") || j.contains("hazard_upper");
     return "";
   }, "the particle filter and its fit (section \"The prognoser's keys\")",
      service::keys_of(prognoser_config_to_json(PrognoserConfig{}), {"failure_threshold"}));
   p.add_object("exposure", [this](const nlohmann::json& j) -> std::string {
-    ExposureConfigParse r = parse_exposure_config(j);
-    if (!r.config) return r.error;
-    exposure = *r.config;
+    util::Result<ExposureConfig> r = parse_exposure_config(j);
+    if (!r) return r.error;
+    exposure = *r;
     return "";
   }, "the exposure model's settings (section \"The exposure model\")",
      service::keys_of(exposure_config_to_json(ExposureConfig{}), {"climate_file"}));

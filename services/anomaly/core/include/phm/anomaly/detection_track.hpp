@@ -4,6 +4,7 @@
 
 #include "phm/anomaly/detector.hpp"
 #include "phm/anomaly/detector_config.hpp"
+#include "phm/anomaly/result.hpp"
 #include "phm/common/parameters.hpp"
 #include "phm/common/processing_options.hpp"
 
@@ -56,8 +57,8 @@ class DetectionTrack {
   // The state row: the detector's own text is made now (a snapshot), its JSON wrapping when the returned
   // function runs (on the state writer's thread).
   std::function<std::string()> snapshot() const;
-  // The track from a state row; nullopt with the reason in `error`.
-  static std::optional<DetectionTrack> deserialize(const std::string& text, std::string* error);
+  // The track from a state row, or the reason it is refused.
+  [[nodiscard]] static Result<DetectionTrack> deserialize(const std::string& text);
 
  private:
   DetectionTrack() = default;

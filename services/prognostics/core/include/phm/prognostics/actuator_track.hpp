@@ -119,11 +119,10 @@ class ActuatorTrack {
   // deserialize() also reads format /1 and the state written by the service before this class existed
   // (history, detected_at_test, pending_detection, last_test_id, prognoser). A track keeps the mode it
   // was written in (streaming or history); a /1 track before its start, read with history_size 0,
-  // becomes a streaming one by observing its history (what its start would have done). nullopt and
-  // *error on malformed or inconsistent text.
+  // becomes a streaming one by observing its history (what its start would have done). The reason on
+  // malformed or inconsistent text.
   [[nodiscard]] std::string serialize() const;
-  [[nodiscard]] static std::optional<ActuatorTrack> deserialize(const TrackConfig& config, const std::string& text,
-                                                                std::string* error = nullptr);
+  [[nodiscard]] static util::Result<ActuatorTrack> deserialize(const TrackConfig& config, const std::string& text);
   static constexpr std::string_view kFormat = "phm.prognostics.track/2";
   static constexpr std::string_view kFormatV1 = "phm.prognostics.track/1";
 

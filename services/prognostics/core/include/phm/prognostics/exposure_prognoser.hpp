@@ -83,11 +83,7 @@ struct ExposureConfig {
 // Parses the "exposure" object (missing keys keep their defaults; unknown keys, wrong types and bad values
 // are errors naming the key, e.g. "exposure.climate.ground_min_c: ..."). `thermal` keys override the
 // nominal plant parameters; `climate` keys the mission profile; `climate_file`, a JSON file of climate keys.
-struct ExposureConfigParse {
-  std::optional<ExposureConfig> config;
-  std::string error;
-};
-[[nodiscard]] ExposureConfigParse parse_exposure_config(const nlohmann::json& j);
+[[nodiscard]] util::Result<ExposureConfig> parse_exposure_config(const nlohmann::json& j);
 [[nodiscard]] nlohmann::json exposure_config_to_json(const ExposureConfig& c);
 
 // The first impossible segment of a test command, with the reason (negative or non-finite duration, a
@@ -136,10 +132,10 @@ class ExposurePrognoser {
   [[nodiscard]] bool active() const noexcept { return active_; }
 
   [[nodiscard]] std::string serialize() const;
-  [[nodiscard]] static std::optional<ExposurePrognoser> deserialize(const PrognoserConfig& prognoser,
-                                                                    const ExposureConfig& exposure,
-                                                                    std::shared_ptr<const FutureExposure> future,
-                                                                    const std::string& text, std::string* error = nullptr);
+  [[nodiscard]] static util::Result<ExposurePrognoser> deserialize(const PrognoserConfig& prognoser,
+                                                                   const ExposureConfig& exposure,
+                                                                   std::shared_ptr<const FutureExposure> future,
+                                                                   const std::string& text);
   static constexpr const char* kFormat = "phm.prognostics.exposure/1";
 
  private:

@@ -136,10 +136,9 @@ class Prognoser {
   // arrays as hex-float strings) is read too.
   [[nodiscard]] std::string serialize() const;
   [[nodiscard]] nlohmann::json to_json() const;
-  // nullopt (and *error set when given) on malformed text, unknown format version or inconsistent state.
-  [[nodiscard]] static std::optional<Prognoser> deserialize(const std::string& text,
-                                                            std::string* error = nullptr);
-  [[nodiscard]] static std::optional<Prognoser> from_json(const nlohmann::json& j, std::string* error = nullptr);
+  // The reason, on malformed text, unknown format version or inconsistent state.
+  [[nodiscard]] static util::Result<Prognoser> deserialize(const std::string& text);
+  [[nodiscard]] static util::Result<Prognoser> from_json(const nlohmann::json& j);
 
   [[nodiscard]] const PrognoserConfig& config() const noexcept { return config_; }
   [[nodiscard]] const DegradationModel& model() const noexcept { return model_; }

@@ -5,6 +5,7 @@
 #include "phm/prognostics/degradation_model.hpp"
 #include "phm/prognostics/particle_filter.hpp"
 #include "phm/prognostics/predictor.hpp"
+#include "phm/util/result.hpp"
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -80,11 +81,7 @@ struct PrognoserConfig {
 
 // JSON (flat keys, see docs/services/prognostics.md): missing keys keep their defaults, unknown keys and
 // wrong types are errors. Returns the config or the reason it was rejected.
-struct ConfigParseResult {
-  std::optional<PrognoserConfig> config;
-  std::string error;
-};
-[[nodiscard]] ConfigParseResult parse_prognoser_config(const nlohmann::json& j);
+[[nodiscard]] util::Result<PrognoserConfig> parse_prognoser_config(const nlohmann::json& j);
 // Flat JSON of every key (the inverse of parse_prognoser_config; doubles round-trip exactly).
 [[nodiscard]] nlohmann::json prognoser_config_to_json(const PrognoserConfig& config);
 
