@@ -5,7 +5,7 @@ find_package(SUNDIALS 6 REQUIRED)
 # prognoser's exposure share them, and the prognoser needs nothing else of the plant.
 add_library(phm_plant_thermal STATIC src/params.cpp src/thermal.cpp)
 target_include_directories(phm_plant_thermal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(phm_plant_thermal PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(phm_plant_thermal PUBLIC Eigen3::Eigen phm::util PRIVATE nlohmann_json::nlohmann_json)
 target_compile_features(phm_plant_thermal PUBLIC cxx_std_20)
 set_target_properties(phm_plant_thermal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

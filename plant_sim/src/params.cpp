@@ -188,7 +188,9 @@ void validate_params(const PlantParams& p) {
   require(p.test.force_ramp_time_s > 0, "test.force_ramp_time_s must be > 0");
 }
 
-PlantParams load_params(const std::string& json_path) {
+namespace {
+
+PlantParams load_or_throw(const std::string& json_path) {
   std::ifstream in(json_path);
   if (!in) throw std::runtime_error(json_path + ": cannot open parameter file");
   nlohmann::json j;
@@ -232,6 +234,16 @@ PlantParams load_params(const std::string& json_path) {
     throw std::runtime_error(json_path + ": " + e.what());
   }
   return p;
+}
+
+}  // namespace
+
+util::Result<PlantParams> load_params(const std::string& json_path) {
+  try {
+    return load_or_throw(json_path);
+  } catch (const std::runtime_error& e) {
+    return util::Result<PlantParams>::failure(e.what());
+  }
 }
 
 bool same_values(const PlantParams& a, const PlantParams& b) {

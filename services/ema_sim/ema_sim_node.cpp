@@ -76,11 +76,9 @@ plant::FaultModel parse_fault_model(const std::string& s) {
 }
 plant::PlantParams load_plant_params(const std::string& path) {
   if (path.empty()) return plant::default_params();
-  try {
-    return plant::load_params(path);
-  } catch (const std::exception& e) {
-    throw service::ConfigError(e.what());
-  }
+  util::Result<plant::PlantParams> p = plant::load_params(path);
+  if (!p) throw service::ConfigError(p.error);
+  return *std::move(p);
 }
 
 void EmaSimConfig::declare(service::Parameters& p) {
@@ -105,15 +103,12 @@ void EmaSimConfig::finish(const service::Parameters&, service::CommonOptions& co
   if (common.instance.empty()) common.instance = actuator_id;
   scenario.id = actuator_id;
   if (!scenario_file_.empty()) {
-    try {
-      const Scenario s = load_scenario(scenario_file_);
-      const ActuatorScenario* mine = s.find(actuator_id);
-      if (mine == nullptr) throw service::ConfigError(scenario_file_ + ": no [actuator " + actuator_id + "] section");
-      if (s.surface != surface_id) throw service::ConfigError(scenario_file_ + ": surface is '" + s.surface + "', not '" + surface_id + "'");
-      scenario = *mine;
-    } catch (const ScenarioError& e) {
-      throw service::ConfigError(e.what());
-    }
+    const util::Result<Scenario> s = load_scenario(scenario_file_);
+    if (!s) throw service::ConfigError(s.error);
+    const ActuatorScenario* mine = s->find(actuator_id);
+    if (mine == nullptr) throw service::ConfigError(scenario_file_ + ": no [actuator " + actuator_id + "] section");
+    if (s->surface != surface_id) throw service::ConfigError(scenario_file_ + ": surface is '" + s->surface + "', not '" + surface_id + "'");
+    scenario = *mine;
   }
   params = load_plant_params(params_file_);
   plant.inverter = parse_inverter(inverter_);
@@ -138,7 +133,9 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
     if (saved) {
       try {
         const nlohmann::json j = nlohmann::json::parse(*saved);
-        health_ = ActuatorHealth::deserialize(j.at("health").get<std::string>());
+        util::Result<ActuatorHealth> h = ActuatorHealth::deserialize(j.at("health").get<std::string>());
+        if (!h) throw std::runtime_error(h.error);
+        health_ = *std::move(h);
         last_test_id_ = j.at("last_test_id").get<uint64_t>();
       } catch (const std::exception& e) {  // JSON errors and bad numbers
         health_ = ActuatorHealth::initial(config_.scenario);

@@ -67,12 +67,9 @@ int print_lives(const std::vector<std::string>& files, double eol, const std::st
   const plant::PlantParams params = ema_sim::load_plant_params(params_file);
   const ema_sim::DegradationLaw law = ema_sim::default_law();
   for (const std::string& file : files) {
-    ema_sim::Scenario s;
-    try {
-      s = ema_sim::load_scenario(file);
-    } catch (const ema_sim::ScenarioError& e) {
-      throw service::ConfigError(e.what());
-    }
+    const util::Result<ema_sim::Scenario> loaded = ema_sim::load_scenario(file);
+    if (!loaded) throw service::ConfigError(loaded.error);
+    const ema_sim::Scenario& s = *loaded;
     for (const ema_sim::ActuatorScenario& a : s.actuators) {
       if (!a.fault_phase) continue;
       ema_sim::LifeOptions lo;

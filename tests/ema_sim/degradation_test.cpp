@@ -78,7 +78,9 @@ TEST(Degradation, HealthyActuatorDoesNotDegradeAndStateRoundTripsExactly) {
   EXPECT_EQ(h.health.fault_ratio, (std::array<double, 3>{0.0, 0.0, 0.0}));
   ActuatorHealth d = ActuatorHealth::initial(degrading(1.7));
   apply_missions(d, degrading(1.7), default_law(), p, {segment(1.3, 12.5, 3, 0.3)});
-  const ActuatorHealth r = ActuatorHealth::deserialize(d.serialize());
+  const auto restored = ActuatorHealth::deserialize(d.serialize());
+  ASSERT_TRUE(restored) << restored.error;
+  const ActuatorHealth& r = *restored;
   EXPECT_EQ(r.health.fault_ratio, d.health.fault_ratio);
   EXPECT_EQ(r.winding_temp_c, d.winding_temp_c);
   EXPECT_EQ(r.applied_through_mission, d.applied_through_mission);

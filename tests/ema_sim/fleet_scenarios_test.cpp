@@ -74,7 +74,9 @@ TEST(FleetScenarios, TwentyDataSetsLiveBetween300And600FlightHours) {
   int multi = 0;
   for (const IndexRow& r : rows) {
     SCOPED_TRACE(r.file);
-    const Scenario s = load_scenario((kDir / r.file).string());  // throws with the line on a bad file
+    const auto loaded = load_scenario((kDir / r.file).string());
+    ASSERT_TRUE(loaded) << loaded.error;  // the file and line of a bad file
+    const Scenario& s = *loaded;
     EXPECT_EQ(s.seed, r.seed);
     EXPECT_EQ(s.surface, "aileron_l");
     ASSERT_EQ(s.actuators.size(), 2u);
@@ -144,7 +146,9 @@ TEST(FleetScenarios, LifeIsWhereTheSequencerEndsTheRun) {
   // The sequencer's check schedule commands the tests, each simulator ages by the segments its
   // test carries (apply_missions, as phm-ema-sim's on_command), and the run ends at the first
   // test whose truth has W_f >= 0.6: the same flight hours as life_of().
-  const Scenario s = load_scenario((kDir / "demo.scn").string());
+  const auto loaded = load_scenario((kDir / "demo.scn").string());
+  ASSERT_TRUE(loaded) << loaded.error;
+  const Scenario& s = *loaded;
   const ActuatorScenario& mon = *degrading(s);
   const plant::PlantParams params = plant::default_params();
   sequencer::ScheduleConfig sc;

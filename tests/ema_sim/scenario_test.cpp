@@ -7,10 +7,12 @@ namespace phm::ema_sim {
 namespace {
 
 TEST(Scenario, ParsesSectionsAndKeys) {
-  const Scenario s = parse_scenario(
+  const auto parsed = parse_scenario(
       "# comment\nseed = 17\nsurface = aileron_r\n\n[actuator ema_r1]\nfault_phase = b  # trailing\n"
       "degradation_speed = 1.3\ninitial_fault_ratio = 2e-4\nmagnet_health = 0.7\n[actuator ema_r2]\nfault_phase = none\n",
       "t.scn");
+  ASSERT_TRUE(parsed) << parsed.error;
+  const Scenario& s = *parsed;
   EXPECT_EQ(s.seed, 17u);
   EXPECT_EQ(s.surface, "aileron_r");
   ASSERT_EQ(s.actuators.size(), 2u);
@@ -25,14 +27,10 @@ TEST(Scenario, ParsesSectionsAndKeys) {
 }
 
 void expect_error_at(const std::string& text, const std::string& where, const std::string& what) {
-  try {
-    parse_scenario(text, "bad.scn");
-    FAIL() << "accepted: " << text;
-  } catch (const ScenarioError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("bad.scn:" + where + ":"), std::string::npos) << msg;
-    EXPECT_NE(msg.find(what), std::string::npos) << msg;
-  }
+  const auto s = parse_scenario(text, "bad.scn");
+  EXPECT_FALSE(s) << "accepted: " << text;
+  EXPECT_NE(s.error.find("bad.scn:" + where + ":"), std::string::npos) << s.error;
+  EXPECT_NE(s.error.find(what), std::string::npos) << s.error;
 }
 
 TEST(Scenario, ErrorsNameTheLine) {
@@ -50,7 +48,9 @@ TEST(Scenario, ErrorsNameTheLine) {
 }
 
 TEST(Scenario, MissingFileIsAnError) {
-  EXPECT_THROW(load_scenario("/nonexistent/phm.scn"), ScenarioError);
+  const auto s = load_scenario("/nonexistent/phm.scn");
+  EXPECT_FALSE(s);
+  EXPECT_NE(s.error.find("/nonexistent/phm.scn: cannot open"), std::string::npos) << s.error;
 }
 
 }  // namespace

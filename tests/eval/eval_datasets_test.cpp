@@ -51,7 +51,7 @@ TEST(EvalDatasets, ScenarioTableGivesFilesKindsAndHourLimits) {
   EXPECT_EQ(list[0].name, "x2");
   EXPECT_EQ(load_datasets(dir, 0).size(), 2u);
   std::ofstream(dir / "bad.txt") << "missing.scn\n";
-  EXPECT_THROW(load_datasets(dir / "bad.txt", 0), ema_sim::ScenarioError);
+  EXPECT_THROW(load_datasets(dir / "bad.txt", 0), DatasetError);
   std::filesystem::remove_all(dir);
 }
 

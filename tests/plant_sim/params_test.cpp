@@ -29,8 +29,9 @@ std::string replace_once(std::string s, const std::string& from, const std::stri
 }
 
 TEST(PlantParams, DocumentedFileLoadsToExactlyTheDefaults) {
-  const PlantParams p = load_params(PHM_PLANT_PARAMS_FILE);
-  EXPECT_TRUE(same_values(p, default_params()));
+  const auto p = load_params(PHM_PLANT_PARAMS_FILE);
+  ASSERT_TRUE(p) << p.error;
+  EXPECT_TRUE(same_values(*p, default_params()));
 }
 
 TEST(PlantParams, TransmissionRatioIsThePapers2_51RadPerMm) {
@@ -49,37 +50,32 @@ TEST(PlantParams, MotorPowerAtMaxSpeedWithinOneKilowattAtRatedContinuousTorque) 
 TEST(PlantParams, UnknownKeyIsRejectedWithItsName) {
   std::string text = replace_once(slurp(PHM_PLANT_PARAMS_FILE), "\"pole_pairs\"", "\"pole_pair\"");
   const std::string path = write_temp("unknown.json", text);
-  try {
-    load_params(path);
-    FAIL() << "accepted an unknown key";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("motor.pole_pair"), std::string::npos) << e.what();
-  }
+  const auto p = load_params(path);
+  EXPECT_FALSE(p) << "accepted an unknown key";
+  EXPECT_NE(p.error.find("motor.pole_pair"), std::string::npos) << p.error;
 }
 
 TEST(PlantParams, MissingRationaleIsRejected) {
   std::string text = replace_once(slurp(PHM_PLANT_PARAMS_FILE), "\"rationale\": \"Copper.\"", "\"note\": \"x\"");
-  EXPECT_THROW(load_params(write_temp("norat.json", text)), std::runtime_error);
+  const auto p = load_params(write_temp("norat.json", text));
+  EXPECT_FALSE(p);
+  EXPECT_NE(p.error.find("rationale"), std::string::npos) << p.error;
 }
 
 TEST(PlantParams, MalformedJsonAndMissingFileGiveClearErrors) {
-  EXPECT_THROW(load_params(write_temp("bad.json", "{ \"epu\": ")), std::runtime_error);
-  try {
-    load_params("/nonexistent/plant.json");
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/plant.json"), std::string::npos);
-  }
+  const auto broken = load_params(write_temp("bad.json", "{ \"epu\": "));
+  EXPECT_FALSE(broken);
+  EXPECT_NE(broken.error.find("JSON parse error"), std::string::npos) << broken.error;
+  const auto missing = load_params("/nonexistent/plant.json");
+  EXPECT_FALSE(missing);
+  EXPECT_NE(missing.error.find("/nonexistent/plant.json"), std::string::npos) << missing.error;
 }
 
 TEST(PlantParams, OutOfRangeValueIsRejected) {
   std::string text = replace_once(slurp(PHM_PLANT_PARAMS_FILE), "\"value\": 0.35,", "\"value\": -0.35,");
-  try {
-    load_params(write_temp("neg.json", text));
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("phase_resistance_ohm"), std::string::npos) << e.what();
-  }
+  const auto p = load_params(write_temp("neg.json", text));
+  EXPECT_FALSE(p);
+  EXPECT_NE(p.error.find("phase_resistance_ohm"), std::string::npos) << p.error;
 }
 
 }  // namespace

@@ -29,9 +29,11 @@ Dataset dataset_from_text(const std::string& name, const std::string& source, co
   d.name = name;
   d.source = source;
   d.text = text;
-  d.scenario = ema_sim::parse_scenario(text, source);
+  util::Result<ema_sim::Scenario> scenario = ema_sim::parse_scenario(text, source);
+  if (!scenario) throw DatasetError(scenario.error);
+  d.scenario = *std::move(scenario);
   if (d.scenario.actuators.size() != 2) {
-    throw ema_sim::ScenarioError(source + ": a surface has two actuators, the scenario names " +
+    throw DatasetError(source + ": a surface has two actuators, the scenario names " +
                                  std::to_string(d.scenario.actuators.size()));
   }
   d.sequencer_seed = d.scenario.seed;
@@ -59,7 +61,7 @@ std::vector<Dataset> generate_datasets(int count, std::uint64_t seed, double spe
 namespace {
 std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
-  if (!in) throw ema_sim::ScenarioError(p.string() + ": cannot open");
+  if (!in) throw DatasetError(p.string() + ": cannot open");
   std::stringstream b;
   b << in.rdbuf();
   return b.str();
@@ -107,7 +109,7 @@ std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count,
         try {
           hours = std::stod(cells[static_cast<std::size_t>(col_hours)]);
         } catch (const std::exception&) {
-          throw ema_sim::ScenarioError(path.string() + ":" + std::to_string(line_no) + ": hours_limit is not a number");
+          throw DatasetError(path.string() + ":" + std::to_string(line_no) + ": hours_limit is not a number");
         }
       }
       if (!kinds.empty() && col_kind >= 0 && static_cast<std::size_t>(col_kind) < cells.size() &&
@@ -117,7 +119,7 @@ std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count,
       files.emplace_back(p.is_absolute() ? p : path.parent_path() / p, hours);
     }
   }
-  if (files.empty()) throw ema_sim::ScenarioError(path.string() + ": no scenario files");
+  if (files.empty()) throw DatasetError(path.string() + ": no scenario files");
   if (count > 0 && files.size() > static_cast<std::size_t>(count)) files.resize(static_cast<std::size_t>(count));
   std::vector<Dataset> out;
   for (const auto& [f, hours] : files) {

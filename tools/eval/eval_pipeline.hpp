@@ -33,11 +33,18 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace phm::eval {
+
+// A data set that cannot be read (a missing or malformed scenario file or list), naming the file.
+class DatasetError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr std::size_t kFeatureCount = feature::kFeatureNames.size();
@@ -62,7 +69,7 @@ std::vector<Dataset> generate_datasets(int count, std::uint64_t seed, double spe
 // A directory (every *.scn, sorted by name) or a list file: one path per line, relative to the list's
 // folder, '#' comments; or a tab-separated table whose header names the columns `file` and optionally
 // `hours_limit` and `kind` (deploy/scenarios/index.tsv; `kinds` keeps the rows of those kinds, empty: all).
-// At most `count` (0: all). Throws ema_sim::ScenarioError naming the file.
+// At most `count` (0: all). Throws DatasetError naming the file.
 std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count, const std::vector<std::string>& kinds = {});
 // The flight-hour limit of a life: the smaller positive one of the data set's and the run's (0: none).
 double hours_limit(const Dataset& d, double run_max_hours);

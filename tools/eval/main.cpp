@@ -160,7 +160,7 @@ int run(const Options& o, const std::string& command_line) {
   try {
     if (!replay) datasets = o.scenarios.empty() ? eval::generate_datasets(o.datasets, o.seed)
                                    : eval::load_datasets(o.scenarios, o.datasets, o.kinds);
-  } catch (const ema_sim::ScenarioError& e) {
+  } catch (const eval::DatasetError& e) {
     throw service::ConfigError(e.what());
   }
   for (const auto& d : datasets) {
@@ -252,7 +252,7 @@ int run(const Options& o, const std::string& command_line) {
   } else if (!o.multi_fault.empty()) {
     try {
       mf_sets = eval::load_datasets(o.multi_fault, 0, {"multi"});
-    } catch (const ema_sim::ScenarioError& e) {
+    } catch (const eval::DatasetError& e) {
       throw service::ConfigError(e.what());
     }
     std::fprintf(stderr, "phm-eval: %zu multi-fault lives (§7)\n", mf_sets.size());

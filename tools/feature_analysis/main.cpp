@@ -351,7 +351,11 @@ int main(int argc, char** argv) {
   }
   try {
     fa::PlantSetup setup;
-    if (!o.params_file.empty()) setup.params = phm::plant::load_params(o.params_file);
+    if (!o.params_file.empty()) {
+      const auto loaded = phm::plant::load_params(o.params_file);
+      if (!loaded) throw std::runtime_error(loaded.error);
+      setup.params = *loaded;
+    }
     setup.fault_model = o.fault_model == "eq5" ? phm::plant::FaultModel::kPaperEq5 : phm::plant::FaultModel::kInterTurn;
     setup.inverter = o.inverter == "switching" ? phm::plant::InverterLevel::kSwitching : phm::plant::InverterLevel::kAveraged;
     setup.faulted_phase = o.phase;

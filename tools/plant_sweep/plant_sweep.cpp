@@ -256,7 +256,12 @@ int main(int argc, char** argv) {
       } else throw std::invalid_argument("unknown option " + a);
     }
     if (phase < 0 || phase > 2) throw std::invalid_argument("--phase 0|1|2");
-    const PlantParams params = params_path.empty() ? default_params() : load_params(params_path);
+    PlantParams params = default_params();
+    if (!params_path.empty()) {
+      const auto loaded = load_params(params_path);
+      if (!loaded) throw std::invalid_argument(loaded.error);
+      params = *loaded;
+    }
     std::vector<FaultModel> models;
     if (model == "eq5" || model == "both") models.push_back(FaultModel::kPaperEq5);
     if (model == "interturn" || model == "both") models.push_back(FaultModel::kInterTurn);

@@ -4,6 +4,8 @@
 // exactly default_params() (tested).
 #pragma once
 
+#include "phm/util/result.hpp"
+
 #include <string>
 
 namespace phm::plant {
@@ -142,10 +144,11 @@ PlantParams default_params();
 
 // Reads a parameter file: {"section": {"key": {"value": number, "unit": "...", "rationale": "..."}}}.
 // Every key of PlantParams must be present, unknown keys are rejected, and values are range-checked.
-// Throws std::runtime_error with "<path>: <what is wrong>" on any problem.
-PlantParams load_params(const std::string& json_path);
+// The parameters, or "<path>: <what is wrong>" on any problem.
+[[nodiscard]] util::Result<PlantParams> load_params(const std::string& json_path);
 
-// Throws std::invalid_argument naming the first inconsistent value (used by load_params).
+// Throws std::invalid_argument naming the first inconsistent value: a broken contract where parameters
+// are used (make_pair_test_plan); load_params reports it as its Result.
 void validate_params(const PlantParams& p);
 
 // Compares every field exactly (for tests and round-trip checks).

@@ -46,7 +46,7 @@ std::string ActuatorHealth::serialize() const {
   return j.dump();
 }
 
-ActuatorHealth ActuatorHealth::deserialize(const std::string& text) {
+util::Result<ActuatorHealth> ActuatorHealth::deserialize(const std::string& text) try {
   const nlohmann::json j = nlohmann::json::parse(text);
   ActuatorHealth h;
   for (std::size_t i = 0; i < 3; ++i) h.health.fault_ratio[i] = unhex(j.at("fault_ratio").at(i));
@@ -57,6 +57,8 @@ ActuatorHealth ActuatorHealth::deserialize(const std::string& text) {
   h.operated_h = unhex(j.at("operated_h"));
   h.mean_winding_temp_last_segment_c = unhex(j.at("mean_winding_temp_last_segment_c"));
   return h;
+} catch (const std::exception& e) {  // JSON errors and bad numbers
+  return util::Result<ActuatorHealth>::failure(std::string("malformed actuator health: ") + e.what());
 }
 
 void apply_segment(ActuatorHealth& state, const ActuatorScenario& scenario, const DegradationLaw& law,

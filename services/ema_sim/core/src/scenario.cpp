@@ -5,11 +5,17 @@
 #include <cstdio>
 #include <fstream>
 #include <set>
+#include <stdexcept>
 #include <sstream>
 
 namespace phm::ema_sim {
 
 namespace {
+
+// A refused line; parse_scenario turns it into its Result.
+struct ScenarioError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
@@ -48,7 +54,9 @@ const ActuatorScenario* Scenario::find(const std::string& id) const {
   return nullptr;
 }
 
-Scenario parse_scenario(const std::string& text, const std::string& src) {
+namespace {
+
+Scenario parse_or_throw(const std::string& text, const std::string& src) {
   Scenario s;
   s.name = src;
   std::istringstream in(text);
@@ -113,9 +121,19 @@ Scenario parse_scenario(const std::string& text, const std::string& src) {
   return s;
 }
 
-Scenario load_scenario(const std::string& path) {
+}  // namespace
+
+util::Result<Scenario> parse_scenario(const std::string& text, const std::string& src) {
+  try {
+    return parse_or_throw(text, src);
+  } catch (const ScenarioError& e) {
+    return util::Result<Scenario>::failure(e.what());
+  }
+}
+
+util::Result<Scenario> load_scenario(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open");
+  if (!in) return util::Result<Scenario>::failure(path + ": cannot open");
   std::stringstream buf;
   buf << in.rdbuf();
   return parse_scenario(buf.str(), path);

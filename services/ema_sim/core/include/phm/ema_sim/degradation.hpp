@@ -43,7 +43,8 @@ struct ActuatorHealth {
 
   static ActuatorHealth initial(const ActuatorScenario& scenario);
   std::string serialize() const;
-  static ActuatorHealth deserialize(const std::string& text);
+  // The state from serialize()'s text, or the reason it is refused.
+  [[nodiscard]] static util::Result<ActuatorHealth> deserialize(const std::string& text);
 };
 
 // Applies one segment's thermal history and fault growth.

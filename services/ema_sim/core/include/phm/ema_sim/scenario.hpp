@@ -17,17 +17,13 @@
 
 #include <cstdint>
 #include <map>
+#include "phm/util/result.hpp"
+
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace phm::ema_sim {
-
-class ScenarioError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct ActuatorScenario {
   std::string id;
@@ -46,7 +42,8 @@ struct Scenario {
   const ActuatorScenario* find(const std::string& id) const;
 };
 
-Scenario parse_scenario(const std::string& text, const std::string& source_name);
-Scenario load_scenario(const std::string& path);
+// The scenario, or the reason it is refused ("SOURCE:LINE: what").
+[[nodiscard]] util::Result<Scenario> parse_scenario(const std::string& text, const std::string& source_name);
+[[nodiscard]] util::Result<Scenario> load_scenario(const std::string& path);
 
 }  // namespace phm::ema_sim
