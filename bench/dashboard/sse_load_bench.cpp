@@ -46,7 +46,8 @@ struct Stats {
 
 // Publishes `n` estimates with test ids from `first` at `rate` per second; the measuring stream
 // matches each update to its write time.
-Stats run_phase(dds::Publisher<phm_RulEstimate>& pub, testing::http::EventStream& es, uint64_t first, int n, double rate) {
+Stats run_phase(dds::Publisher<phm_RulEstimate>& pub, testing::http::EventStream& es, uint64_t first, int n,
+                double rate) {
   std::map<uint64_t, Clock::time_point> sent;
   std::mutex m;
   std::vector<double> delays_ms;
@@ -94,7 +95,9 @@ Stats run_phase(dds::Publisher<phm_RulEstimate>& pub, testing::http::EventStream
   st.received = delays_ms.size();
   if (!delays_ms.empty()) {
     std::sort(delays_ms.begin(), delays_ms.end());
-    auto q = [&](double p) { return delays_ms[std::min(delays_ms.size() - 1, static_cast<std::size_t>(p * delays_ms.size()))]; };
+    auto q = [&](double p) {
+      return delays_ms[std::min(delays_ms.size() - 1, static_cast<std::size_t>(p * delays_ms.size()))];
+    };
     st.p50 = q(0.50);
     st.p95 = q(0.95);
     st.p99 = q(0.99);
@@ -111,22 +114,30 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   double rate = 50.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
-    if (k == "--clients") clients = std::stoi(argv[i + 1]);
-    else if (k == "--samples") samples = std::stoi(argv[i + 1]);
-    else if (k == "--rate") rate = std::stod(argv[i + 1]);
-    else if (k == "--domain") domain = std::stoi(argv[i + 1]);
-    else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
+    if (k == "--clients")
+      clients = std::stoi(argv[i + 1]);
+    else if (k == "--samples")
+      samples = std::stoi(argv[i + 1]);
+    else if (k == "--rate")
+      rate = std::stod(argv[i + 1]);
+    else if (k == "--domain")
+      domain = std::stoi(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
   }
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("phm-bench-dashboard-" + std::to_string(getpid()));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("phm-bench-dashboard-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string dds_config = std::string("file://") + PHM_DDS_CONFIG;
   const auto port_file = dir / "port";
   const nlohmann::json config = {{"max_sse_clients", clients + 20}};
   std::ofstream(dir / "dashboard.json") << config.dump();
   process::ChildProcess dash("phm-dashboard",
-                             {std::string(PHM_BIN_DIR) + "/phm-dashboard", "--domain", std::to_string(domain), "--dds-config",
-                              dds_config, "--config", (dir / "dashboard.json").string(), "--http-port", "0",
-                              "--port-file", port_file.string(), "--log-level", "warn"},
+                             {std::string(PHM_BIN_DIR) + "/phm-dashboard", "--domain", std::to_string(domain),
+                              "--dds-config", dds_config, "--config", (dir / "dashboard.json").string(), "--http-port",
+                              "0", "--port-file", port_file.string(), "--log-level", "warn"},
                              dir);
   int port = 0;
   for (auto deadline = Clock::now() + 15s; port == 0 && Clock::now() < deadline;) {
@@ -161,7 +172,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::atomic<int> churned{0};
   std::thread readers([&] {
     std::vector<pollfd> fds;
-    for (int i = 0; i < clients; i += 2) fds.push_back({load[static_cast<std::size_t>(i)]->connection().fd(), POLLIN, 0});
+    for (int i = 0; i < clients; i += 2)
+      fds.push_back({load[static_cast<std::size_t>(i)]->connection().fd(), POLLIN, 0});
     char buf[65536];
     while (!stop.load()) {
       if (::poll(fds.data(), fds.size(), 100) <= 0) continue;
@@ -195,22 +207,30 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   const std::string metrics = testing::http::get(port, "/metrics").body;
   auto metric = [&](const std::string& name) {
     const auto at = metrics.find("\n" + name + " ");
-    return at == std::string::npos ? std::string("?") : metrics.substr(at + name.size() + 2, metrics.find('\n', at + 1) - at - name.size() - 2);
+    return at == std::string::npos
+               ? std::string("?")
+               : metrics.substr(at + name.size() + 2, metrics.find('\n', at + 1) - at - name.size() - 2);
   };
   std::printf("phm-dashboard under live-connection load: %d RUL samples at %.0f/s per phase\n", samples, rate);
-  std::printf("%-44s %8s %8s %8s %8s %8s %10s\n", "phase", "received", "p50 ms", "p95 ms", "p99 ms", "max ms", "VmRSS KiB");
-  std::printf("%-44s %8zu %8.2f %8.2f %8.2f %8.2f %10ld\n", "1 measuring stream alone", alone.received, alone.p50, alone.p95,
-              alone.p99, alone.max, rss_alone);
+  std::printf("%-44s %8s %8s %8s %8s %8s %10s\n", "phase", "received", "p50 ms", "p95 ms", "p99 ms", "max ms",
+              "VmRSS KiB");
+  std::printf("%-44s %8zu %8.2f %8.2f %8.2f %8.2f %10ld\n", "1 measuring stream alone", alone.received, alone.p50,
+              alone.p95, alone.p99, alone.max, rss_alone);
   const std::string name = "+" + std::to_string(clients) + " streams (half not reading) + churn";
   std::printf("%-44s %8zu %8.2f %8.2f %8.2f %8.2f %10ld\n", name.c_str(), loaded.received, loaded.p50, loaded.p95,
               loaded.p99, loaded.max, rss_loaded);
-  std::printf("VmRSS KiB: at start %ld, 2 s after the load closed %ld; churned connections %d; "
-              "sse_clients now %s, dropped %s, refused %s\n",
-              rss0, rss_after, churned.load(), metric("phm_dashboard_sse_clients").c_str(),
-              metric("phm_dashboard_sse_clients_dropped_total").c_str(), metric("phm_dashboard_sse_clients_refused_total").c_str());
+  std::printf(
+      "VmRSS KiB: at start %ld, 2 s after the load closed %ld; churned connections %d; "
+      "sse_clients now %s, dropped %s, refused %s\n",
+      rss0, rss_after, churned.load(), metric("phm_dashboard_sse_clients").c_str(),
+      metric("phm_dashboard_sse_clients_dropped_total").c_str(),
+      metric("phm_dashboard_sse_clients_refused_total").c_str());
   const auto rc = dash.stop(SIGTERM, 10000ms);
   std::filesystem::remove_all(dir);
-  const bool ok = alone.received == static_cast<std::size_t>(samples) && loaded.received == static_cast<std::size_t>(samples) && rc == 0;
-  if (!ok) std::fprintf(stderr, "incomplete: received %zu and %zu of %d, dashboard exit %d\n", alone.received, loaded.received, samples, rc ? *rc : -1);
+  const bool ok = alone.received == static_cast<std::size_t>(samples) &&
+                  loaded.received == static_cast<std::size_t>(samples) && rc == 0;
+  if (!ok)
+    std::fprintf(stderr, "incomplete: received %zu and %zu of %d, dashboard exit %d\n", alone.received, loaded.received,
+                 samples, rc ? *rc : -1);
   return ok ? 0 : 1;
 }

@@ -83,7 +83,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     const feature::Features fn = feature::compute_features(w, newton);
     const feature::Features fb = feature::compute_features(w, brent);
     const feature::FundamentalFit fit = feature::estimate_fundamental(w.i_a, w.i_b, w.i_c, newton.min_cycles);
-    decided[fit.refinement == feature::Refinement::kNewton ? "newton" : fit.refinement == feature::Refinement::kBrent ? "brent" : "none"]++;
+    decided[fit.refinement == feature::Refinement::kNewton  ? "newton"
+            : fit.refinement == feature::Refinement::kBrent ? "brent"
+                                                            : "none"]++;
     passes[fit.passes]++;
     for (int p = 0; p < 3; ++p) {
       const double old = scalar_rms(r.ch[p]);

@@ -29,11 +29,11 @@
 //                      [--feature-config FILE]          (phm-feature's --config, e.g. {"workers": 1})
 //                      [--prognostics-config FILE]      (phm-prognostics' --config, e.g. {"history_size": 0})
 //                      [--latency-csv FILE]             (each window: when written, each stage's latency)
-#include "recorded_life.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/service.hpp"
 #include "phm/plant_sim/pair_test.hpp"
 #include "phm/plant_sim/params.hpp"
+#include "recorded_life.hpp"
 
 #include <malloc.h>
 #include <signal.h>
@@ -113,7 +113,8 @@ ProcStat proc_stat(pid_t pid) {
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::lround(p * static_cast<double>(v.size() - 1))));
+  const std::size_t i = std::min(v.size() - 1,
+                                 static_cast<std::size_t>(std::lround(p * static_cast<double>(v.size() - 1))));
   return v[i];
 }
 
@@ -130,11 +131,11 @@ struct Options {
   std::size_t writers = 1;
   // The windows' replay history per actuator (the durability service's depth) of the bench's writers.
   int32_t replay_depth = 1;
-  std::string feature_config;  // --config of phm-feature (e.g. {"workers": 1})
+  std::string feature_config;      // --config of phm-feature (e.g. {"workers": 1})
   std::string prognostics_config;  // --config of phm-prognostics (e.g. {"history_size": 0})
   std::string anomaly_config;      // --config of phm-anomaly (e.g. {"max_queued_samples": 1024})
-  double stall_at_s = 0.0;   // > 0: SIGSTOP phm-feature this long after the first write ...
-  double stall_for_s = 1.5;  // ... for this long (below the 2 s participant lease of the loopback config)
+  double stall_at_s = 0.0;         // > 0: SIGSTOP phm-feature this long after the first write ...
+  double stall_for_s = 1.5;        // ... for this long (below the 2 s participant lease of the loopback config)
   std::string stall_service = "phm-feature";
   std::string latency_csv;  // one row per window: when it was written and each stage's latency
 };
@@ -157,7 +158,8 @@ int main(int argc, char** argv) {
   service::add_common_options(app, params, o.common);
   params.add_to(app);
   app.add_option("--bin", o.bin, "directory of the phm executables")->required();
-  app.add_option("--record", o.record, "file of the recorded life (made when missing or of another length)")->required();
+  app.add_option("--record", o.record, "file of the recorded life (made when missing or of another length)")
+      ->required();
   app.add_option("--stage", o.stage, "'feature' (phm-feature alone) or 'chain' (all three)");
   app.add_option("--actuators", o.actuators, "actuators replayed")->check(CLI::Range(1, 1000));
   app.add_option("--life", o.life, "windows in the recorded life")->check(CLI::Range(10, 2000));
@@ -167,7 +169,9 @@ int main(int argc, char** argv) {
   app.add_option("--feature-config", o.feature_config, "JSON configuration file given to phm-feature");
   app.add_option("--prognostics-config", o.prognostics_config, "JSON configuration file given to phm-prognostics");
   app.add_option("--anomaly-config", o.anomaly_config, "JSON configuration file given to phm-anomaly");
-  app.add_option("--writers", o.writers, "threads writing the windows (each a share of the actuators, its own DDS writer)")->check(CLI::Range(1, 8));
+  app.add_option("--writers", o.writers,
+                 "threads writing the windows (each a share of the actuators, its own DDS writer)")
+      ->check(CLI::Range(1, 8));
   app.add_option("--replay-depth", o.replay_depth,
                  "windows per actuator the bench's writers keep for late-joining readers (phm-ema-sim keeps 32)")
       ->check(CLI::Range(1, 1024));
@@ -199,14 +203,23 @@ int main(int argc, char** argv) {
       throw service::ConfigError("--stall-service: '" + o.stall_service + "' is not run by this stage");
     }
     // --feature-config, --anomaly-config, --prognostics-config: each service's --config, when given.
-    const std::map<std::string, std::string> service_configs{
-        {"phm-feature", o.feature_config}, {"phm-anomaly", o.anomaly_config}, {"phm-prognostics", o.prognostics_config}};
+    const std::map<std::string, std::string> service_configs{{"phm-feature", o.feature_config},
+                                                             {"phm-anomaly", o.anomaly_config},
+                                                             {"phm-prognostics", o.prognostics_config}};
     std::map<std::string, pid_t> pids;
     for (const std::string& s : services) {
       std::filesystem::create_directories(scratch / s);
-      std::vector<std::string> argv{o.bin + "/" + s, "--domain", std::to_string(o.common.domain), "--dds-config",
-                                    o.common.dds_config, "--instance", "bench", "--state-dir", (scratch / s).string(),
-                                    "--log-level", "warn"};
+      std::vector<std::string> argv{o.bin + "/" + s,
+                                    "--domain",
+                                    std::to_string(o.common.domain),
+                                    "--dds-config",
+                                    o.common.dds_config,
+                                    "--instance",
+                                    "bench",
+                                    "--state-dir",
+                                    (scratch / s).string(),
+                                    "--log-level",
+                                    "warn"};
       if (const std::string& c = service_configs.at(s); !c.empty()) {
         argv.push_back("--config");
         argv.push_back(c);
@@ -222,9 +235,12 @@ int main(int argc, char** argv) {
     // (115 MB) and each write takes fresh memory from the OS: half the bench's CPU per window
     // (docs/history/performance-pipeline.md, "Eighth pass").
     std::vector<std::unique_ptr<dds::Publisher<phm_PhaseCurrentWindow>>> writers;
-    for (std::size_t w = 0; w < o.writers; ++w) writers.push_back(std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p, dds::qos::stream_writer(o.replay_depth)));
+    for (std::size_t w = 0; w < o.writers; ++w)
+      writers.push_back(
+          std::make_unique<dds::Publisher<phm_PhaseCurrentWindow>>(p, dds::qos::stream_writer(o.replay_depth)));
     auto all_writers_matched = [&] {
-      for (const auto& w : writers) if (w->writer().matched_readers() < 1) return false;
+      for (const auto& w : writers)
+        if (w->writer().matched_readers() < 1) return false;
       return true;
     };
     dds::Subscription<phm_FeatureSample> features(p);
@@ -263,8 +279,9 @@ int main(int argc, char** argv) {
         for (std::size_t a = 0; a < o.actuators; ++a, ++n) {
           if (a % o.writers != w) continue;
           if (o.rate > 0.0) {
-            std::this_thread::sleep_until(t_start + std::chrono::duration_cast<Clock::duration>(
-                                                        std::chrono::duration<double>(static_cast<double>(n) / o.rate)));
+            std::this_thread::sleep_until(t_start +
+                                          std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(static_cast<double>(n) / o.rate)));
           }
           phm_PhaseCurrentWindow s{};
           idl::set_string(s.actuator_id, ids[a]);
@@ -349,9 +366,15 @@ int main(int argc, char** argv) {
     while (Clock::now() < deadline && !signals.received()) {
       ws.wait(100ms);
       const std::size_t before = fs.count + as.count + rs.count;
-      features.reader().take_each([&](const phm_FeatureSample& s, const dds_sample_info_t& i) { arrive(fs, s.actuator_id, s.test_id, i.source_timestamp); });
-      anomaly.reader().take_each([&](const phm_AnomalyStatus& s, const dds_sample_info_t& i) { arrive(as, s.actuator_id, s.test_id, i.source_timestamp); });
-      rul.reader().take_each([&](const phm_RulEstimate& s, const dds_sample_info_t& i) { arrive(rs, s.actuator_id, s.test_id, i.source_timestamp); });
+      features.reader().take_each([&](const phm_FeatureSample& s, const dds_sample_info_t& i) {
+        arrive(fs, s.actuator_id, s.test_id, i.source_timestamp);
+      });
+      anomaly.reader().take_each([&](const phm_AnomalyStatus& s, const dds_sample_info_t& i) {
+        arrive(as, s.actuator_id, s.test_id, i.source_timestamp);
+      });
+      rul.reader().take_each([&](const phm_RulEstimate& s, const dds_sample_info_t& i) {
+        arrive(rs, s.actuator_id, s.test_id, i.source_timestamp);
+      });
       if (fs.count + as.count + rs.count != before) quiet_since = Clock::now();
       const bool outputs_done = fs.count >= total && (o.stage == "feature" || as.count >= total);
       if (done_publishing && outputs_done && Clock::now() - quiet_since > 2s) break;
@@ -385,7 +408,8 @@ int main(int argc, char** argv) {
     for (const auto& [s, c] : service_configs) {
       if (!c.empty()) j[s.substr(4) + "_config"] = c;  // feature_config, anomaly_config, prognostics_config
     }
-    if (o.stall_at_s > 0.0) j["stall"] = {{"service", o.stall_service}, {"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
+    if (o.stall_at_s > 0.0)
+      j["stall"] = {{"service", o.stall_service}, {"at_s", o.stall_at_s}, {"for_s", o.stall_for_s}};
     j["rul_first_test_id"] = rul_first_test;
     // The whole chain: every window through every stage, from the first write to the last output.
     {
@@ -397,7 +421,9 @@ int main(int argc, char** argv) {
     }
     for (auto [name, st] : {std::pair<const char*, Stage*>{"feature", &fs}, {"anomaly", &as}, {"rul", &rs}}) {
       if (o.stage == "feature" && std::string(name) != "feature") continue;
-      j[name] = {{"count", st->count}, {"per_s", rate_of(*st)}, {"latency_p50_ms", percentile(st->latency_ms, 0.50)},
+      j[name] = {{"count", st->count},
+                 {"per_s", rate_of(*st)},
+                 {"latency_p50_ms", percentile(st->latency_ms, 0.50)},
                  {"latency_p99_ms", percentile(st->latency_ms, 0.99)},
                  {"published_latency_p50_ms", percentile(st->pub_latency_ms, 0.50)},
                  {"published_latency_p99_ms", percentile(st->pub_latency_ms, 0.99)}};
@@ -411,7 +437,9 @@ int main(int argc, char** argv) {
           const auto f = from.find(w);
           if (f != from.end()) d.push_back(ms - f->second);
         }
-        return nlohmann::json{{"p50_ms", percentile(d, 0.50)}, {"p99_ms", percentile(d, 0.99)}, {"max_ms", percentile(d, 1.0)}};
+        return nlohmann::json{{"p50_ms", percentile(d, 0.50)},
+                              {"p99_ms", percentile(d, 0.99)},
+                              {"max_ms", percentile(d, 1.0)}};
       };
       j["hops"]["feature_to_anomaly"] = hop(fs.by_window, as.by_window);
       j["hops"]["anomaly_to_rul"] = hop(as.by_window, rs.by_window);
@@ -429,13 +457,15 @@ int main(int argc, char** argv) {
     for (const auto& [s, pid] : pids) {
       j["services"][s] = {{"cpu_s", cpu1[s].cpu_s - cpu0[s].cpu_s},
                           {"cpu_ms_per_window", 1e3 * (cpu1[s].cpu_s - cpu0[s].cpu_s) / static_cast<double>(total)},
-                          {"minor_faults_per_window", (cpu1[s].minor_faults - cpu0[s].minor_faults) / static_cast<double>(total)},
+                          {"minor_faults_per_window",
+                           (cpu1[s].minor_faults - cpu0[s].minor_faults) / static_cast<double>(total)},
                           {"vm_hwm_kb", cpu1[s].hwm_kb}};
     }
     // The bench itself (its writer threads and its receiving loop), on the same 2 cores.
     j["bench"] = {{"cpu_s", bench1.cpu_s - bench0.cpu_s},
                   {"cpu_ms_per_window", 1e3 * (bench1.cpu_s - bench0.cpu_s) / static_cast<double>(total)},
-                  {"minor_faults_per_window", (bench1.minor_faults - bench0.minor_faults) / static_cast<double>(total)}};
+                  {"minor_faults_per_window",
+                   (bench1.minor_faults - bench0.minor_faults) / static_cast<double>(total)}};
     if (!o.latency_csv.empty()) {
       // Where in the run the slow windows were (periodic stalls, bursts): one row per window.
       std::ofstream csv(o.latency_csv);
@@ -455,7 +485,8 @@ int main(int argc, char** argv) {
     std::cout << j.dump(2) << std::endl;
     if (!o.json_file.empty()) std::ofstream(o.json_file) << j.dump(2) << '\n';
     const bool complete = fs.count == total && (o.stage == "feature" || as.count == total);
-    if (!complete) spdlog::error("outputs missing: features {} / {}, anomaly {} / {}", fs.count, total, as.count, total);
+    if (!complete)
+      spdlog::error("outputs missing: features {} / {}, anomaly {} / {}", fs.count, total, as.count, total);
     return complete ? 0 : 1;
   });
 }

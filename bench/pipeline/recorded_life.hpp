@@ -34,8 +34,8 @@ inline std::vector<Recorded> record_life(std::size_t n, uint64_t seed) {
     const plant::PairTestResult r = plant::run_pair_test(params, mon, plant::HealthState{}, opt);
     Recorded w;
     w.flight_hours = 430.0 * static_cast<double>(k) / static_cast<double>(n - 1);
-    const std::vector<float>* src[9] = {&r.monitored.i_a, &r.monitored.i_b, &r.monitored.i_c,
-                                        &r.monitored.v_a, &r.monitored.v_b, &r.monitored.v_c,
+    const std::vector<float>* src[9] = {&r.monitored.i_a,    &r.monitored.i_b,    &r.monitored.i_c,
+                                        &r.monitored.v_a,    &r.monitored.v_b,    &r.monitored.v_c,
                                         &r.monitored.ihat_a, &r.monitored.ihat_b, &r.monitored.ihat_c};
     for (int c = 0; c < 9; ++c) w.ch[c] = *src[c];
     out.push_back(std::move(w));

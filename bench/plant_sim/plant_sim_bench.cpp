@@ -45,17 +45,19 @@ void run(benchmark::State& state, InverterLevel level, ExecutionMode mode, doubl
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["realtime_x"] = benchmark::Counter(p.test.duration_s * n, benchmark::Counter::kIsRate);
-  state.counters["steps"] = steps / n;       // per test (monolithic: the pair's integrator)
-  state.counters["rhs"] = rhs / n;           // RHS evaluations per test (IMEX: explicit + implicit part)
-  state.counters["lu"] = setups / n;         // dense LU factorisations per test (CVODE, ARKStep)
-  state.counters["restarts"] = restarts / n; // integrator restarts (switching: smooth pieces)
+  state.counters["steps"] = steps / n;        // per test (monolithic: the pair's integrator)
+  state.counters["rhs"] = rhs / n;            // RHS evaluations per test (IMEX: explicit + implicit part)
+  state.counters["lu"] = setups / n;          // dense LU factorisations per test (CVODE, ARKStep)
+  state.counters["restarts"] = restarts / n;  // integrator restarts (switching: smooth pieces)
   if (integrator == AveragedIntegrator::kExponentialRk) {
     state.counters["local"] = local / n;        // macro steps in the fast path's local mode
     state.counters["fallback"] = fallback / n;  // macro steps by the reference ERK (current PI saturated)
   }
 }
 
-void BM_PairTestAveragedMonolithic(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0); }
+void BM_PairTestAveragedMonolithic(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0);
+}
 // The experimental exponential fast partition under MRIStep (kExponentialMri), same runs.
 void BM_PairTestAveragedMonolithicExpMri(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kExponentialMri);
@@ -67,10 +69,18 @@ void BM_PairTestAveragedMonolithicExpRk(benchmark::State& s) {
 void BM_PairTestAveragedCoSimExpRk(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0, true, AveragedIntegrator::kExponentialRk);
 }
-void BM_PairTestAveragedCoSim(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0); }
-void BM_PairTestAveragedInterTurn03(benchmark::State& s) { run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3); }
-void BM_PairTestSwitchingMonolithic(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kMonolithic, 0.0); }
-void BM_PairTestSwitchingCoSim(benchmark::State& s) { run(s, InverterLevel::kSwitching, ExecutionMode::kCoSimulation, 0.0); }
+void BM_PairTestAveragedCoSim(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kCoSimulation, 0.0);
+}
+void BM_PairTestAveragedInterTurn03(benchmark::State& s) {
+  run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.3);
+}
+void BM_PairTestSwitchingMonolithic(benchmark::State& s) {
+  run(s, InverterLevel::kSwitching, ExecutionMode::kMonolithic, 0.0);
+}
+void BM_PairTestSwitchingCoSim(benchmark::State& s) {
+  run(s, InverterLevel::kSwitching, ExecutionMode::kCoSimulation, 0.0);
+}
 
 // Implicit / IMEX alternatives and the fixed-step ERK experiment (docs/plant-model.md, "Implicit and
 // IMEX integrators"), same runs as BM_PairTestAveragedMonolithic.
@@ -83,14 +93,20 @@ void BM_PairTestAveragedCvodeRtol1e3(benchmark::State& s) {
 }
 void BM_PairTestAveragedCvodeReinitRtol1e3(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kCvodeBdf,
-      [](SolverOptions& o) { o.rtol = 1e-3; o.reinit_each_macro_step = true; });
+      [](SolverOptions& o) {
+        o.rtol = 1e-3;
+        o.reinit_each_macro_step = true;
+      });
 }
 void BM_PairTestAveragedArkImex(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kArkImex);
 }
 void BM_PairTestAveragedArkImexFullJacRtol1e2(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kArkImex,
-      [](SolverOptions& o) { o.rtol = 1e-2; o.imex_actuator_jacobian = true; });
+      [](SolverOptions& o) {
+        o.rtol = 1e-2;
+        o.imex_actuator_jacobian = true;
+      });
 }
 void BM_PairTestAveragedFixedErk7(benchmark::State& s) {
   run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, 0.0, true, AveragedIntegrator::kAuto,
@@ -218,7 +234,10 @@ const int kRegistered = [] {
         run(s, InverterLevel::kAveraged, ExecutionMode::kMonolithic, wf, reduce);
       });
       b->Unit(benchmark::kMillisecond);
-      if (!reduce && wf < 2e-3) b->Iterations(3); else b->MinTime(1.0);
+      if (!reduce && wf < 2e-3)
+        b->Iterations(3);
+      else
+        b->MinTime(1.0);
     }
   }
   return 0;

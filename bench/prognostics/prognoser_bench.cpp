@@ -10,9 +10,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <random>
-#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -98,7 +98,6 @@ void BM_DeserializeState(benchmark::State& state) {
 }
 BENCHMARK(BM_DeserializeState)->Unit(benchmark::kMicrosecond);
 
-
 // The deployed configuration (deploy/config/prognostics.json: log feature scale, 50-point window, health
 // map) and a history of 200 features on its scale: the reference curve mapped onto fv's range (Eq. 24 in
 // the feature, log model scale), with seeded noise.
@@ -154,9 +153,16 @@ void BM_FirstEstimateFromHistory(benchmark::State& state) {
   state.counters["rul_p50_h"] = last.rul_p50_h;
 }
 BENCHMARK(BM_FirstEstimateFromHistory)
-    ->Args({150, 1, 0})->Args({150, 2, 0})->Args({150, 1, 1})->Args({150, 2, 1})
-    ->Args({200, 1, 0})->Args({200, 2, 0})->Args({200, 1, 1})->Args({200, 2, 1})
-    ->UseRealTime()->Unit(benchmark::kMicrosecond);
+    ->Args({150, 1, 0})
+    ->Args({150, 2, 0})
+    ->Args({150, 1, 1})
+    ->Args({150, 2, 1})
+    ->Args({200, 1, 0})
+    ->Args({200, 2, 0})
+    ->Args({200, 1, 1})
+    ->Args({200, 2, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 // The history's filter cycles alone (no prediction).
 void BM_InitializeFromHistory(benchmark::State& state) {
@@ -166,7 +172,13 @@ void BM_InitializeFromHistory(benchmark::State& state) {
   Prognoser p(cfg);
   for (auto _ : state) benchmark::DoNotOptimize(p.initialize(history, threads));
 }
-BENCHMARK(BM_InitializeFromHistory)->Args({200, 1, 0})->Args({200, 2, 0})->Args({200, 1, 1})->Args({200, 2, 1})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InitializeFromHistory)
+    ->Args({200, 1, 0})
+    ->Args({200, 2, 0})
+    ->Args({200, 1, 1})
+    ->Args({200, 2, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

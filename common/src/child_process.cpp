@@ -45,7 +45,10 @@ ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv, cons
 }
 
 ChildProcess::ChildProcess(ChildProcess&& o) noexcept
-    : name_(std::move(o.name_)), log_path_(std::move(o.log_path_)), pid_(std::exchange(o.pid_, -1)), exit_code_(o.exit_code_) {}
+    : name_(std::move(o.name_)),
+      log_path_(std::move(o.log_path_)),
+      pid_(std::exchange(o.pid_, -1)),
+      exit_code_(o.exit_code_) {}
 
 ChildProcess::~ChildProcess() {
   if (pid_ > 0 && !exit_code_) {

@@ -14,7 +14,9 @@ namespace {
 using nlohmann::json;
 
 template <std::size_t N>
-void put_str(json& j, const char* key, const char (&v)[N]) { j[key] = idl::get_string(v); }
+void put_str(json& j, const char* key, const char (&v)[N]) {
+  j[key] = idl::get_string(v);
+}
 template <typename T>
 void put_num(json& j, const char* key, const T& v) {
   if constexpr (std::is_floating_point_v<T>) {
@@ -26,7 +28,9 @@ void put_num(json& j, const char* key, const T& v) {
   j[key] = v;
 }
 template <typename T>
-void put_enum(json& j, const char* key, const T& v) { j[key] = static_cast<int>(v); }
+void put_enum(json& j, const char* key, const T& v) {
+  j[key] = static_cast<int>(v);
+}
 void put_seq(json& j, const char* key, const dds_sequence_float& v, std::size_t) {
   const auto span = idl::view(v);
   j[key] = std::vector<float>(span.begin(), span.end());
@@ -51,10 +55,14 @@ void get_num(const json& j, const char* key, T& v) {
     }
     if (x.is_string()) {  // "inf", "-inf", "nan" for tests of bad input
       const std::string s = x.get<std::string>();
-      if (s == "inf") v = std::numeric_limits<T>::infinity();
-      else if (s == "-inf") v = -std::numeric_limits<T>::infinity();
-      else if (s == "nan") v = std::numeric_limits<T>::quiet_NaN();
-      else throw JsonIoError(std::string("field '") + key + "' must be a number");
+      if (s == "inf")
+        v = std::numeric_limits<T>::infinity();
+      else if (s == "-inf")
+        v = -std::numeric_limits<T>::infinity();
+      else if (s == "nan")
+        v = std::numeric_limits<T>::quiet_NaN();
+      else
+        throw JsonIoError(std::string("field '") + key + "' must be a number");
       return;
     }
   }
@@ -74,11 +82,16 @@ void get_seq(const json& j, const char* key, dds_sequence_float& v, std::vector<
   if (j.contains(key)) {
     if (!j.at(key).is_array()) throw JsonIoError(std::string("field '") + key + "' must be an array");
     for (const json& x : j.at(key)) {
-      if (x.is_null()) storage.push_back(std::numeric_limits<float>::quiet_NaN());
-      else if (x.is_number()) storage.push_back(x.get<float>());
-      else if (x.is_string() && x.get<std::string>() == "inf") storage.push_back(std::numeric_limits<float>::infinity());
-      else if (x.is_string() && x.get<std::string>() == "-inf") storage.push_back(-std::numeric_limits<float>::infinity());
-      else throw JsonIoError(std::string("field '") + key + "' must hold numbers");
+      if (x.is_null())
+        storage.push_back(std::numeric_limits<float>::quiet_NaN());
+      else if (x.is_number())
+        storage.push_back(x.get<float>());
+      else if (x.is_string() && x.get<std::string>() == "inf")
+        storage.push_back(std::numeric_limits<float>::infinity());
+      else if (x.is_string() && x.get<std::string>() == "-inf")
+        storage.push_back(-std::numeric_limits<float>::infinity());
+      else
+        throw JsonIoError(std::string("field '") + key + "' must hold numbers");
     }
   }
   idl::borrow_sequence(v, storage);
@@ -88,12 +101,17 @@ void put_segs(json& j, const char* key, const dds_sequence_phm_MissionSegment& v
   json a = json::array();
   for (uint32_t i = 0; v._buffer != nullptr && i < v._length; ++i) {
     const phm_MissionSegment& m = v._buffer[i];
-    a.push_back({{"phase", static_cast<int>(m.phase)}, {"duration_h", m.duration_h}, {"ambient_start_c", m.ambient_start_c},
-                 {"ambient_end_c", m.ambient_end_c}, {"load_fraction", m.load_fraction}, {"mission", m.mission}});
+    a.push_back({{"phase", static_cast<int>(m.phase)},
+                 {"duration_h", m.duration_h},
+                 {"ambient_start_c", m.ambient_start_c},
+                 {"ambient_end_c", m.ambient_end_c},
+                 {"load_fraction", m.load_fraction},
+                 {"mission", m.mission}});
   }
   j[key] = a;
 }
-void get_segs(const json& j, const char* key, dds_sequence_phm_MissionSegment& v, std::vector<phm_MissionSegment>& storage) {
+void get_segs(const json& j, const char* key, dds_sequence_phm_MissionSegment& v,
+              std::vector<phm_MissionSegment>& storage) {
   storage.clear();
   if (j.contains(key)) {
     if (!j.at(key).is_array()) throw JsonIoError(std::string("field '") + key + "' must be an array");
@@ -122,21 +140,23 @@ void get_segs(const json& j, const char* key, dds_sequence_phm_MissionSegment& v
 
 // CType is a type: `(CType){}` would not compile.
 // NOLINTBEGIN(bugprone-macro-parentheses)
-#define PHM_JSON_IO(CType, FIELDS, SEQS, SEQ_PUT, SEQ_GET)                       \
-  json to_json(const CType& s) {                                                 \
-    json j = json::object();                                                     \
-    FIELDS(PHM_PUT)                                                              \
-    SEQS(SEQ_PUT)                                                                \
-    return j;                                                                    \
-  }                                                                              \
-  void from_json(const json& j, SampleHolder<CType>& out) {                      \
-    if (!j.is_object()) throw JsonIoError("a sample must be a JSON object");     \
-    out.sample = CType{};                                                        \
-    FIELDS(PHM_GET)                                                              \
-    SEQS(SEQ_GET)                                                                \
+#define PHM_JSON_IO(CType, FIELDS, SEQS, SEQ_PUT, SEQ_GET)                   \
+  json to_json(const CType& s) {                                             \
+    json j = json::object();                                                 \
+    FIELDS(PHM_PUT)                                                          \
+    SEQS(SEQ_PUT)                                                            \
+    return j;                                                                \
+  }                                                                          \
+  void from_json(const json& j, SampleHolder<CType>& out) {                  \
+    if (!j.is_object()) throw JsonIoError("a sample must be a JSON object"); \
+    out.sample = CType{};                                                    \
+    FIELDS(PHM_GET)                                                          \
+    SEQS(SEQ_GET)                                                            \
   }
 // NOLINTEND(bugprone-macro-parentheses)
 
+// The field tables, one line per topic: clang-format 14 does not reach a fixed point on them.
+// clang-format off
 #define PHM_NO_SEQS(X)
 
 #define TEST_COMMAND_FIELDS(X) X(str, surface_id) X(num, test_id) X(enum, kind) X(str, monitored_actuator) \
@@ -177,6 +197,7 @@ PHM_JSON_IO(phm_ServiceStatus, STATUS_FIELDS, PHM_NO_SEQS, PHM_SEQ_PUT, PHM_SEQ_
   X(num, fault_ratio_b) X(num, fault_ratio_c) X(num, magnet_health) X(num, transmission_efficiency_factor) \
   X(num, winding_temp_c) X(num, aborted) X(str, abort_reason)
 PHM_JSON_IO(phm_SimTruth, TRUTH_FIELDS, PHM_NO_SEQS, PHM_SEQ_PUT, PHM_SEQ_GET)
+// clang-format on
 
 const char* to_string(phm_LifecycleState s) {
   switch (s) {

@@ -19,7 +19,8 @@ std::size_t typo_distance(std::string_view a, std::string_view b) {
     for (std::size_t j = 1; j <= m; ++j) {
       const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
       d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
   }
   return d[n][m];
@@ -40,8 +41,10 @@ nlohmann::json parse_or_text(const std::string& text) {
 std::string cell(std::string s) {
   std::string out;
   for (char c : s) {
-    if (c == '|') out += "\\|";
-    else out += c;
+    if (c == '|')
+      out += "\\|";
+    else
+      out += c;
   }
   return out;
 }
@@ -166,7 +169,8 @@ void Parameters::set_path(nlohmann::json& config, const std::string& dotted, con
     config[top] = e->info.type == "string" ? nlohmann::json(text) : parse_or_text(text);
     return;
   }
-  if (e->info.type != "object") throw ConfigError("configuration key '" + top + "' is not an object: cannot set '" + dotted + "'");
+  if (e->info.type != "object")
+    throw ConfigError("configuration key '" + top + "' is not an object: cannot set '" + dotted + "'");
   nlohmann::json* node = &config[top];
   std::string rest = dotted.substr(dot + 1);
   for (;;) {
@@ -193,7 +197,8 @@ void Parameters::read_all(const nlohmann::json& config) {
     } else if (!e->members.empty() && value.is_object()) {
       std::vector<std::string> unknown_members;
       for (const auto& [member, v] : value.items()) {
-        if (std::find(e->members.begin(), e->members.end(), member) == e->members.end()) unknown_members.push_back(member);
+        if (std::find(e->members.begin(), e->members.end(), member) == e->members.end())
+          unknown_members.push_back(member);
       }
       if (!unknown_members.empty()) {
         throw ConfigError("unknown configuration key" + std::string(unknown_members.size() > 1 ? "s " : " ") +

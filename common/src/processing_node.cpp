@@ -46,19 +46,21 @@ bool ProcessingNode::accept_actuator(const std::string& actuator) {
 
 bool ProcessingNode::room_for(const std::string& actuator, std::size_t size) {
   if (size < options_.max_actuators) return true;
-  reject(actuator, "too_many_actuators", "actuator table full (max_actuators " + std::to_string(options_.max_actuators) + ")");
+  reject(actuator, "too_many_actuators",
+         "actuator table full (max_actuators " + std::to_string(options_.max_actuators) + ")");
   return false;
 }
 
 bool ProcessingNode::processed(const std::string& actuator, uint64_t test_id) const {
-  return processed_in_batch_.count({actuator, test_id}) > 0 || writer_->pending_processed(marks_ns_, actuator, test_id) ||
-         store_->processed(marks_ns_, actuator, test_id);
+  return processed_in_batch_.count({actuator, test_id}) > 0 ||
+         writer_->pending_processed(marks_ns_, actuator, test_id) || store_->processed(marks_ns_, actuator, test_id);
 }
 
 bool ProcessingNode::skip_processed(const std::string& actuator, uint64_t test_id, const dds_sample_info_t& info) {
   if (!store_ || !processed(actuator, test_id)) return false;
   // Written before this process started: the transient-local replay after a restart, not bad input.
-  if (!replayed(info.source_timestamp)) reject(actuator, "repeated_test_id", "test id " + std::to_string(test_id) + " already processed");
+  if (!replayed(info.source_timestamp))
+    reject(actuator, "repeated_test_id", "test id " + std::to_string(test_id) + " already processed");
   return true;
 }
 

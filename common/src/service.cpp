@@ -25,14 +25,20 @@ namespace phm::service {
 void add_common_options(CLI::App& app, Parameters& p, CommonOptions& options) {
   app.add_option("--config", options.config_file, "JSON configuration file (its keys: --config-keys)");
   p.add("domain", options.domain, "DDS domain id").range(0u, 232u);
-  p.add("dds_config", options.dds_config, "Cyclone DDS XML configuration: a file, a file:// URI or XML text (\"\": CYCLONEDDS_URI)");
-  p.add("log_level", options.log_level, "log level").choices({"trace", "debug", "info", "warn", "error", "critical", "off"});
+  p.add("dds_config", options.dds_config,
+        "Cyclone DDS XML configuration: a file, a file:// URI or XML text (\"\": CYCLONEDDS_URI)");
+  p.add("log_level", options.log_level, "log level")
+      .choices({"trace", "debug", "info", "warn", "error", "critical", "off"});
   p.add("instance", options.instance, "instance name on the bus (\"\": the service's default, the host name)")
-      .check([](const std::string& s) -> std::optional<std::string> {
-        if (s.size() >= 64) return "must be at most 63 characters";
-        return std::nullopt;
-      }, "at most 63 characters");
-  p.add("heartbeat_s", options.heartbeat_period_s, "period of the ServiceStatus heartbeat, s").range(0.05, 60.0).flag("--heartbeat");
+      .check(
+          [](const std::string& s) -> std::optional<std::string> {
+            if (s.size() >= 64) return "must be at most 63 characters";
+            return std::nullopt;
+          },
+          "at most 63 characters");
+  p.add("heartbeat_s", options.heartbeat_period_s, "period of the ServiceStatus heartbeat, s")
+      .range(0.05, 60.0)
+      .flag("--heartbeat");
   p.add("max_held_back_s", options.max_held_back_s,
         "seconds an output may stay held back by a reader before the service exits 75 to be restarted (0: never)")
       .range(0.0, 1e9)
@@ -60,11 +66,12 @@ std::string service_dds_config(const CommonOptions& options) {
 }
 
 void exit_held_back(const char* topic, double held_s, double limit_s) {
-  spdlog::critical("{}: a reader has held the writer back for {:.1f} s (--max-held-back {:.1f} s): exiting {} to be "
-                   "restarted. A consumer lags by more than the writer's history (--max-unacked-kib), and a full "
-                   "bounded reader of this process stops Cyclone's receive thread, and with it the "
-                   "acknowledgements this writer waits for (docs/reliability.md)",
-                   topic, held_s, limit_s, kExitHeldBack);
+  spdlog::critical(
+      "{}: a reader has held the writer back for {:.1f} s (--max-held-back {:.1f} s): exiting {} to be "
+      "restarted. A consumer lags by more than the writer's history (--max-unacked-kib), and a full "
+      "bounded reader of this process stops Cyclone's receive thread, and with it the "
+      "acknowledgements this writer waits for (docs/reliability.md)",
+      topic, held_s, limit_s, kExitHeldBack);
   spdlog::shutdown();
   std::fflush(nullptr);
   _exit(kExitHeldBack);
@@ -85,7 +92,8 @@ void load_config(Parameters& p, CommonOptions& options) {
   p.apply(config, options.config_file);
   if (!options.dds_config.empty() && options.dds_config.find('<') == std::string::npos &&
       options.dds_config.rfind("file://", 0) != 0) {
-    if (!std::ifstream(options.dds_config)) throw ConfigError("cannot open DDS configuration '" + options.dds_config + "'");
+    if (!std::ifstream(options.dds_config))
+      throw ConfigError("cannot open DDS configuration '" + options.dds_config + "'");
     options.dds_config = "file://" + options.dds_config;
   }
 }
@@ -178,7 +186,7 @@ void ShutdownSignals::loop() {
   pollfd fds[2] = {{signal_fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
   for (;;) {
     if (poll(fds, 2, -1) < 0) continue;  // EINTR
-    if (fds[1].revents != 0) return;      // the destructor: nobody outside the process can write it
+    if (fds[1].revents != 0) return;     // the destructor: nobody outside the process can write it
     if ((fds[0].revents & POLLIN) == 0) continue;
     signalfd_siginfo info{};
     if (read(signal_fd_, &info, sizeof info) != static_cast<ssize_t>(sizeof info)) continue;
@@ -344,16 +352,17 @@ int ServiceRuntime::run() {
     }
   }
   sd_notify(0, "STOPPING=1");
-  spdlog::info("{} stopping (received {}, rejected {}, published {})", service_, counters_.received,
-               counters_.rejected, counters_.published);
+  spdlog::info("{} stopping (received {}, rejected {}, published {})", service_, counters_.received, counters_.rejected,
+               counters_.published);
   return exit_code_.load();
 }
 
 void quarantine_state_row(ServiceRuntime& rt, state::StateStore& store, std::string_view ns, const std::string& key,
                           const std::string& why) {
-  spdlog::error("state store '{}': the {} row of '{}' cannot be read back ({}): moved to the quarantine table, "
-                "'{}' starts without its history",
-                store.path().string(), ns, key, why, key);
+  spdlog::error(
+      "state store '{}': the {} row of '{}' cannot be read back ({}): moved to the quarantine table, "
+      "'{}' starts without its history",
+      store.path().string(), ns, key, why, key);
   store.quarantine(ns, key, why);
   rt.count_rejected("corrupt_state: '" + key + "': " + why);
 }

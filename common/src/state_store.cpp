@@ -76,12 +76,15 @@ StateStore::StateStore(const std::filesystem::path& file) : path_(file) {
     sqlite3_busy_timeout(db_, 5000);
     exec(db_, "PRAGMA journal_mode=WAL");
     exec(db_, "PRAGMA synchronous=NORMAL");
-    exec(db_, "CREATE TABLE IF NOT EXISTS kv (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB NOT NULL,"
-              " PRIMARY KEY (ns, key)) WITHOUT ROWID");
-    exec(db_, "CREATE TABLE IF NOT EXISTS quarantine (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB, reason TEXT NOT NULL,"
-              " quarantined_at TEXT NOT NULL DEFAULT CURRENT_TIMESTAMP)");
-    exec(db_, "CREATE TABLE IF NOT EXISTS processed (ns TEXT NOT NULL, actuator TEXT NOT NULL, test_id INTEGER NOT NULL,"
-              " PRIMARY KEY (ns, actuator, test_id)) WITHOUT ROWID");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS kv (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB NOT NULL,"
+         " PRIMARY KEY (ns, key)) WITHOUT ROWID");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS quarantine (ns TEXT NOT NULL, key TEXT NOT NULL, value BLOB, reason TEXT NOT NULL,"
+         " quarantined_at TEXT NOT NULL DEFAULT CURRENT_TIMESTAMP)");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS processed (ns TEXT NOT NULL, actuator TEXT NOT NULL, test_id INTEGER NOT NULL,"
+         " PRIMARY KEY (ns, actuator, test_id)) WITHOUT ROWID");
   } catch (...) {
     close();
     throw;
@@ -113,8 +116,7 @@ StateStore& StateStore::operator=(StateStore&& other) noexcept {
 
 sqlite3_stmt* StateStore::statement(Statement which) const {
   sqlite3_stmt*& s = statements_[which];
-  if (s == nullptr &&
-      sqlite3_prepare_v3(db_, kSql[which], -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) != SQLITE_OK) {
+  if (s == nullptr && sqlite3_prepare_v3(db_, kSql[which], -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) != SQLITE_OK) {
     s = nullptr;
     throw StateStoreError(std::string("prepare '") + kSql[which] + "': " + sqlite3_errmsg(db_));
   }

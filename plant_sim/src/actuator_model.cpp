@@ -176,8 +176,8 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
       if (h.fault_ratio[j] > 0.0) fp = j;
     faulted_phase_ = fp;
     const double mu = h.fault_ratio[fp];
-    const double lm = -2.0 * m;       // magnetising part of the self inductance
-    const double lls = ls - lm;       // leakage part
+    const double lm = -2.0 * m;  // magnetising part of the self inductance
+    const double lls = ls - lm;  // leakage part
     if (lls <= 0.0) throw std::invalid_argument("self inductance must exceed -2 x mutual inductance");
     winding_l_.topLeftCorner<3, 3>() = lph;
     winding_l_(fp, fp) = (1 - mu) * (1 - mu) * lm + (1 - mu) * lls;
@@ -220,8 +220,8 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   // Averaged level only. At the switching level i_f jumps with every PWM edge (transformer
   // coupling) and relaxes over tau_f: with 6 edges per carrier period the quasi-steady i_f RMS
   // was measured 6 % off at W_f = 1e-4 (phase currents 1e-6 relative), so it keeps the full loop.
-  const double qss_below =
-      spec_.inverter == InverterLevel::kAveraged ? spec_.solver.quasi_steady_fault_loop_below_s : 0.0;
+  const double qss_below = spec_.inverter == InverterLevel::kAveraged ? spec_.solver.quasi_steady_fault_loop_below_s
+                                                                      : 0.0;
   qss_fault_ = inter_turn_ &&
                (spec_.solver.averaged == AveragedIntegrator::kAuto ||
                 spec_.solver.averaged == AveragedIntegrator::kExponentialMri ||
@@ -263,7 +263,8 @@ ActuatorModel::ActuatorModel(const ActuatorTestSpec& spec)
   window_.start_time_s = n.test.acquisition_start_s;
   const auto n_window = static_cast<std::size_t>(
       std::max(0.0, std::ceil((n.test.duration_s - n.test.acquisition_start_s) * n.sensors.acquisition_rate_hz)) + 1.0);
-  for (std::vector<float>* v : {&window_.i_a, &window_.i_b, &window_.i_c, &window_.ihat_a, &window_.ihat_b, &window_.ihat_c})
+  for (std::vector<float>* v :
+       {&window_.i_a, &window_.i_b, &window_.i_c, &window_.ihat_a, &window_.ihat_b, &window_.ihat_c})
     v->reserve(n_window);
   if (spec_.voltage_sensors)
     for (std::vector<float>* v : {&window_.v_a, &window_.v_b, &window_.v_c}) v->reserve(n_window);
@@ -548,9 +549,10 @@ void ActuatorModel::sample_outer_sensors(std::uint64_t step, double t, const dou
   const SensorParams& sp = spec_.nominal.sensors;
   // Resolver: absolute shaft angle with noise, 2^bits counts per revolution.
   const double counts = std::ldexp(1.0, sp.resolver_bits) / kTwoPi;
-  const double theta_meas = std::round((motor_angle(x) + sp.resolver_noise_rad * noise_outer_.next()) * counts) / counts;
+  const double theta_meas = std::round((motor_angle(x) + sp.resolver_noise_rad * noise_outer_.next()) * counts) /
+                            counts;
   const double x_meas = quantize(rod_position_m(x) + sp.lvdt_offset_m + sp.lvdt_noise_m * noise_outer_.next(),
-                                  sp.lvdt_range_m, sp.lvdt_bits);
+                                 sp.lvdt_range_m, sp.lvdt_bits);
   const double f_meas = quantize(rod_force_n + sp.force_noise_n * noise_outer_.next(), sp.force_range_n, sp.force_bits);
   if (first_sample_) {
     theta_meas_prev_ = theta_meas;
@@ -589,8 +591,8 @@ void ActuatorModel::update_outer_loops(double t, const Exchange& partner) {
     if (spec_.role == ActuatorRole::kActiveActive) {
       // Force-fighting compensation (§2): PI on the force difference with the partner.
       const double df = 0.5 * (force_est_ - partner.force_sensor_n);
-      xi_ff_ += k_ff_ * spec_.nominal.control.force_integral_ratio * kTwoPi *
-                spec_.nominal.control.force_bandwidth_hz * df * h_;
+      xi_ff_ += k_ff_ * spec_.nominal.control.force_integral_ratio * kTwoPi * spec_.nominal.control.force_bandwidth_hz *
+                df * h_;
       w_ref -= k_ff_ * df + xi_ff_;
     }
   }
@@ -638,13 +640,19 @@ Vec3 ActuatorModel::pwm_period_start(double t, const double* x) {
 void ActuatorModel::acquire(double t, const double* x, double rod_force_n) {
   const SensorParams& sp = spec_.nominal.sensors;
   auto push = [&](std::vector<float>& v, double value) { v.push_back(static_cast<float>(value)); };
-  push(window_.i_a, quantize(x[kSensIa] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
-  push(window_.i_b, quantize(x[kSensIb] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
-  push(window_.i_c, quantize(x[kSensIc] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
+  push(window_.i_a,
+       quantize(x[kSensIa] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
+  push(window_.i_b,
+       quantize(x[kSensIb] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
+  push(window_.i_c,
+       quantize(x[kSensIc] + sp.current_noise_a * noise_acq_i_.next(), sp.current_range_a, sp.current_bits));
   if (spec_.voltage_sensors) {
-    push(window_.v_a, quantize(x[kSensVa] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
-    push(window_.v_b, quantize(x[kSensVb] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
-    push(window_.v_c, quantize(x[kSensVc] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
+    push(window_.v_a,
+         quantize(x[kSensVa] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
+    push(window_.v_b,
+         quantize(x[kSensVb] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
+    push(window_.v_c,
+         quantize(x[kSensVc] + sp.voltage_noise_v * noise_acq_v_.next(), sp.voltage_range_v, sp.voltage_bits));
   }
   // Theoretical currents (§7): inverse Park of the controller's d-q references on the measured angle.
   const double th = electrical_angle(x);
@@ -676,7 +684,8 @@ void ActuatorModel::accumulate_truth(double dt, const double* xl, const double* 
 }
 
 AcquisitionWindow ActuatorModel::take_window() {
-  window_.winding_temp_c = n_acq_ > 0 ? temp_sum_ / static_cast<double>(n_acq_) : winding_temp_c(initial_state().data());
+  window_.winding_temp_c = n_acq_ > 0 ? temp_sum_ / static_cast<double>(n_acq_)
+                                      : winding_temp_c(initial_state().data());
   return std::move(window_);
 }
 

@@ -29,7 +29,7 @@ namespace phm::plant::detail {
 
 class ExponentialPartition final : public LinearFastPartition {
  public:
-  static constexpr int kMaxForcing = 3;   // MRI-GARK-ERK33a needs 2 (g_ holds 3 rows)
+  static constexpr int kMaxForcing = 3;  // MRI-GARK-ERK33a needs 2 (g_ holds 3 rows)
   static constexpr int kMaxBlock = 16;
 
   explicit ExponentialPartition(int n);
@@ -62,9 +62,9 @@ class ExponentialPartition final : public LinearFastPartition {
   using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlock, 1>;
   struct Propagators {
     double h = 0.0;
-    Mat e;                                 // e^{hJ}
-    std::array<Mat, kMaxForcing> p;        // m! h^{m+1} phi_{m+1}(hJ)
-    std::vector<double> stacked;           // column-major m x (1 + kMaxForcing) m: [e p_0 p_1 p_2]
+    Mat e;                           // e^{hJ}
+    std::array<Mat, kMaxForcing> p;  // m! h^{m+1} phi_{m+1}(hJ)
+    std::vector<double> stacked;     // column-major m x (1 + kMaxForcing) m: [e p_0 p_1 p_2]
   };
   struct Block {
     std::vector<int> idx;

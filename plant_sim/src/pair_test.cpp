@@ -15,7 +15,8 @@
 namespace phm::plant {
 
 double EnergyAudit::residual_relative() const {
-  const double out = copper_loss_j + friction_loss_j + efficiency_loss_j + damping_loss_j + stored_change_j + load_work_j;
+  const double out = copper_loss_j + friction_loss_j + efficiency_loss_j + damping_loss_j + stored_change_j +
+                     load_work_j;
   return std::abs(electrical_input_j - out) / std::max(std::abs(electrical_input_j), 1e-12);
 }
 
@@ -57,8 +58,9 @@ PairTestResult run_pair_test(const PlantParams& params, const HealthState& monit
   if (options.execution == ExecutionMode::kCoSimulation && options.energy_audit)
     throw std::invalid_argument("energy audit requires the monolithic execution mode");
   const PairTestPlan plan = make_pair_test_plan(params, monitored, opposing, options);
-  PairTestResult r = options.execution == ExecutionMode::kMonolithic ? run_pair_test_monolithic(plan, options.energy_audit)
-                                                                     : run_pair_test_cosim(plan);
+  PairTestResult r = options.execution == ExecutionMode::kMonolithic
+                         ? run_pair_test_monolithic(plan, options.energy_audit)
+                         : run_pair_test_cosim(plan);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

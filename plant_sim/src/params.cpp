@@ -156,7 +156,8 @@ void validate_params(const PlantParams& p) {
   require(p.backlash.b_max_rad > p.backlash.b_min_rad, "backlash.b_max_rad must exceed b_min_rad");
   require(p.backlash.stiffness_nm_per_rad > 0 && p.backlash.damping_nms_per_rad >= 0,
           "backlash stiffness must be > 0 and damping >= 0");
-  require(p.backlash.smoothing_rad > 0 && p.backlash.smoothing_rad < 0.5 * (p.backlash.b_max_rad - p.backlash.b_min_rad),
+  require(p.backlash.smoothing_rad > 0 &&
+              p.backlash.smoothing_rad < 0.5 * (p.backlash.b_max_rad - p.backlash.b_min_rad),
           "backlash.smoothing_rad must be > 0 and below half the dead band");
   require(p.screw.lead_m > 0 && p.screw.inertia_kgm2 > 0 && p.screw.rod_mass_kg >= 0, "screw lead/inertia must be > 0");
   require(p.screw.nominal_force_n > 0, "screw.nominal_force_n must be > 0");
@@ -260,8 +261,6 @@ double transmission_ratio_rad_per_m(const PlantParams& p) {
   return p.gearbox.ratio * 2.0 * 3.14159265358979323846 / p.screw.lead_m;
 }
 
-double torque_constant_nm_per_a(const PlantParams& p) {
-  return 1.5 * p.motor.pole_pairs * p.motor.pm_flux_linkage_wb;
-}
+double torque_constant_nm_per_a(const PlantParams& p) { return 1.5 * p.motor.pole_pairs * p.motor.pm_flux_linkage_wb; }
 
 }  // namespace phm::plant

@@ -156,8 +156,11 @@ const std::vector<int> kMechanicalBlock = {kDefl, kOmegaM, kOmegaS};
 double fd_step(int state) {
   switch (state) {
     case kDefl: return 1e-7;
-    case kOmegaM: case kOmegaS: return 1e-3;
-    case kSensVa: case kSensVb: case kSensVc: return 1e-2;
+    case kOmegaM:
+    case kOmegaS: return 1e-3;
+    case kSensVa:
+    case kSensVb:
+    case kSensVc: return 1e-2;
     default: return 1e-3;
   }
 }
@@ -308,7 +311,8 @@ void PlantSystem::activate_fast_jacobian() {
       fast_->activate(2 * i, 0);
       continue;
     }
-    if (!fast_->has(2 * i, 0)) fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
+    if (!fast_->has(2 * i, 0))
+      fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
     fast_->activate(2 * i, 0);
     const int mk = acts_[i]->fast_linear_regime(y_.data() + kActuatorStates * i);
     if (mk < 0 || !fast_->has(2 * i + 1, mk))
@@ -329,7 +333,8 @@ void PlantSystem::activate_regime(int i, int key) {
   // of J are zero: the block is then 8 x 8 and i_f a free row (its derivative is 0).
   if (!fast_->has(2 * i, 0)) {
     const Eigen::MatrixXd j = fast_jacobian(i, y_.data(), kElectricalBlock);
-    const auto f = static_cast<Eigen::Index>(std::find(kElectricalBlock.begin(), kElectricalBlock.end(), kIf) - kElectricalBlock.begin());
+    const auto f = static_cast<Eigen::Index>(std::find(kElectricalBlock.begin(), kElectricalBlock.end(), kIf) -
+                                             kElectricalBlock.begin());
     if (j.row(f).isZero(0.0) && j.col(f).isZero(0.0)) {
       std::vector<int> idx;
       std::vector<Eigen::Index> keep;
@@ -374,7 +379,8 @@ bool PlantSystem::exponential_rk_pass(bool all, int n_steps, bool check_regime, 
     }
     if (check_regime)
       for (int i = 0; i < n_act_; ++i)
-        if (acts_[i]->fast_linear_regime(y.data() + kActuatorStates * i) != key[static_cast<std::size_t>(i)]) return false;
+        if (acts_[i]->fast_linear_regime(y.data() + kActuatorStates * i) != key[static_cast<std::size_t>(i)])
+          return false;
   }
   return true;
 }
@@ -401,7 +407,7 @@ bool PlantSystem::advance_exponential_rk(bool all) {
   }
   const int n_base = all ? solver_opts_.exp_rk_window_steps_per_macro_step
                          : (t_k_ < solver_opts_.exp_rk_early_until_s ? solver_opts_.exp_rk_early_steps_per_macro_step
-                                                                   : solver_opts_.exp_rk_steps_per_macro_step);
+                                                                     : solver_opts_.exp_rk_steps_per_macro_step);
   if (regime) {
     for (int i = 0; i < n_act_; ++i) activate_regime(i, key[static_cast<std::size_t>(i)]);
     if (exponential_rk_pass(all, n_base, true, key)) return true;
@@ -434,7 +440,8 @@ bool PlantSystem::advance_exponential(bool all) {
     };
     // The electrical block is linear with constant coefficients over a test (R at the winding
     // temperature of its first regime; the drift stays in the slow partition): built once.
-    if (!fast_->has(2 * i, 0)) fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
+    if (!fast_->has(2 * i, 0))
+      fast_->define(2 * i, 0, offset(kElectricalBlock), fast_jacobian(i, y_.data(), kElectricalBlock));
     fast_->activate(2 * i, 0);
     const int mk = key[static_cast<std::size_t>(i)];
     if (!fast_->has(2 * i + 1, mk))

@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
-#include "phm/plant_sim/actuator_model.hpp"
 #include "exponential_partition.hpp"
 #include "exponential_rk.hpp"
+#include "phm/plant_sim/actuator_model.hpp"
 #include "sundials_solvers.hpp"
 
 namespace phm::plant::detail {
@@ -40,8 +40,8 @@ class PlantSystem {
   double attachment(int i, const double* y) const;
   // Writes the algebraic (quasi-steady) states of every actuator into y.
   void project(double* y) const;
-  void power_sample(const double* y, double& p_in, double& p_loss_cu, double& p_fric, double& p_eff,
-                    double& p_damp, double& p_load) const;
+  void power_sample(const double* y, double& p_in, double& p_loss_cu, double& p_fric, double& p_eff, double& p_damp,
+                    double& p_load) const;
   double stored_energy(const double* y) const;
   void energy_segment(double dt, const double* yl, const double* yr);
   void advance_averaged(std::uint64_t k);
@@ -92,10 +92,10 @@ class PlantSystem {
   long jac_version_ = -1;
   int mri_substeps_ = 1;
   long fallbacks_ = 0;
-  long local_macro_steps_ = 0;  // kExponentialRk: macro steps in local mode
-  std::vector<double> outs_;        // (acq_per_step_ + 1) x n_: states at the macro step's output points
-  std::vector<double> out_t_;       // their times
-  std::vector<double> stage_y_;     // kExponentialRk: the state within a macro step
+  long local_macro_steps_ = 0;   // kExponentialRk: macro steps in local mode
+  std::vector<double> outs_;     // (acq_per_step_ + 1) x n_: states at the macro step's output points
+  std::vector<double> out_t_;    // their times
+  std::vector<double> stage_y_;  // kExponentialRk: the state within a macro step
   long restarts_ = 0;
   EnergyAudit energy_;
   double stored_initial_ = 0.0;

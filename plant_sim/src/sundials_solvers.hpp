@@ -21,15 +21,33 @@ namespace phm::plant::detail {
 // y' = f(t, y); returns 0 on success, >0 recoverable, <0 fatal.
 using RhsFn = int (*)(double t, const double* y, double* ydot, void* user) noexcept;
 
-struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
-struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
-struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
-struct CvodeDeleter { void operator()(void* m) const; };
-struct ErkDeleter { void operator()(void* m) const; };
-struct MriDeleter { void operator()(void* m) const; };
-struct ArkDeleter { void operator()(void* m) const; };
-struct InnerStepperDeleter { void operator()(void* s) const; };
+struct ContextDeleter {
+  void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
+};
+struct LinSolDeleter {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* m) const;
+};
+struct ErkDeleter {
+  void operator()(void* m) const;
+};
+struct MriDeleter {
+  void operator()(void* m) const;
+};
+struct ArkDeleter {
+  void operator()(void* m) const;
+};
+struct InnerStepperDeleter {
+  void operator()(void* s) const;
+};
 
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
 using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
@@ -60,9 +78,14 @@ class CvodeSolver {
   long nonlinear_iters() const;
 
  private:
-  struct Shim { RhsFn f; void* user; };
+  struct Shim {
+    RhsFn f;
+    void* user;
+  };
   static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
-  struct Counts { long steps = 0, rhs = 0, etf = 0, jac = 0, setups = 0, nni = 0; };
+  struct Counts {
+    long steps = 0, rhs = 0, etf = 0, jac = 0, setups = 0, nni = 0;
+  };
   Counts current() const;
   int n_;
   Shim shim_;
@@ -93,7 +116,10 @@ class ErkSolver {
   long error_test_failures() const;
 
  private:
-  struct Shim { RhsFn f; void* user; };
+  struct Shim {
+    RhsFn f;
+    void* user;
+  };
   static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
   int n_;
   Shim shim_;
@@ -125,7 +151,12 @@ class ArkImexSolver {
   long jacobian_evals() const;
 
  private:
-  struct Shim { RhsFn fe; RhsFn fi; JacFillFn jac; void* user; };
+  struct Shim {
+    RhsFn fe;
+    RhsFn fi;
+    JacFillFn jac;
+    void* user;
+  };
   static int rhs_e(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
   static int rhs_i(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
   static int jac(double t, N_Vector y, N_Vector fy, SUNMatrix j, void* shim, N_Vector, N_Vector, N_Vector) noexcept;
@@ -165,7 +196,10 @@ class MriSolver {
   long rhs_evals() const;
 
  private:
-  struct Shim { RhsFn f; void* user; };
+  struct Shim {
+    RhsFn f;
+    void* user;
+  };
   static int rhs(double t, N_Vector y, N_Vector yd, void* shim) noexcept;
   static int inner_evolve(MRIStepInnerStepper s, double t0, double tout, N_Vector y);
   static int inner_full_rhs(MRIStepInnerStepper s, double t, N_Vector y, N_Vector f, int mode);

@@ -39,9 +39,8 @@ void vary_actuator(PlantParams& p, Draws& d) {
   // Friction law coefficients and their temperature dependence (sigma 40 %).
   for (double* c : {&p.gearbox.static_friction_nm, &p.gearbox.dynamic_friction_nm, &p.gearbox.stribeck_scale,
                     &p.gearbox.quadratic_friction_nm_s2, &p.gearbox.friction_temp_coeff_per_k,
-                    &p.gearbox.efficiency_temp_coeff_per_k, &p.screw.static_friction_nm,
-                    &p.screw.dynamic_friction_nm, &p.screw.stribeck_scale, &p.screw.viscous_friction_nms,
-                    &p.screw.friction_temp_coeff_per_k})
+                    &p.gearbox.efficiency_temp_coeff_per_k, &p.screw.static_friction_nm, &p.screw.dynamic_friction_nm,
+                    &p.screw.stribeck_scale, &p.screw.viscous_friction_nms, &p.screw.friction_temp_coeff_per_k})
     *c *= d.positive_factor(kFrictionSigmaRel);
   // Eq. 9/12 require T_S >= T_D: keep the drawn values, order them.
   if (p.gearbox.dynamic_friction_nm > p.gearbox.static_friction_nm)
@@ -62,8 +61,8 @@ std::uint64_t macro_steps_per_test(const PlantParams& p) {
   return static_cast<std::uint64_t>(std::llround(p.test.duration_s * p.control.outer_loop_rate_hz));
 }
 
-PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& monitored,
-                                 const HealthState& opposing, const TestOptions& options) {
+PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& monitored, const HealthState& opposing,
+                                 const TestOptions& options) {
   validate_params(params);
   Draws d(options.seed);
   PairTestPlan plan;
@@ -84,8 +83,8 @@ PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& m
     s.fault_model = options.fault_model;
     s.voltage_sensors = options.voltage_sensors;
     s.ambient_temp_c = plan.ambient_temp_c;
-    s.initial_winding_temp_c =
-        std::isnan(options.initial_winding_temp_c) ? plan.ambient_temp_c : options.initial_winding_temp_c;
+    s.initial_winding_temp_c = std::isnan(options.initial_winding_temp_c) ? plan.ambient_temp_c
+                                                                          : options.initial_winding_temp_c;
     s.load = plan.load;
     s.solver = options.solver;
     s.noise_method = options.noise;
@@ -96,7 +95,8 @@ PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& m
 }
 
 void apply_plant_path(PlantPath path, TestOptions& options) {
-  options.solver.averaged = path == PlantPath::kReference ? AveragedIntegrator::kAuto : AveragedIntegrator::kExponentialRk;
+  options.solver.averaged = path == PlantPath::kReference ? AveragedIntegrator::kAuto
+                                                          : AveragedIntegrator::kExponentialRk;
   options.noise = path == PlantPath::kFast ? NormalMethod::kZiggurat : NormalMethod::kBoxMuller;
 }
 

@@ -16,12 +16,13 @@ AnomalyNode::AnomalyNode(service::ServiceRuntime& runtime, DetectionConfig confi
       features_(runtime.participant(), service::bounded_reader_qos(dds::TopicTraits<phm_FeatureSample>::reader_qos(),
                                                                    config_.processing.max_queued_samples)),
       status_(runtime.participant()) {
-  const std::size_t restored = node_.restore([this](const std::string& actuator, const std::string& blob) -> std::string {
-    Result<DetectionTrack> t = DetectionTrack::deserialize(blob);
-    if (!t) return t.error;
-    tracks_.emplace(actuator, std::move(*t));
-    return "";
-  });
+  const std::size_t restored = node_.restore(
+      [this](const std::string& actuator, const std::string& blob) -> std::string {
+        Result<DetectionTrack> t = DetectionTrack::deserialize(blob);
+        if (!t) return t.error;
+        tracks_.emplace(actuator, std::move(*t));
+        return "";
+      });
   if (restored > 0) spdlog::info("restored the detectors of {} actuators", restored);
   runtime.on_trigger(features_.condition(), [this] {
     features_.reader().take_batch([this](const phm_FeatureSample& s, const dds_sample_info_t& i) { on_feature(s, i); });
@@ -35,7 +36,8 @@ void AnomalyNode::on_feature(const phm_FeatureSample& s, const dds_sample_info_t
   const std::string actuator = idl::get_string(s.actuator_id);
   if (!node_.accept_actuator(actuator) || node_.skip_processed(actuator, s.test_id, info)) return;
   const double value = *feature::sample_feature(s, config_.feature);
-  if (auto bad = DetectionTrack::check(s.flight_hours, value, config_.feature)) return node_.reject(actuator, bad->key, bad->why);
+  if (auto bad = DetectionTrack::check(s.flight_hours, value, config_.feature))
+    return node_.reject(actuator, bad->key, bad->why);
   auto it = tracks_.find(actuator);
   if (it == tracks_.end()) {
     if (!node_.room_for(actuator, tracks_.size())) return;

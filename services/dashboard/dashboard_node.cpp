@@ -8,8 +8,8 @@
 
 #include <atomic>
 #include <cmath>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -50,27 +50,36 @@ void json_error(httplib::Response& res, int status, const std::string& message) 
 }  // namespace
 
 void DashboardOptions::declare(service::Parameters& p) {
-  p.add("http_address", http_address, "address to listen on").check([](const std::string& a) -> std::optional<std::string> {
-    if (a.empty()) return "must not be empty";
-    return std::nullopt;
-  }, "not empty");
+  p.add("http_address", http_address, "address to listen on")
+      .check(
+          [](const std::string& a) -> std::optional<std::string> {
+            if (a.empty()) return "must not be empty";
+            return std::nullopt;
+          },
+          "not empty");
   p.add("http_port", http_port, "port to listen on (0: any free one)").range(0, 65535);
   p.add("port_file", port_file, "write the port listened on to this file once listening (\"\": none)");
   p.add("chart_js", chart_js, "Chart.js file served to the pages (Debian's libjs-chart.js)");
   p.add("history_size", model.history_size, "points kept per actuator and series").range(1, 100000);
-  p.add("max_actuators", model.max_actuators, "actuators kept; beyond, rejected").range(1, std::numeric_limits<std::size_t>::max());
+  p.add("max_actuators", model.max_actuators, "actuators kept; beyond, rejected")
+      .range(1, std::numeric_limits<std::size_t>::max());
   p.add("max_services", model.max_services, "service instances kept; the oldest gone one is evicted first")
       .range(1, std::numeric_limits<std::size_t>::max());
-  p.add("near_eol_h", model.near_eol_h, "near end of life once a valid RUL's 5 % percentile is below this, h").range(0.0, 1e9);
+  p.add("near_eol_h", model.near_eol_h, "near end of life once a valid RUL's 5 % percentile is below this, h")
+      .range(0.0, 1e9);
   p.add("service_stale_s", model.service_stale_s, "a service without a heartbeat for this long is not up, s")
-      .check([](const double& v) -> std::optional<std::string> {
-        if (!(v > 0.0)) return "must be > 0";
-        return std::nullopt;
-      }, "> 0");
+      .check(
+          [](const double& v) -> std::optional<std::string> {
+            if (!(v > 0.0)) return "must be > 0";
+            return std::nullopt;
+          },
+          "> 0");
   p.add("max_sse_clients", sse.max_clients, "live-update (SSE) clients at most").range(1, 1000);
-  p.add("sse_queue_depth", sse.queue_depth, "events queued per live-update client").range(1, std::numeric_limits<std::size_t>::max());
+  p.add("sse_queue_depth", sse.queue_depth, "events queued per live-update client")
+      .range(1, std::numeric_limits<std::size_t>::max());
   p.add("sse_keepalive_s", sse_keepalive_s, "keep-alive period of a live-update stream, s").range(0.05, 300.0);
-  p.add("replay_depth", replay_depth, "samples per actuator the readers keep (the transient-local replay)").range(1, 100000);
+  p.add("replay_depth", replay_depth, "samples per actuator the readers keep (the transient-local replay)")
+      .range(1, 100000);
   p.add("http_threads", http_threads, "threads for plain requests, besides one per live connection").range(1, 256);
   p.add("max_body_bytes", max_body_bytes, "largest request body, bytes").range(0, std::size_t{1} << 24);
 }
@@ -99,7 +108,8 @@ struct DashboardNode::Impl {
     rt.on_trigger(status_.condition(), [this] { drain_status(); });
     rt.every(std::chrono::milliseconds(250), [this] { sync_counters(); });
     setup_routes();
-    port_ = o_.http_port == 0 ? server_.bind_to_any_port(o_.http_address) : (server_.bind_to_port(o_.http_address, o_.http_port) ? o_.http_port : -1);
+    port_ = o_.http_port == 0 ? server_.bind_to_any_port(o_.http_address)
+                              : (server_.bind_to_port(o_.http_address, o_.http_port) ? o_.http_port : -1);
     if (port_ <= 0) {
       throw std::runtime_error("cannot listen on " + o_.http_address + ":" + std::to_string(o_.http_port));
     }
@@ -197,7 +207,8 @@ struct DashboardNode::Impl {
   }
 
   // Only these query keys are accepted on a route; anything else is a 400.
-  static bool only_params(const httplib::Request& req, httplib::Response& res, std::initializer_list<const char*> allowed) {
+  static bool only_params(const httplib::Request& req, httplib::Response& res,
+                          std::initializer_list<const char*> allowed) {
     for (const auto& [k, v] : req.params) {
       bool ok = false;
       for (const char* a : allowed) ok = ok || k == a;
@@ -257,9 +268,8 @@ struct DashboardNode::Impl {
     server_.set_error_handler([](const Request&, Response& res) {
       if (res.body.empty()) json_error(res, res.status, "HTTP " + std::to_string(res.status));
     });
-    server_.set_exception_handler([](const Request&, Response& res, std::exception_ptr) {
-      json_error(res, 500, "internal error");
-    });
+    server_.set_exception_handler(
+        [](const Request&, Response& res, std::exception_ptr) { json_error(res, 500, "internal error"); });
     server_.set_logger([this](const Request& req, const Response& res) { count_response(req, res); });
 
     server_.Get("/", [this](const Request& req, Response& res) {
@@ -268,9 +278,8 @@ struct DashboardNode::Impl {
     server_.Get(R"(/actuators/(.+))", [this](const Request& req, Response& res) {
       if (only_params(req, res, {}) && known_actuator(req.matches[1], res)) serve_asset(res, "actuator.html");
     });
-    server_.Get(R"(/static/(dashboard\.js|dashboard\.css))", [this](const Request& req, Response& res) {
-      serve_asset(res, std::string(req.matches[1]).c_str());
-    });
+    server_.Get(R"(/static/(dashboard\.js|dashboard\.css))",
+                [this](const Request& req, Response& res) { serve_asset(res, std::string(req.matches[1]).c_str()); });
     // Browsers ask for it on every page: no icon, and no 404 counted as a rejection.
     server_.Get("/favicon.ico", [](const Request&, Response& res) { res.status = 204; });
     server_.Get("/static/chart.js", [this](const Request&, Response& res) {
@@ -293,7 +302,8 @@ struct DashboardNode::Impl {
       if (req.has_param("feature")) {
         feature = req.get_param_value("feature");
         const auto& names = feature_names();
-        if (std::find(names.begin(), names.end(), feature) == names.end()) return json_error(res, 400, "unknown feature");
+        if (std::find(names.begin(), names.end(), feature) == names.end())
+          return json_error(res, 400, "unknown feature");
       }
       std::size_t points = SIZE_MAX;
       if (req.has_param("points")) {
@@ -339,7 +349,8 @@ struct DashboardNode::Impl {
       const auto now = Clock::now();
       nlohmann::json snap = {{"fleet", model_.fleet_json(now)}, {"service_stale_s", o_.model.service_stale_s}};
       if (!actuator.empty()) snap["actuator"] = model_.actuator_json(actuator, now).value_or(nlohmann::json(nullptr));
-      client = hub_.subscribe(std::make_shared<const std::string>("retry: 1000\n" + format_sse("snapshot", dump_json(snap))));
+      client = hub_.subscribe(
+          std::make_shared<const std::string>("retry: 1000\n" + format_sse("snapshot", dump_json(snap))));
     }
     if (!client) {
       res.set_header("Retry-After", "5");
@@ -376,7 +387,8 @@ struct DashboardNode::Impl {
     ++responses_[res.status];
     if (res.status >= 400 && res.status < 500) {
       http_rejected_.fetch_add(1);
-      std::string what = "HTTP " + std::to_string(res.status) + " " + req.method.substr(0, 8) + " " + req.path.substr(0, 120);
+      std::string what = "HTTP " + std::to_string(res.status) + " " + req.method.substr(0, 8) + " " +
+                         req.path.substr(0, 120);
       for (char& ch : what) {
         if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e) ch = '?';
       }

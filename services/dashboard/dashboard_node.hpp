@@ -17,7 +17,7 @@ namespace phm::dashboard {
 
 struct DashboardOptions {
   std::string http_address = "127.0.0.1";
-  int http_port = 8080;  // 0: any free port (printed and logged, and written to port_file)
+  int http_port = 8080;   // 0: any free port (printed and logged, and written to port_file)
   std::string port_file;  // when set, the bound port is written there once listening
   std::string chart_js = "/usr/share/javascript/chart.js/chart.min.js";  // Debian libjs-chart.js
   ModelOptions model;

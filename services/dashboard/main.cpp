@@ -6,6 +6,6 @@
 
 int main(int argc, char** argv) {
   return phm::service::node_main<phm::dashboard::DashboardNode>(
-      "phm-dashboard", "phm-dashboard: the fleet's health and RUL on a web page, a JSON API and Prometheus metrics", argc,
-      argv);
+      "phm-dashboard", "phm-dashboard: the fleet's health and RUL on a web page, a JSON API and Prometheus metrics",
+      argc, argv);
 }

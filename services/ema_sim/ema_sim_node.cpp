@@ -52,9 +52,9 @@ struct EmaSimNode::Lockstep {
   // first): test id → actuator → steps. Bounded to a few tests; older ones are dropped.
   std::map<uint64_t, std::map<std::string, std::vector<plant::Exchange>>> early;
   uint64_t newest_started = 0;
-  std::string error;          // set: the test is aborted with this reason
+  std::string error;            // set: the test is aborted with this reason
   bool rejected_input = false;  // the abort is a rejected partner sample (counted)
-  bool write_pending = false;  // `out` is not written yet: the writer was throttled
+  bool write_pending = false;   // `out` is not written yet: the writer was throttled
   uint64_t throttled = 0;
   Clock::time_point progress_at;
   Clock::duration t_plant{}, t_write{};
@@ -89,7 +89,8 @@ void EmaSimConfig::declare(service::Parameters& p) {
   p.add("inverter", inverter_, "inverter model").choices({"averaged", "switching"});
   p.add("fault_model", fault_model_, "inter-turn fault model: the inter-turn loop, or the paper's Eq. 5")
       .choices({"inter-turn", "eq5"});
-  p.add("plant", plant_, "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
+  p.add("plant", plant_,
+        "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
         "fast-reference-noise (exponential RK, Box-Muller)")
       .choices({"reference", "fast", "fast-reference-noise"});
   p.add("partner_timeout_s", partner_timeout_s, "seconds without the partner before a test aborts")
@@ -99,7 +100,8 @@ void EmaSimConfig::declare(service::Parameters& p) {
 }
 
 void EmaSimConfig::finish(const service::Parameters&, service::CommonOptions& common) {
-  if (actuator_id.empty() || surface_id.empty()) throw service::ConfigError("actuator and surface are required (--actuator, --surface)");
+  if (actuator_id.empty() || surface_id.empty())
+    throw service::ConfigError("actuator and surface are required (--actuator, --surface)");
   if (common.instance.empty()) common.instance = actuator_id;
   scenario.id = actuator_id;
   if (!scenario_file_.empty()) {
@@ -107,7 +109,8 @@ void EmaSimConfig::finish(const service::Parameters&, service::CommonOptions& co
     if (!s) throw service::ConfigError(s.error);
     const ActuatorScenario* mine = s->find(actuator_id);
     if (mine == nullptr) throw service::ConfigError(scenario_file_ + ": no [actuator " + actuator_id + "] section");
-    if (s->surface != surface_id) throw service::ConfigError(scenario_file_ + ": surface is '" + s->surface + "', not '" + surface_id + "'");
+    if (s->surface != surface_id)
+      throw service::ConfigError(scenario_file_ + ": surface is '" + s->surface + "', not '" + surface_id + "'");
     scenario = *mine;
   }
   params = load_plant_params(params_file_);
@@ -229,8 +232,10 @@ void EmaSimNode::pump_lockstep() {
     const plant::Exchange& partner = it->second;
     if (!(std::isfinite(partner.force_sensor_n) && std::isfinite(partner.rod_position_m) &&
           std::isfinite(partner.rod_velocity_mps))) {
-      ls.error = std::string(kNonFinitePartner) + ": partner '" + ls.partner + "' sent a non-finite force, rod position or "
-                 "rod velocity at step " + std::to_string(ls.next);
+      ls.error = std::string(kNonFinitePartner) + ": partner '" + ls.partner +
+                 "' sent a non-finite force, rod position or "
+                 "rod velocity at step " +
+                 std::to_string(ls.next);
       ls.rejected_input = true;
       break;
     }
@@ -244,7 +249,8 @@ void EmaSimNode::pump_lockstep() {
       ls.error = "plant failure at step " + std::to_string(ls.next) + ": " + e.what();
       break;
     }
-    if (!(std::isfinite(mine.force_sensor_n) && std::isfinite(mine.rod_position_m) && std::isfinite(mine.rod_velocity_mps))) {
+    if (!(std::isfinite(mine.force_sensor_n) && std::isfinite(mine.rod_position_m) &&
+          std::isfinite(mine.rod_velocity_mps))) {
       ls.error = "plant failure at step " + std::to_string(ls.next) + ": non-finite force or rod state";
       break;
     }
@@ -301,7 +307,8 @@ void EmaSimNode::on_command(const phm_TestCommand& c) {
     return;
   }
   if (c.test_id <= last_test_id_) {
-    rt_.count_rejected("out_of_order_test_id: test " + std::to_string(c.test_id) + " after " + std::to_string(last_test_id_));
+    rt_.count_rejected("out_of_order_test_id: test " + std::to_string(c.test_id) + " after " +
+                       std::to_string(last_test_id_));
     return;
   }
   last_test_id_ = c.test_id;
@@ -319,7 +326,8 @@ void EmaSimNode::on_command(const phm_TestCommand& c) {
   const bool is_monitored = monitored == me;
   plant::AcquisitionWindow window;
   plant::ActuatorTruth truth;
-  const std::string reason = run_test(c, is_monitored ? plant::ActuatorRole::kMonitored : plant::ActuatorRole::kOpposing,
+  const std::string reason = run_test(c,
+                                      is_monitored ? plant::ActuatorRole::kMonitored : plant::ActuatorRole::kOpposing,
                                       is_monitored ? opposing : monitored, window, truth);
   if (!reason.empty()) {
     if (lockstep_->rejected_input) rt_.count_rejected(reason);  // set while the test ran; it is over
@@ -358,7 +366,8 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
                                                               monitored ? healthy : health_.health, opt);
   plant::CoSimActuator sim;
   sim.begin_test(role, plan.spec[monitored ? 0 : 1]);
-  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.partner_timeout_s));
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.partner_timeout_s));
   Lockstep& ls = *lockstep_;
   std::unique_lock<std::mutex> lock(ls.mutex);
   const auto t_begin = Clock::now();
@@ -441,10 +450,11 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   ls.inbox.clear();
   const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
   const double total = ms(Clock::now() - t_begin);
-  spdlog::debug("test {} lockstep: {:.1f} ms total, plant {:.1f} ms, write {:.1f} ms, wait for partner {:.1f} ms "
-                "({} listener calls, {} takes, {} throttled writes, {} re-sends)",
-                c.test_id, total, ms(ls.t_plant), ms(ls.t_write), total - ms(ls.t_plant) - ms(ls.t_write), ls.wakeups,
-                ls.takes, ls.throttled, ls.resent);
+  spdlog::debug(
+      "test {} lockstep: {:.1f} ms total, plant {:.1f} ms, write {:.1f} ms, wait for partner {:.1f} ms "
+      "({} listener calls, {} takes, {} throttled writes, {} re-sends)",
+      c.test_id, total, ms(ls.t_plant), ms(ls.t_write), total - ms(ls.t_plant) - ms(ls.t_write), ls.wakeups, ls.takes,
+      ls.throttled, ls.resent);
   lock.unlock();
   if (!reason.empty()) return reason;
   window = sim.finish();
@@ -452,7 +462,8 @@ std::string EmaSimNode::run_test(const phm_TestCommand& c, plant::ActuatorRole r
   return "";
 }
 
-void EmaSimNode::publish_truth(const phm_TestCommand& c, const plant::AcquisitionWindow* window, const std::string& abort_reason) {
+void EmaSimNode::publish_truth(const phm_TestCommand& c, const plant::AcquisitionWindow* window,
+                               const std::string& abort_reason) {
   phm_SimTruth t{};
   idl::set_string(t.actuator_id, config_.actuator_id);
   t.test_id = c.test_id;

@@ -32,7 +32,7 @@ namespace phm::ema_sim {
 struct EmaSimConfig {
   std::string actuator_id;
   std::string surface_id;
-  ActuatorScenario scenario;      // this actuator's part of the scenario
+  ActuatorScenario scenario;  // this actuator's part of the scenario
   plant::PlantParams params = plant::default_params();
   PlantSettings plant;  // keys inverter, fault_model, plant
   DegradationLaw law = default_law();

@@ -41,17 +41,23 @@ int run_test(const RunTestOptions& o) {
   opt.ambient_temp_c = o.ambient_c;
   opt.execution = o.cosim ? plant::ExecutionMode::kCoSimulation : plant::ExecutionMode::kMonolithic;
   plant::apply_plant_path(plant::parse_plant_path(o.plant), opt);
-  const plant::PairTestResult r = plant::run_pair_test(ema_sim::load_plant_params(o.params), mon, plant::HealthState{}, opt);
+  const plant::PairTestResult r = plant::run_pair_test(ema_sim::load_plant_params(o.params), mon, plant::HealthState{},
+                                                       opt);
   if (!o.csv.empty()) plant::write_waveforms_csv(r, o.csv);
   const feature::WindowView w = feature::make_view(r.monitored, "offline");
   const feature::Features f = feature::compute_features(w, feature::FeatureOptions{});
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  nlohmann::json j{{"fault_ratio", o.fault_ratio}, {"phase", o.phase}, {"seed", o.seed}, {"inverter", o.inverter},
+  nlohmann::json j{{"fault_ratio", o.fault_ratio},
+                   {"phase", o.phase},
+                   {"seed", o.seed},
+                   {"inverter", o.inverter},
                    {"fault_model", o.fault_model},
                    {"rms_a", {f.rms_a[0], f.rms_a[1], f.rms_a[2]}},
                    {"fault_current_rms_a", r.monitored_truth.fault_current_rms_a},
-                   {"winding_temp_c", r.monitored.winding_temp_c}, {"ambient_temp_c", r.ambient_temp_c},
-                   {"samples", r.monitored.i_a.size()}, {"sample_rate_hz", r.monitored.sample_rate_hz},
+                   {"winding_temp_c", r.monitored.winding_temp_c},
+                   {"ambient_temp_c", r.ambient_temp_c},
+                   {"samples", r.monitored.i_a.size()},
+                   {"sample_rate_hz", r.monitored.sample_rate_hz},
                    {"wall_time_s", r.wall_time_s}};
   for (const feature::FeatureInfo& i : feature::kFeatureTable) j[std::string(i.json_key)] = num(f.*i.member);
   if (o.json) {
@@ -75,14 +81,21 @@ int print_lives(const std::vector<std::string>& files, double eol, const std::st
       ema_sim::LifeOptions lo;
       lo.end_of_life_fault_ratio = eol;
       const ema_sim::LifeResult r = ema_sim::life_of(a, s.seed, law, params, lo);
-      nlohmann::json j{{"scenario", file}, {"seed", s.seed}, {"surface", s.surface}, {"actuator", a.id},
+      nlohmann::json j{{"scenario", file},
+                       {"seed", s.seed},
+                       {"surface", s.surface},
+                       {"actuator", a.id},
                        {"fault_phase", std::string(1, static_cast<char>('a' + *a.fault_phase))},
-                       {"degradation_speed", a.degradation_speed}, {"magnet_health", a.magnet_health},
-                       {"efficiency_factor", a.efficiency_factor}, {"eol_fault_ratio", eol},
+                       {"degradation_speed", a.degradation_speed},
+                       {"magnet_health", a.magnet_health},
+                       {"efficiency_factor", a.efficiency_factor},
+                       {"eol_fault_ratio", eol},
                        {"life_h", r.life_h ? nlohmann::json(*r.life_h) : nlohmann::json(nullptr)},
-                       {"missions", r.missions}, {"mean_winding_temp_c", r.mean_winding_temp_c},
+                       {"missions", r.missions},
+                       {"mean_winding_temp_c", r.mean_winding_temp_c},
                        {"mean_arrhenius_factor", r.mean_arrhenius_factor},
-                       {"alpha_per_c", law.alpha_per_c}, {"beta_per_h", law.beta_per_h}};
+                       {"alpha_per_c", law.alpha_per_c},
+                       {"beta_per_h", law.beta_per_h}};
       std::cout << j.dump() << '\n';
     }
   }
@@ -102,7 +115,8 @@ int main(int argc, char** argv) {
   c.declare(params);
   params.add_to(app);
   auto* offline = app.add_subcommand("run-test", "run one pre-flight test offline (no DDS) and print its features");
-  offline->add_option("--fault-ratio", rt_opt.fault_ratio, "W_f of the monitored actuator")->check(CLI::Range(0.0, 0.95));
+  offline->add_option("--fault-ratio", rt_opt.fault_ratio, "W_f of the monitored actuator")
+      ->check(CLI::Range(0.0, 0.95));
   offline->add_option("--phase", rt_opt.phase, "faulted phase: a, b or c");
   offline->add_option("--seed", rt_opt.seed, "seed of the §4.1 variations");
   offline->add_option("--inverter", rt_opt.inverter, "averaged or switching");

@@ -5,8 +5,8 @@
 #include "phm/feature/feature_sample.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <thread>
 
@@ -71,8 +71,9 @@ FeatureNode::FeatureNode(service::ServiceRuntime& runtime, FeatureConfig config)
     : config_(std::move(config)),
       node_(runtime, config_.processing, "feature.db", kIdsNs, kIdsNs),
       tracker_(config_.limits.max_tracked_actuators),
-      windows_(runtime.participant(), service::bounded_reader_qos(dds::TopicTraits<phm_PhaseCurrentWindow>::reader_qos(),
-                                                                  config_.max_queued_windows)),
+      windows_(runtime.participant(),
+               service::bounded_reader_qos(dds::TopicTraits<phm_PhaseCurrentWindow>::reader_qos(),
+                                           config_.max_queued_windows)),
       taken_(config_.batch),
       inbox_(config_.batch),
       features_(runtime.participant()),
@@ -157,7 +158,8 @@ void FeatureNode::on_windows(std::span<const ReceivedWindow> windows) {
   }
   if (accepted_.empty()) return;
   computed_.resize(accepted_.size());
-  pool_.run(accepted_.size(), [this](std::size_t i) { computed_[i] = compute_features(accepted_[i], config_.options); });
+  pool_.run(accepted_.size(),
+            [this](std::size_t i) { computed_[i] = compute_features(accepted_[i], config_.options); });
   for (std::size_t i = 0; i < accepted_.size(); ++i) {
     const WindowView& w = accepted_[i];
     const Features& f = computed_[i];

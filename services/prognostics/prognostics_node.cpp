@@ -35,12 +35,13 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsCo
                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
   }
-  const std::size_t restored = node_.restore([this](const std::string& actuator, const std::string& blob) -> std::string {
-    util::Result<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob);
-    if (!t) return "corrupt track: " + t.error;
-    tracks_.emplace(actuator, std::move(*t));
-    return "";
-  });
+  const std::size_t restored = node_.restore(
+      [this](const std::string& actuator, const std::string& blob) -> std::string {
+        util::Result<ActuatorTrack> t = ActuatorTrack::deserialize(config_.track(), blob);
+        if (!t) return "corrupt track: " + t.error;
+        tracks_.emplace(actuator, std::move(*t));
+        return "";
+      });
   if (restored > 0) spdlog::info("restored {} actuators", restored);
   // The state of a batch is recorded after the batch (flush): one copy of a touched track per batch on
   // the loop; its serialisation and the commit on the state writer's thread.
@@ -55,8 +56,8 @@ PrognosticsNode::PrognosticsNode(service::ServiceRuntime& runtime, PrognosticsCo
   if (config_.model == ModelKind::kExposure) {
     // The segments flown, from the flight-control computer's commands (with the sequencer's replay of
     // what was commanded while this service was down).
-    commands_.emplace(runtime.participant(),
-                      service::bounded_reader_qos(dds::qos::command_log_reader(), config_.processing.max_queued_samples));
+    commands_.emplace(runtime.participant(), service::bounded_reader_qos(dds::qos::command_log_reader(),
+                                                                         config_.processing.max_queued_samples));
     runtime.on_trigger(commands_->condition(), [this] {
       commands_->reader().take_batch([this](const phm_TestCommand& c, const dds_sample_info_t&) { on_command(c); });
       flush();
@@ -80,7 +81,8 @@ void PrognosticsNode::on_command(const phm_TestCommand& c) {
   segs.reserve(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const phm_MissionSegment& m = c.segments._buffer[i];
-    segs.push_back(plant::ReportedSegment{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission});
+    segs.push_back(
+        plant::ReportedSegment{m.duration_h, m.ambient_start_c, m.ambient_end_c, m.load_fraction, m.mission});
   }
   if (auto why = check_segments(segs)) {
     return node_.reject(surface, "bad_test_command", "test " + std::to_string(c.test_id) + ": " + *why);
@@ -135,11 +137,14 @@ void PrognosticsNode::handle(const std::string& actuator, const ActuatorTrack& t
     spdlog::info("'{}': fault declared at test {}, prognosis started", actuator, t.detected_at_test());
   }
   if (r.missing_commands > 0) {
-    node_.runtime().count_rejected("test_command_missing: '" + actuator + "': " + std::to_string(r.missing_commands) +
-                       " feature(s) processed without the test command of their test (exposure not updated)");
+    node_.runtime().count_rejected(
+        "test_command_missing: '" + actuator + "': " + std::to_string(r.missing_commands) +
+        " feature(s) processed without the test command of their test (exposure not updated)");
   }
   if (r.late_commands > 0) {
-    node_.runtime().count_rejected("late_test_command: '" + actuator + "': a test command after the feature of its test (its missions count from the next feature)");
+    node_.runtime().count_rejected(
+        "late_test_command: '" + actuator +
+        "': a test command after the feature of its test (its missions count from the next feature)");
   }
   if (r.forced_releases > 0) {
     node_.warn("anomaly_status_overdue", "'" + actuator + "': " + std::to_string(r.forced_releases) +

@@ -3,6 +3,6 @@
 
 int main(int argc, char** argv) {
   return phm::service::node_main<phm::sequencer::SequencerNode>(
-      "phm-sequencer", "phm-sequencer: the flight-control computer that flies the missions and commands the tests", argc,
-      argv);
+      "phm-sequencer", "phm-sequencer: the flight-control computer that flies the missions and commands the tests",
+      argc, argv);
 }

@@ -19,21 +19,29 @@ void SequencerConfig::declare(service::Parameters& p) {
   p.add("surface", schedule.surface_id, "surface id (also the default instance name)");
   p.add("actuators", actuators_, "the surface's two actuator ids")
       .values(2)
-      .check([](const std::vector<std::string>& a) -> std::optional<std::string> {
-        if (a.size() != 2 || a[0] == a[1]) return "must be two different ids";
-        return std::nullopt;
-      }, "two different ids");
+      .check(
+          [](const std::vector<std::string>& a) -> std::optional<std::string> {
+            if (a.size() != 2 || a[0] == a[1]) return "must be two different ids";
+            return std::nullopt;
+          },
+          "two different ids");
   p.add("seed", schedule.seed, "seed of the missions and of every test's variations");
-  p.add("rate", rate_, "'max', or flight hours per wall second").check([](const std::string& r) -> std::optional<std::string> {
-    if (r == "max") return std::nullopt;
-    char* end = nullptr;
-    const double v = std::strtod(r.c_str(), &end);
-    if (r.empty() || *end != '\0' || !(v > 0.0) || !std::isfinite(v)) return "must be 'max' or a positive number, not '" + r + "'";
-    return std::nullopt;
-  }, "`max` or > 0");
+  p.add("rate", rate_, "'max', or flight hours per wall second")
+      .check(
+          [](const std::string& r) -> std::optional<std::string> {
+            if (r == "max") return std::nullopt;
+            char* end = nullptr;
+            const double v = std::strtod(r.c_str(), &end);
+            if (r.empty() || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
+              return "must be 'max' or a positive number, not '" + r + "'";
+            return std::nullopt;
+          },
+          "`max` or > 0");
   p.add("hours", max_hours, "stop after this many flight hours (0: at end of life)").range(0.0, 1e9);
   p.add("eol_fault_ratio", eol_fault_ratio, "fault ratio that ends the run (§6.1)").range(0.0, 1.0);
-  p.add("test_timeout_s", test_timeout_s, "seconds before an unreported test is aborted").range(1e-3, 1e6).flag("--test-timeout");
+  p.add("test_timeout_s", test_timeout_s, "seconds before an unreported test is aborted")
+      .range(1e-3, 1e6)
+      .flag("--test-timeout");
   p.add("sim_wait_s", sim_wait_s, "seconds to wait for the simulators at start").range(1e-3, 1e6).flag("--sim-wait");
   p.add("state_dir", state_dir, "directory of the embedded state store (\"\": no persistence)");
 }
@@ -75,8 +83,7 @@ void SequencerNode::on_status() {
       const phm_ServiceStatus& s = batch.sample(i);
       if (idl::get_string(s.service) != "phm-ema-sim") continue;
       const std::string instance = idl::get_string(s.instance);
-      const bool alive = batch.valid(i) && s.state == phm_ACTIVE &&
-                         batch.info(i).instance_state == DDS_IST_ALIVE;
+      const bool alive = batch.valid(i) && s.state == phm_ACTIVE && batch.info(i).instance_state == DDS_IST_ALIVE;
       if (alive) {
         if (sims_active_.insert(instance).second) rejoined_at_ = std::chrono::steady_clock::now();
       } else if (sims_active_.erase(instance) > 0) {
@@ -160,7 +167,8 @@ void SequencerNode::pump() {
   // Wait until both simulators are on the bus before the first command.
   if (schedule_.tests_commanded() == 0 && !schedule_.outstanding() && !both_on_bus) {
     if (now - started_ > std::chrono::duration<double>(config_.sim_wait_s)) {
-      spdlog::error("simulators '{}' and '{}' not on the bus after {} s", sc.actuator_a, sc.actuator_b, config_.sim_wait_s);
+      spdlog::error("simulators '{}' and '{}' not on the bus after {} s", sc.actuator_a, sc.actuator_b,
+                    config_.sim_wait_s);
       rt_.request_stop(service::kExitFailure);
     }
     return;

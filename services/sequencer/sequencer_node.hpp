@@ -20,11 +20,11 @@ namespace phm::sequencer {
 
 struct SequencerConfig {
   ScheduleConfig schedule;
-  double rate_h_per_s = 0.0;      // flight hours per wall second; 0: as fast as the tests allow
-  double max_hours = 0.0;         // 0: no limit
-  double eol_fault_ratio = 0.6;   // end of life of the monitored fault (§6.1)
-  double test_timeout_s = 10.0;   // a test not reported within this is aborted
-  double sim_wait_s = 30.0;       // how long to wait for the simulators at start
+  double rate_h_per_s = 0.0;     // flight hours per wall second; 0: as fast as the tests allow
+  double max_hours = 0.0;        // 0: no limit
+  double eol_fault_ratio = 0.6;  // end of life of the monitored fault (§6.1)
+  double test_timeout_s = 10.0;  // a test not reported within this is aborted
+  double sim_wait_s = 30.0;      // how long to wait for the simulators at start
   std::string state_dir;
 
   // Its keys (docs/services/sequencer.md, "Configuration"), and the rules between them (service::node_main).

@@ -4,8 +4,8 @@
 //   phm-watch --once          the current state from the durable topics, then exit
 //   phm-watch --services      the services seen on the bus, then exit
 //   --json                    one JSON object per line instead of tables (for scripts)
-#include "phm/common/service.hpp"
 #include "phm/common/idl_util.hpp"
+#include "phm/common/service.hpp"
 #include "phm/watch/fleet_view.hpp"
 
 #include <iostream>
@@ -109,6 +109,6 @@ class Watcher {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return service::node_main<Watcher>("phm-watch", "phm-watch: the operator's view of the fleet's health and of the services on the bus",
-                                     argc, argv);
+  return service::node_main<Watcher>(
+      "phm-watch", "phm-watch: the operator's view of the fleet's health and of the services on the bus", argc, argv);
 }

@@ -65,10 +65,10 @@ TEST(FitCubicMap, UnidentifiableOrBadInputIsAReason) {
 }
 
 TEST(CubicMap, MonotonicityCheck) {
-  EXPECT_TRUE(is_strictly_monotone(CubicMap{}, 0.3, 1.0));              // default, decreasing
-  EXPECT_TRUE(is_strictly_monotone(CubicMap{1.0, 0.0, 0.0, 0.0}, 0.0, 1.0));  // w^3: h'(0) = 0 only
-  EXPECT_FALSE(is_strictly_monotone(CubicMap{0.0, 0.0, 0.0, 6.0}, 0.0, 1.0)); // constant
-  const CubicMap valley{0.0, 1.0, -1.0, 0.0};  // h' = 2w - 1 changes sign at 0.5
+  EXPECT_TRUE(is_strictly_monotone(CubicMap{}, 0.3, 1.0));                     // default, decreasing
+  EXPECT_TRUE(is_strictly_monotone(CubicMap{1.0, 0.0, 0.0, 0.0}, 0.0, 1.0));   // w^3: h'(0) = 0 only
+  EXPECT_FALSE(is_strictly_monotone(CubicMap{0.0, 0.0, 0.0, 6.0}, 0.0, 1.0));  // constant
+  const CubicMap valley{0.0, 1.0, -1.0, 0.0};                                  // h' = 2w - 1 changes sign at 0.5
   EXPECT_FALSE(is_strictly_monotone(valley, 0.0, 1.0));
   EXPECT_TRUE(is_strictly_monotone(valley, 0.6, 1.0));
   const CubicMap wiggle{4.0, -6.0, 2.5, 0.0};  // h' = 12w^2 - 12w + 2.5, negative at the vertex 0.5

@@ -110,11 +110,10 @@ TEST(DetectorConfig, JsonRoundTripsEveryField) {
 TEST(DetectorConfig, JsonErrorsAreReasons) {
   using nlohmann::json;
   EXPECT_TRUE(detector_config_from_json(json::object()).ok());  // all defaults
-  for (const char* bad : {R"([])", R"({"kind":"neural"})", R"({"kind":3})", R"({"window":20})",
-                          R"({"baseline_size":-5})", R"({"baseline_size":12.5})",
-                          R"({"confidence_level":"high"})", R"({"tail":"both"})",
-                          R"({"map":{"a":1,"e":2}})", R"({"map":[1,2,3,4]})",
-                          R"({"calibrate_from_baseline":1})", R"({"baseline_size":5})"}) {
+  for (const char* bad :
+       {R"([])", R"({"kind":"neural"})", R"({"kind":3})", R"({"window":20})", R"({"baseline_size":-5})",
+        R"({"baseline_size":12.5})", R"({"confidence_level":"high"})", R"({"tail":"both"})", R"({"map":{"a":1,"e":2}})",
+        R"({"map":[1,2,3,4]})", R"({"calibrate_from_baseline":1})", R"({"baseline_size":5})"}) {
     const auto r = detector_config_from_json(json::parse(bad));
     EXPECT_FALSE(r.ok()) << bad;
     EXPECT_FALSE(r.error.empty()) << bad;

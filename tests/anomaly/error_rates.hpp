@@ -4,9 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstdint>
 #include <vector>
 
 #include "phm/anomaly/detector_factory.hpp"
@@ -29,8 +29,8 @@ struct StepStats {
 };
 
 struct GrowthStats {
-  double early = 0.0;               // detected while W_f < 0.01 (a 0.3 A shift, below the noise): false
-  double missed_by_0_2 = 0.0;       // type II: not detected before W_f reached 0.2
+  double early = 0.0;                 // detected while W_f < 0.01 (a 0.3 A shift, below the noise): false
+  double missed_by_0_2 = 0.0;         // type II: not detected before W_f reached 0.2
   double mean_wf_at_detection = 0.0;  // over the timely detections (paper §5.2: 12.71 %, §5.3: 10.48 %)
 };
 
@@ -44,8 +44,8 @@ inline std::unique_ptr<Detector> detector_for(DetectorConfig c, std::uint64_t k)
   return std::move(*d.value);
 }
 
-inline HealthyStats healthy_stats(const DetectorConfig& c, std::size_t series, std::size_t length,
-                                  std::uint64_t seed0, SeriesSpec spec = {}) {
+inline HealthyStats healthy_stats(const DetectorConfig& c, std::size_t series, std::size_t length, std::uint64_t seed0,
+                                  SeriesSpec spec = {}) {
   HealthyStats s;
   std::size_t flagged = 0, alarmed = 0;
   spec.shape = FaultShape::kNone;
@@ -69,8 +69,8 @@ inline HealthyStats healthy_stats(const DetectorConfig& c, std::size_t series, s
   return s;
 }
 
-inline StepStats step_stats(const DetectorConfig& c, std::size_t series, double step_fault_ratio,
-                            std::uint64_t seed0, SeriesSpec spec = {}) {
+inline StepStats step_stats(const DetectorConfig& c, std::size_t series, double step_fault_ratio, std::uint64_t seed0,
+                            SeriesSpec spec = {}) {
   StepStats s;
   spec.shape = FaultShape::kStep;
   spec.step_fault_ratio = step_fault_ratio;
@@ -100,8 +100,7 @@ inline StepStats step_stats(const DetectorConfig& c, std::size_t series, double 
     double sum = 0.0;
     for (std::size_t v : delays) sum += static_cast<double>(v);
     s.mean_delay = sum / static_cast<double>(delays.size());
-    s.p95_delay = delays[(delays.size() * 95) / 100 == delays.size() ? delays.size() - 1
-                                                                      : (delays.size() * 95) / 100];
+    s.p95_delay = delays[(delays.size() * 95) / 100 == delays.size() ? delays.size() - 1 : (delays.size() * 95) / 100];
     s.max_delay = delays.back();
   }
   return s;

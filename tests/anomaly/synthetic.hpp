@@ -75,8 +75,8 @@ inline Series make_series(const SeriesSpec& s, std::uint64_t seed) {
     if (k >= s.change_index) {
       if (s.shape == FaultShape::kStep) wf = s.step_fault_ratio;
       if (s.shape == FaultShape::kExponential) {
-        wf = std::min(0.7, s.initial_fault_ratio *
-                               std::exp(s.growth_per_sample * static_cast<double>(k - s.change_index)));
+        wf = std::min(0.7,
+                      s.initial_fault_ratio * std::exp(s.growth_per_sample * static_cast<double>(k - s.change_index)));
       }
     }
     out.fault_ratio.push_back(wf);

@@ -22,8 +22,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-constexpr std::size_t kLength = 220;  // features in the series
-constexpr std::size_t kStep = 140;    // f1 steps up here (after the 100-value baseline)
+constexpr std::size_t kLength = 220;     // features in the series
+constexpr std::size_t kStep = 140;       // f1 steps up here (after the 100-value baseline)
 constexpr std::size_t kKillAfter = 125;  // the service is killed after this many features
 
 struct Point {
@@ -65,13 +65,16 @@ phm_FeatureSample sample(const std::string& actuator, const Point& p) {
 bool wait_active(dds::Subscription<phm_ServiceStatus>& sub, const TestBus& bus, const std::string& instance,
                  pid_t pid) {
   bool ok = false;
-  collect<phm_ServiceStatus>(sub, 15s, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      ok = ok || (j.at("instance") == instance && j.at("pid").get<pid_t>() == pid &&
-                  j.at("state") == static_cast<int>(phm_ACTIVE));
-    }
-    return ok;
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      sub, 15s,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          ok = ok || (j.at("instance") == instance && j.at("pid").get<pid_t>() == pid &&
+                      j.at("state") == static_cast<int>(phm_ACTIVE));
+        }
+        return ok;
+      },
+      bus.participant());
   return ok;
 }
 
@@ -97,18 +100,22 @@ uint32_t total_matched(dds::Publisher<phm_FeatureSample>& pub) {
 std::vector<nlohmann::json> statuses_until(dds::Subscription<phm_AnomalyStatus>& sub, const TestBus& bus,
                                            const std::string& actuator, uint64_t last_test_id) {
   std::vector<nlohmann::json> mine;
-  collect<phm_AnomalyStatus>(sub, 20s, [&](const std::vector<nlohmann::json>& got) {
-    mine.clear();
-    for (const auto& j : got) if (j.at("actuator_id") == actuator) mine.push_back(j);
-    return !mine.empty() && mine.back().at("test_id").get<uint64_t>() == last_test_id;
-  }, bus.participant());
+  collect<phm_AnomalyStatus>(
+      sub, 20s,
+      [&](const std::vector<nlohmann::json>& got) {
+        mine.clear();
+        for (const auto& j : got)
+          if (j.at("actuator_id") == actuator) mine.push_back(j);
+        return !mine.empty() && mine.back().at("test_id").get<uint64_t>() == last_test_id;
+      },
+      bus.participant());
   return mine;
 }
 
 std::vector<std::string> service_args(const std::filesystem::path& dir, const std::string& instance,
                                       const std::filesystem::path& config) {
-  return {"--instance", instance, "--state-dir", dir.string(), "--config", config.string(),
-          "--heartbeat", "0.2", "--log-level", "warn"};
+  return {"--instance",    instance,      "--state-dir", dir.string(),  "--config",
+          config.string(), "--heartbeat", "0.2",         "--log-level", "warn"};
 }
 
 class AnomalyRestart : public ::testing::TestWithParam<std::string> {};
@@ -169,12 +176,15 @@ TEST_P(AnomalyRestart, SigkillMidSeriesEndsWithTheUndisturbedDetectionAndCountsN
   // are really exercised.
   const uint64_t expected_replays = std::min<uint64_t>(dds::qos::kReplayDepth, kKillAfter);
   nlohmann::json replayed;
-  collect<phm_ServiceStatus>(status, 10s, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j.at("instance") == "rst" && j.at("pid").get<pid_t>() == second.pid()) replayed = j;
-    }
-    return !replayed.is_null() && replayed.at("received").get<uint64_t>() >= expected_replays;
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      status, 10s,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j.at("instance") == "rst" && j.at("pid").get<pid_t>() == second.pid()) replayed = j;
+        }
+        return !replayed.is_null() && replayed.at("received").get<uint64_t>() >= expected_replays;
+      },
+      bus.participant());
   ASSERT_FALSE(replayed.is_null());
   EXPECT_EQ(replayed.at("received").get<uint64_t>(), expected_replays) << replayed.dump();
   EXPECT_EQ(replayed.at("published").get<uint64_t>(), 0u) << "a replayed feature was processed again";
@@ -200,20 +210,24 @@ TEST_P(AnomalyRestart, SigkillMidSeriesEndsWithTheUndisturbedDetectionAndCountsN
   EXPECT_TRUE(last.at("detected").get<bool>());
   EXPECT_EQ(last.at("detection_flight_hours"), ref_last.at("detection_flight_hours"));
   // Nothing more arrives (no late duplicate).
-  const auto extra = collect<phm_AnomalyStatus>(anomaly, 500ms, [](const auto&) { return false; }, bus.participant());
+  const auto extra = collect<phm_AnomalyStatus>(
+      anomaly, 500ms, [](const auto&) { return false; }, bus.participant());
   EXPECT_TRUE(extra.empty()) << extra.size() << " unexpected statuses, first " << extra.front().dump();
   // The restarted service did receive the writer's transient-local replays of what it had processed
   // (at least one per remaining feature, the re-sent one and kReplayDepth replays), and published
   // only the new statuses: the replays were dropped by the store, not lost on the way.
   const std::size_t fresh = series.size() - kKillAfter;
   nlohmann::json counted;
-  collect<phm_ServiceStatus>(status, 10s, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j.at("instance") == "rst" && j.at("pid").get<pid_t>() == second.pid()) counted = j;
-    }
-    return !counted.is_null() && counted.at("published").get<uint64_t>() >= fresh &&
-           counted.at("received").get<uint64_t>() >= fresh + 1 + expected_replays;
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      status, 10s,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j.at("instance") == "rst" && j.at("pid").get<pid_t>() == second.pid()) counted = j;
+        }
+        return !counted.is_null() && counted.at("published").get<uint64_t>() >= fresh &&
+               counted.at("received").get<uint64_t>() >= fresh + 1 + expected_replays;
+      },
+      bus.participant());
   ASSERT_FALSE(counted.is_null());
   EXPECT_GE(counted.at("received").get<uint64_t>(), fresh + 1 + expected_replays) << counted.dump();
   EXPECT_EQ(counted.at("published").get<uint64_t>(), fresh) << counted.dump();

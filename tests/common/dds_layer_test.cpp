@@ -10,10 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <thread>
-#include <unistd.h>
 
 namespace phm {
 namespace {
@@ -29,10 +29,14 @@ void round_trip(const dds::Participant& p) {
   nlohmann::json j = json_io::to_json(T{});
   // Give every string field a value and every sequence some samples, so nothing round-trips by luck.
   for (auto& [k, v] : j.items()) {
-    if (v.is_string()) v = "id_" + k;
-    else if (v.is_array() && k != "segments") v = {1.5, -2.25, 3.0};
-    else if (v.is_number_float() || v.is_null()) v = 0.5;
-    else if (v.is_number_unsigned()) v = 7;
+    if (v.is_string())
+      v = "id_" + k;
+    else if (v.is_array() && k != "segments")
+      v = {1.5, -2.25, 3.0};
+    else if (v.is_number_float() || v.is_null())
+      v = 0.5;
+    else if (v.is_number_unsigned())
+      v = 7;
   }
   json_io::from_json(j, h);
   pub.write(h.sample);
@@ -157,7 +161,8 @@ TEST(DdsLayer, CheckTurnsNegativeCodesIntoExceptions) {
 
 TEST(DdsLayer, ErrorPathsThrowAndLeakNothing) {
   // An invalid configuration is refused when the domain is created.
-  EXPECT_THROW(dds::Participant(kDomain - 1, "<CycloneDDS><Domain><NoSuchElement/></Domain></CycloneDDS>"), dds::DdsError);
+  EXPECT_THROW(dds::Participant(kDomain - 1, "<CycloneDDS><Domain><NoSuchElement/></Domain></CycloneDDS>"),
+               dds::DdsError);
   // A writer whose QoS is inconsistent (KEEP_LAST depth 0) is refused.
   dds::Participant p(kDomain, loopback());
   dds::Topic<phm_FeatureSample> topic(p);
@@ -247,7 +252,8 @@ TEST(StateStore, KeepsValuesAcrossReopenAndRollsBackOnError) {
       s.put("ns", "k", "changed");
       s.mark_processed("ns", "ema", 8);
       throw std::runtime_error("crash in the middle");
-    }), std::runtime_error);
+    }),
+                 std::runtime_error);
   }
   state::StateStore s(dir / "t.db");
   EXPECT_EQ(s.get("ns", "k"), std::optional<std::string>(std::string("v\0w", 3)));
@@ -282,7 +288,8 @@ TEST(StateStore, KeptStatementsEndTheirReadsAndSeeAnotherConnectionsCommits) {
   EXPECT_THROW(writer.transaction([&] {
     writer.put("ns", "k", "rolled back");
     throw std::runtime_error("crash in the middle");
-  }), std::runtime_error);
+  }),
+               std::runtime_error);
   EXPECT_EQ(reader.get("ns", "k"), std::optional<std::string>("2"));
   writer.put("ns", "k", "after");
   EXPECT_EQ(reader.get("ns", "k"), std::optional<std::string>("after"));

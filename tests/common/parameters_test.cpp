@@ -34,11 +34,14 @@ struct Sample {
     p.add("once", once, "once");
     p.add("actuators", actuators, "two ids").values(2);
     p.add("model", mode, "model").choices({"paper", "exposure"});
-    p.add_object("detector", [this](const json& j) -> std::string {
-      if (j.contains("kind") && j.at("kind") != "data" && j.at("kind") != "pf") return "kind must be data or pf";
-      detector = j;
-      return "";
-    }, "the detector", {"kind", "window_size"});
+    p.add_object("detector",
+                 [this](const json& j) -> std::string {
+                   if (j.contains("kind") && j.at("kind") != "data" && j.at("kind") != "pf")
+                     return "kind must be data or pf";
+                   detector = j;
+                   return "";
+                 },
+                 "the detector", {"kind", "window_size"});
     p.alias("--detector", "detector.kind", "the detector's kind");
   }
 };
@@ -92,7 +95,8 @@ TEST(Parameters, TheFileSetsItsKeys) {
 // The issue's new user: two typos, each named with the key meant, and nothing read.
 TEST(Parameters, UnknownKeysAreRefusedWithTheNearestKnownOne) {
   Harness h;
-  const std::string err = h.error_of(json::parse(R"({"feature": "f2", "max_queued_sampels": 5, "detectr": {"kind": "pf"}})"));
+  const std::string err = h.error_of(
+      json::parse(R"({"feature": "f2", "max_queued_sampels": 5, "detectr": {"kind": "pf"}})"));
   EXPECT_THAT(err, HasSubstr("'max_queued_sampels' (did you mean 'max_queued_samples'?)"));
   EXPECT_THAT(err, HasSubstr("'detectr' (did you mean 'detector'?)"));
   EXPECT_THAT(err, HasSubstr("phm-sample --config-keys"));

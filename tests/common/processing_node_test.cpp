@@ -5,9 +5,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <map>
-#include <unistd.h>
 
 namespace phm::service {
 namespace {
@@ -138,7 +138,7 @@ TEST(ProcessingNode, TheBatchsRecordIsOneTransactionOfRowsAndMarks) {
   }  // the writer commits what is pending before it ends
   state::StateStore s(dir / "x.db");
   EXPECT_EQ(s.list("x"), (std::vector<std::pair<std::string, std::string>>{{"ema_1", "state of ema_1"},
-                                                                            {"ema_2", "state of ema_2"}}));
+                                                                           {"ema_2", "state of ema_2"}}));
   EXPECT_TRUE(s.processed("x/marks", "ema_1", 11));
   EXPECT_FALSE(s.processed("x/marks", "ema_2", 11));
   std::filesystem::remove_all(dir);

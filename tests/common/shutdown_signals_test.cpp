@@ -77,7 +77,9 @@ TEST(ShutdownSignalsDeathTest, AnEndedSubscriptionIsNotCalledAndTheNextOneGetsTh
         service::ShutdownSignals signals;
         std::atomic<int> first{0};
         std::atomic<int> second{0};
-        { auto s = signals.on_signal([&](int) { ++first; }); }
+        {
+          auto s = signals.on_signal([&](int) { ++first; });
+        }
         ::kill(::getpid(), SIGINT);
         if (!wait_received(signals)) std::exit(3);
         std::this_thread::sleep_for(50ms);

@@ -161,8 +161,8 @@ TEST_F(StateWriterTest, ProcessedMarksStayBoundedPerActuatorAndTheNewestAreKept)
     for (uint64_t k = 1; k <= kIds; ++k) kept += reader.processed(ns, actuator, stride * k);
     return kept;
   };
-  for (const auto& [ns, actuator, stride] : {std::tuple<std::string, std::string, uint64_t>{"ns", "a", 1},
-                                             {"ns", "b", 2}, {"other", "a", 1}}) {
+  for (const auto& [ns, actuator, stride] :
+       {std::tuple<std::string, std::string, uint64_t>{"ns", "a", 1}, {"ns", "b", 2}, {"other", "a", 1}}) {
     SCOPED_TRACE(ns + "/" + actuator);
     const std::size_t kept = count(ns, actuator, stride);
     EXPECT_GE(kept, StateWriter::kKeptMarks);

@@ -38,9 +38,10 @@ TEST(DashboardBrowser, TheFleetPageShowsTheBusRowsAndALiveChangeWithoutAReload) 
   const auto ready = bus.dir() / "browser.ready";
   const std::filesystem::path out = PHM_ARTIFACT_DIR;
   std::filesystem::create_directories(out);
-  ChildProcess browser("browser_check", {"/usr/bin/python3", PHM_BROWSER_CHECK, "--url", "http://127.0.0.1:" + std::to_string(port),
-                                         "--actuator", "ema_b1", "--rul50", "123.5", "--others", "ema_b2", "--surface", "aileron_b",
-                                         "--ready-file", ready.string(), "--live-rul50", "77.0", "--out", out.string()},
+  ChildProcess browser("browser_check",
+                       {"/usr/bin/python3", PHM_BROWSER_CHECK, "--url", "http://127.0.0.1:" + std::to_string(port),
+                        "--actuator", "ema_b1", "--rul50", "123.5", "--others", "ema_b2", "--surface", "aileron_b",
+                        "--ready-file", ready.string(), "--live-rul50", "77.0", "--out", out.string()},
                        bus.dir());
   const auto deadline = std::chrono::steady_clock::now() + 60s;
   while (!std::filesystem::exists(ready) && browser.running() && std::chrono::steady_clock::now() < deadline) {

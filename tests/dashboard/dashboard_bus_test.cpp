@@ -118,12 +118,15 @@ TEST(DashboardBus, ServesTheApiAndDeliversALiveUpdateWithinASecond) {
 
   // The dashboard's own heartbeat on the bus counts what it received.
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
-  const auto beats = collect<phm_ServiceStatus>(status, 5s, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j["service"] == "phm-dashboard" && j["received"].get<uint64_t>() >= 12 + command_id) return true;
-    }
-    return false;
-  }, bus.participant());
+  const auto beats = collect<phm_ServiceStatus>(
+      status, 5s,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j["service"] == "phm-dashboard" && j["received"].get<uint64_t>() >= 12 + command_id) return true;
+        }
+        return false;
+      },
+      bus.participant());
   ASSERT_FALSE(beats.empty());
 
   EXPECT_EQ(bus.children().front().stop(SIGTERM, 5000ms), 0);
@@ -144,7 +147,8 @@ std::pair<int, std::string> promtool_check(const std::filesystem::path& dir, con
 }
 
 TEST(DashboardBus, MetricsPassPromtoolAndCarryThePublishedPercentilesAndServiceCounters) {
-  if (std::string(PHM_PROMTOOL).empty()) GTEST_SKIP() << "promtool not found (Debian package prometheus; ./phm deps installs it)";
+  if (std::string(PHM_PROMTOOL).empty())
+    GTEST_SKIP() << "promtool not found (Debian package prometheus; ./phm deps installs it)";
   TestBus bus;
   BusInputs in(bus.participant());
   const int port = start_dashboard(bus);
@@ -171,17 +175,16 @@ TEST(DashboardBus, MetricsPassPromtoolAndCarryThePublishedPercentilesAndServiceC
   EXPECT_NE(m.headers.at("content-type").find("text/plain; version=0.0.4"), std::string::npos);
   const auto [rc, out] = promtool_check(bus.dir(), m.body);
   EXPECT_EQ(rc, 0) << out << "\n" << m.body;
-  for (const std::string line : {
-           R"(phm_actuator_rul_seconds{actuator="ema_p",percentile="5"} 39600)",
-           R"(phm_actuator_rul_seconds{actuator="ema_p",percentile="50"} 81000)",
-           R"(phm_actuator_rul_seconds{actuator="ema_p",percentile="95"} 118800)",
-           R"(phm_actuator_end_of_life_operating_seconds{actuator="ema_p"} 225000)",
-           R"(phm_actuator_anomaly_confidence{actuator="ema_p"} 0.75)",
-           R"(phm_service_up{service="phm-prognostics",instance="it\"host"} 1)",
-           R"(phm_service_received_total{service="phm-prognostics",instance="it\"host"} 17)",
-           R"(phm_service_rejected_total{service="phm-prognostics",instance="it\"host"} 3)",
-           R"(phm_service_published_total{service="phm-prognostics",instance="it\"host"} 14)",
-           R"(phm_dashboard_http_responses_total{code="404"} 1)"}) {
+  for (const std::string line : {R"(phm_actuator_rul_seconds{actuator="ema_p",percentile="5"} 39600)",
+                                 R"(phm_actuator_rul_seconds{actuator="ema_p",percentile="50"} 81000)",
+                                 R"(phm_actuator_rul_seconds{actuator="ema_p",percentile="95"} 118800)",
+                                 R"(phm_actuator_end_of_life_operating_seconds{actuator="ema_p"} 225000)",
+                                 R"(phm_actuator_anomaly_confidence{actuator="ema_p"} 0.75)",
+                                 R"(phm_service_up{service="phm-prognostics",instance="it\"host"} 1)",
+                                 R"(phm_service_received_total{service="phm-prognostics",instance="it\"host"} 17)",
+                                 R"(phm_service_rejected_total{service="phm-prognostics",instance="it\"host"} 3)",
+                                 R"(phm_service_published_total{service="phm-prognostics",instance="it\"host"} 14)",
+                                 R"(phm_dashboard_http_responses_total{code="404"} 1)"}) {
     EXPECT_NE(m.body.find(line + "\n"), std::string::npos) << line << "\n" << m.body;
   }
   // promtool itself fails on a broken exposition (the check can fail).
@@ -204,7 +207,8 @@ int free_port() {
 }
 
 TEST(DashboardBus, APrometheusServerScrapesItOnLoopbackAndAnswersWithThePublishedPercentile) {
-  if (std::string(PHM_PROMETHEUS).empty()) GTEST_SKIP() << "prometheus not found (Debian package prometheus; ./phm deps installs it)";
+  if (std::string(PHM_PROMETHEUS).empty())
+    GTEST_SKIP() << "prometheus not found (Debian package prometheus; ./phm deps installs it)";
   TestBus bus;
   BusInputs in(bus.participant());
   const int port = start_dashboard(bus);
@@ -218,11 +222,13 @@ TEST(DashboardBus, APrometheusServerScrapesItOnLoopbackAndAnswersWithThePublishe
                         << "      - targets: [\"127.0.0.1:" << port << "\"]\n";
   const int prom_port = free_port();
   ASSERT_GT(prom_port, 0);
-  ChildProcess prom("prometheus", {PHM_PROMETHEUS, "--config.file=" + config.string(),
-                                   "--storage.tsdb.path=" + (bus.dir() / "tsdb").string(),
-                                   "--web.listen-address=127.0.0.1:" + std::to_string(prom_port), "--log.level=warn"},
+  ChildProcess prom("prometheus",
+                    {PHM_PROMETHEUS, "--config.file=" + config.string(),
+                     "--storage.tsdb.path=" + (bus.dir() / "tsdb").string(),
+                     "--web.listen-address=127.0.0.1:" + std::to_string(prom_port), "--log.level=warn"},
                     bus.dir());
-  const std::string query = "/api/v1/query?query=phm_actuator_rul_seconds%7Bactuator%3D%22ema_prom%22%2Cpercentile%3D%2250%22%7D";
+  const std::string query =
+      "/api/v1/query?query=phm_actuator_rul_seconds%7Bactuator%3D%22ema_prom%22%2Cpercentile%3D%2250%22%7D";
   nlohmann::json answer;
   for (auto deadline = std::chrono::steady_clock::now() + 30s; std::chrono::steady_clock::now() < deadline;) {
     try {
@@ -276,7 +282,9 @@ TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
       {http::request("DELETE", "/api/fleet"), 405},
       {http::request("GET", "/api/actuators/" + big), 414},
       {"GET /api/fleet HTTP/1.1\r\nHost: x\r\nX-Big: " + big + "\r\nConnection: close\r\n\r\n", 400},
-      {"POST /api/fleet HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\nConnection: close\r\n\r\n" + std::string(100000, 'b'), 405},
+      {"POST /api/fleet HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\nConnection: close\r\n\r\n" +
+           std::string(100000, 'b'),
+       405},
   };
   for (const Case& c : cases) {
     const auto r = http::raw(port, c.request);
@@ -287,7 +295,8 @@ TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
     }
   }
   // Not HTTP at all, and a request cut short: closed or a 400, never a crash.
-  for (const std::string& junk : {std::string("GARBAGE\r\n\r\n"), std::string("\x16\x03\x01\x02\x00", 5), std::string("GET /api/fl")}) {
+  for (const std::string& junk :
+       {std::string("GARBAGE\r\n\r\n"), std::string("\x16\x03\x01\x02\x00", 5), std::string("GET /api/fl")}) {
     http::Connection c(port);
     c.send_all(junk);
     if (junk.rfind("GET", 0) == 0) {
@@ -330,7 +339,10 @@ TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
   open.clear();
 
   // Bad samples on the bus: rejected and counted, the dashboard keeps going.
-  in.feature.write(s::feature("ema\x01" "bad", 1, 1.0, 0.01));
+  in.feature.write(
+      s::feature("ema\x01"
+                 "bad",
+                 1, 1.0, 0.01));
   in.feature.write(s::feature("ema_k", 2, NAN, 0.01));
   in.anomaly.write(s::anomaly("ema_k", 2, 2.0, 7.0, true));
   in.rul.write(s::rul("ema_k", 2, 2.0, 30.0, 20.0, 10.0));
@@ -347,12 +359,15 @@ TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
   EXPECT_EQ(find_row(fleet, "ema_k")->at("rul_valid"), false);
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
   uint64_t rejected = 0;
-  collect<phm_ServiceStatus>(status, 5s, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j["service"] == "phm-dashboard") rejected = std::max<uint64_t>(rejected, j["rejected"].get<uint64_t>());
-    }
-    return rejected >= 4 + cases.size();
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      status, 5s,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j["service"] == "phm-dashboard") rejected = std::max<uint64_t>(rejected, j["rejected"].get<uint64_t>());
+        }
+        return rejected >= 4 + cases.size();
+      },
+      bus.participant());
   EXPECT_GE(rejected, 4 + cases.size());
   const std::string metrics = http::get(port, "/metrics").body;
   EXPECT_NE(metrics.find("phm_dashboard_http_responses_total{code=\"404\"}"), std::string::npos);
@@ -364,8 +379,9 @@ TEST(DashboardBus, BadRequestsGetAClearErrorAreCountedAndNeverStopIt) {
 
 TEST(DashboardBus, RefusesABadConfigurationWithExitCode78) {
   TestBus bus;
-  for (const nlohmann::json& bad : {nlohmann::json{{"history_size", 0}}, nlohmann::json{{"http_port", 70000}},
-                                    nlohmann::json{{"no_such_key", 1}}, nlohmann::json{{"chart_js", "/nonexistent/chart.js"}}}) {
+  for (const nlohmann::json& bad :
+       {nlohmann::json{{"history_size", 0}}, nlohmann::json{{"http_port", 70000}}, nlohmann::json{{"no_such_key", 1}},
+        nlohmann::json{{"chart_js", "/nonexistent/chart.js"}}}) {
     std::ofstream(bus.dir() / "bad.json") << bad.dump();
     ChildProcess& c = bus.start("phm-dashboard", {"--config", (bus.dir() / "bad.json").string(), "--http-port", "0"});
     EXPECT_EQ(c.wait(10000ms), 78) << bad.dump() << "\n" << c.log();

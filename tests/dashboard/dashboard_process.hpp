@@ -19,8 +19,8 @@ inline int start_dashboard(TestBus& bus, const nlohmann::json& config = nlohmann
   std::ofstream(config_file) << config.dump();
   const auto port_file = dir / "dashboard.port";
   std::filesystem::remove(port_file);
-  std::vector<std::string> args{"--config", config_file.string(), "--http-port", "0", "--port-file",
-                                port_file.string(), "--heartbeat", "0.2"};
+  std::vector<std::string> args{"--config",    config_file.string(), "--http-port", "0",
+                                "--port-file", port_file.string(),   "--heartbeat", "0.2"};
   args.insert(args.end(), extra.begin(), extra.end());
   ChildProcess& child = bus.start("phm-dashboard", args);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
@@ -58,7 +58,8 @@ struct BusInputs {
 };
 
 // GETs `target` until `pred(json body)` holds or the timeout passes; returns the last body.
-inline nlohmann::json poll_json(int port, const std::string& target, const std::function<bool(const nlohmann::json&)>& pred,
+inline nlohmann::json poll_json(int port, const std::string& target,
+                                const std::function<bool(const nlohmann::json&)>& pred,
                                 std::chrono::milliseconds timeout = std::chrono::milliseconds(10000)) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   nlohmann::json j;

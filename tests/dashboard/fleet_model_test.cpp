@@ -1,8 +1,8 @@
 // fleet_model_test.cpp: the dashboard's pure core (services/dashboard/core): the fleet model's order
 // by urgency, its bounded histories, its health states, bad samples counted with a reason (never a
 // crash), the Prometheus exposition's content, and the live-update hub's bounds.
-#include "phm/dashboard/event_hub.hpp"
 #include "phm/dashboard/fleet_model.hpp"
+#include "phm/dashboard/event_hub.hpp"
 #include "samples.hpp"
 
 #include <gtest/gtest.h>

@@ -102,7 +102,8 @@ class Connection {
     r.status = std::stoi(status_line.substr(9, 3));
     while (line_end != std::string::npos) {
       const std::size_t next = head.find("\r\n", line_end + 2);
-      const std::string line = head.substr(line_end + 2, next == std::string::npos ? std::string::npos : next - line_end - 2);
+      const std::string line = head.substr(line_end + 2,
+                                           next == std::string::npos ? std::string::npos : next - line_end - 2);
       const std::size_t colon = line.find(':');
       if (colon != std::string::npos) {
         std::string name = line.substr(0, colon);
@@ -184,7 +185,8 @@ inline Response get(int port, const std::string& target, milliseconds timeout = 
   return *r;
 }
 
-inline Response post(int port, const std::string& target, const std::string& body, milliseconds timeout = milliseconds(10000)) {
+inline Response post(int port, const std::string& target, const std::string& body,
+                     milliseconds timeout = milliseconds(10000)) {
   auto r = raw(port, request("POST", target, body), timeout);
   if (!r) throw std::runtime_error("POST " + target + ": no response");
   return *r;
@@ -234,8 +236,10 @@ class EventStream {
           std::size_t nl = block.find('\n', pos);
           if (nl == std::string::npos) nl = block.size();
           const std::string line = block.substr(pos, nl - pos);
-          if (line.rfind("event: ", 0) == 0) e.name = line.substr(7), any = true;
-          else if (line.rfind("data: ", 0) == 0) e.data += line.substr(6), any = true;
+          if (line.rfind("event: ", 0) == 0)
+            e.name = line.substr(7), any = true;
+          else if (line.rfind("data: ", 0) == 0)
+            e.data += line.substr(6), any = true;
           pos = nl + 1;
         }
         if (any && !e.data.empty()) return e;

@@ -63,7 +63,8 @@ inline phm_RulEstimate rul(const std::string& id, uint64_t test_id, double fh, d
 }
 
 inline phm_ServiceStatus status(const std::string& service, const std::string& instance, phm_LifecycleState state,
-                                uint64_t received, uint64_t rejected, uint64_t published, const std::string& last = "") {
+                                uint64_t received, uint64_t rejected, uint64_t published,
+                                const std::string& last = "") {
   phm_ServiceStatus s{};
   set(s.service, service);
   set(s.instance, instance);

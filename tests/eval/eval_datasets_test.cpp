@@ -109,7 +109,8 @@ TEST(EvalRecords, ALifeRecordReadsBackBitForBitAndMalformedOnesAreRefused) {
     for (std::size_t k = 0; k < kFeatureCount; ++k) t.features[k] = i == 1 ? std::ldexp(1.0 + 1e-15 * k, -30) : kNaN;
     t.ambient_c = i == 2 ? kNaN : -0.1 * static_cast<double>(i) / 3.0;
     for (std::uint32_t s = 0; s < i; ++s) {
-      t.segments.push_back(ema_sim::SegmentInput{0.1 + 1.0 / 3.0 * s, -40.0 / 3.0, -54.0 + 1e-13 * s, 0.35 / 3.0, 7 + s});
+      t.segments.push_back(
+          ema_sim::SegmentInput{0.1 + 1.0 / 3.0 * s, -40.0 / 3.0, -54.0 + 1e-13 * s, 0.35 / 3.0, 7 + s});
     }
     life.tests.push_back(t);
   }
@@ -155,13 +156,9 @@ TEST(EvalRecords, ALifeRecordReadsBackBitForBitAndMalformedOnesAreRefused) {
       }
     }
   }
-  {
-    std::ofstream(dir / "bad.json") << R"({"format":"phm.eval.life/0"})";
-  }
+  { std::ofstream(dir / "bad.json") << R"({"format":"phm.eval.life/0"})"; }
   EXPECT_THROW(read_life_record(dir / "bad.json"), std::runtime_error);
-  {
-    std::ofstream(dir / "cut.json") << R"({"format":"phm.eval.life/2","features":)";
-  }
+  { std::ofstream(dir / "cut.json") << R"({"format":"phm.eval.life/2","features":)"; }
   EXPECT_THROW(read_life_record(dir / "cut.json"), std::runtime_error);
   EXPECT_THROW(read_life_record(dir / "missing.json"), std::runtime_error);
   std::filesystem::remove_all(dir);

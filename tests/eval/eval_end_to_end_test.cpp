@@ -55,7 +55,9 @@ TEST(EvalEndToEnd, TwoShortLivesGiveTheDocumentedOutputsIndependentOfJobs) {
   EXPECT_EQ(c.at("healthy_series"), 2);
   // Every faulty series is classified exactly once.
   const auto& d = c.at("detections");
-  EXPECT_EQ(d.at("timely").get<int>() + d.at("late").get<int>() + d.at("missed").get<int>() + d.at("false_early").get<int>(), 2);
+  EXPECT_EQ(d.at("timely").get<int>() + d.at("late").get<int>() + d.at("missed").get<int>() +
+                d.at("false_early").get<int>(),
+            2);
   // The per-life records and the rows of predictions.csv agree.
   std::size_t rows = 0;
   for (char ch : pred) rows += ch == '\n';

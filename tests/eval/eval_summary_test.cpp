@@ -1,6 +1,6 @@
 // Unit tests of the summary computations of phm-eval (tools/eval/eval_summary.hpp) on hand-computed cases.
-#include "eval_report.hpp"
 #include "eval_summary.hpp"
+#include "eval_report.hpp"
 
 #include <gtest/gtest.h>
 
@@ -103,9 +103,9 @@ TEST(EvalSummary, PrognosisFiguresOnHandComputedPredictions) {
   EXPECT_NEAR(m.accuracy.cra, (0.375 * 0.84 + 0.75 * 0.5) / 1.125, 1e-12);
   EXPECT_EQ(m.accuracy.in_scope, 3u);
   EXPECT_EQ(m.accuracy.inside_cone, 2u);  // |58 − 50| = 8 <= 10 inside; |10 − 20| = 10 > 4 outside
-  EXPECT_TRUE(m.alpha_lambda_05);  // t_λ = 60 h: the latest prediction is the one at 50 h, inside
-  EXPECT_FALSE(m.ph_cone_reached);  // the last prediction is outside the cone
-  EXPECT_TRUE(m.ph_reached);        // Saxena band ±α·t_EOL = ±20 h holds from 20 h on
+  EXPECT_TRUE(m.alpha_lambda_05);         // t_λ = 60 h: the latest prediction is the one at 50 h, inside
+  EXPECT_FALSE(m.ph_cone_reached);        // the last prediction is outside the cone
+  EXPECT_TRUE(m.ph_reached);              // Saxena band ±α·t_EOL = ±20 h holds from 20 h on
   EXPECT_DOUBLE_EQ(m.ph_h, 80.0);
   EXPECT_EQ(m.covered, 2u);  // 80 in [70, 90], 50 not in [55, 65], 20 in [5, 30]
   EXPECT_EQ(m.covered_total, 3u);
@@ -163,7 +163,8 @@ TEST(EvalSummary, ExposureStateReferenceIsExactForAConstantClimate) {
   x.future_missions = 256;
   const double ambient = 10.0, load = 0.3;
   x.initial_winding_temp_c = plant::segment_winding_temperature(x.params, 1e7, ambient,
-                                                                plant::phase_current_rms_for_load(x.params, load), ambient)
+                                                                plant::phase_current_rms_for_load(x.params, load),
+                                                                ambient)
                                  .final_winding_temp_c;
   const prognostics::FutureExposure future(x);
   const double per_hour = std::exp(x.law.alpha_per_c * (x.initial_winding_temp_c - x.law.reference_temp_c));

@@ -45,16 +45,21 @@ int main() {
   }
   // Synthetic sets of lengths that are no multiple of the loops' 4 or 16 samples.
   const double fs = 10000.0;
-  const phm::feature::test::ThreePhase sets[] = {
-      phm::feature::test::unbalanced(5003, fs, 61.0, 3.0, 2.5, 2.9),
-      phm::feature::test::unbalanced(4999, fs, 250.0, 1e-3, 1e-3, 2e-3),
-      phm::feature::test::sequence_set(1001, fs, 40.0, {5.0, 1.0}, {0.3, -0.2}, 0.7),
-      phm::feature::test::sequence_set(4097, fs, 1200.0, {2.0, 0.0}, {0.0, 0.0}, -0.1)};
+  const phm::feature::test::ThreePhase sets[] = {phm::feature::test::unbalanced(5003, fs, 61.0, 3.0, 2.5, 2.9),
+                                                 phm::feature::test::unbalanced(4999, fs, 250.0, 1e-3, 1e-3, 2e-3),
+                                                 phm::feature::test::sequence_set(1001, fs, 40.0, {5.0, 1.0},
+                                                                                  {0.3, -0.2}, 0.7),
+                                                 phm::feature::test::sequence_set(4097, fs, 1200.0, {2.0, 0.0},
+                                                                                  {0.0, 0.0}, -0.1)};
   int k = 0;
   for (const auto& s : sets) {
     WindowView w = phm::feature::test::view_of(s, fs);
-    w.v_a = s.b; w.v_b = s.c; w.v_c = s.a;           // voltages: the same set shifted by a phase
-    w.ihat_a = s.c; w.ihat_b = s.a; w.ihat_c = s.b;
+    w.v_a = s.b;
+    w.v_b = s.c;
+    w.v_c = s.a;  // voltages: the same set shifted by a phase
+    w.ihat_a = s.c;
+    w.ihat_b = s.a;
+    w.ihat_c = s.b;
     char name[32];
     std::snprintf(name, sizeof name, "synthetic_%d", k++);
     print(name, w);

@@ -29,7 +29,8 @@ TEST(FeatureTable, NamesMembersAndKeysAreDistinct) {
   EXPECT_EQ(names.size(), kFeatureTable.size());
   EXPECT_EQ(keys.size(), kFeatureTable.size());
   for (std::size_t i = 0; i < kFeatureTable.size(); ++i) {
-    for (std::size_t k = i + 1; k < kFeatureTable.size(); ++k) EXPECT_NE(kFeatureTable[i].member, kFeatureTable[k].member);
+    for (std::size_t k = i + 1; k < kFeatureTable.size(); ++k)
+      EXPECT_NE(kFeatureTable[i].member, kFeatureTable[k].member);
   }
   for (std::size_t i = 0; i < kFeatureTable.size(); ++i) EXPECT_EQ(kFeatureNames[i], kFeatureTable[i].name);
 }

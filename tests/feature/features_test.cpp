@@ -32,8 +32,7 @@ TEST(Features, RmsFeaturesOfUnbalancedSinusoidsMatchEq14To16) {
 }
 
 TEST(Features, ConstantCurrentsGiveExactRmsAndNoSequenceEstimate) {
-  test::ThreePhase i{std::vector<float>(64, 2.0f), std::vector<float>(64, -1.0f),
-                     std::vector<float>(64, -1.0f)};
+  test::ThreePhase i{std::vector<float>(64, 2.0f), std::vector<float>(64, -1.0f), std::vector<float>(64, -1.0f)};
   const Features f = compute_features(view_of(i, kFs), FeatureOptions{});
   EXPECT_DOUBLE_EQ(f.f1, 4.0 / 3.0);
   EXPECT_DOUBLE_EQ(f.f2, 2.0 / 3.0);  // dRMS = [1, 1, 0]
@@ -128,9 +127,15 @@ TEST(Features, FvIsTheSampleStdOfVoltageNormalisedResidualsEq28) {
   WindowView w;
   w.actuator_id = "ema_left";
   w.sample_rate_hz = kFs;
-  w.i_a = ia; w.i_b = ib; w.i_c = ic;
-  w.v_a = v; w.v_b = v; w.v_c = v;
-  w.ihat_a = ihat; w.ihat_b = ihat; w.ihat_c = ihat;
+  w.i_a = ia;
+  w.i_b = ib;
+  w.i_c = ic;
+  w.v_a = v;
+  w.v_b = v;
+  w.v_c = v;
+  w.ihat_a = ihat;
+  w.ihat_b = ihat;
+  w.ihat_c = ihat;
   FeatureOptions opt;
   opt.v_off_v = 0.1;
   EXPECT_NEAR(compute_features(w, opt).fv, 0.1, 1e-7);
@@ -150,7 +155,9 @@ TEST(Features, NegativeSequenceImpedanceIsV2OverI2) {
   const auto i = sequence_set(kN, kFs, 50.0, std::polar(10.0, 0.0), std::polar(0.5, 0.7));
   const auto v = sequence_set(kN, kFs, 50.0, std::polar(100.0, 0.2), std::polar(2.0, 1.9));
   WindowView w = view_of(i, kFs);
-  w.v_a = v.a; w.v_b = v.b; w.v_c = v.c;
+  w.v_a = v.a;
+  w.v_b = v.b;
+  w.v_c = v.c;
   const Features f = compute_features(w, FeatureOptions{});
   EXPECT_NEAR(f.z_neg_ohm, 4.0, 1e-4);
   EXPECT_TRUE(std::isnan(f.fv));  // no theoretical currents
@@ -160,12 +167,21 @@ TEST(Features, FeatureValueSelectsEveryNamedFeature) {
   const auto i = sequence_set(kN, kFs, 50.0, std::polar(10.0, 0.0), std::polar(0.5, 0.7));
   const auto v = sequence_set(kN, kFs, 50.0, std::polar(100.0, 0.2), std::polar(2.0, 1.9));
   WindowView w = view_of(i, kFs);
-  w.v_a = v.a; w.v_b = v.b; w.v_c = v.c;
-  w.ihat_a = v.a; w.ihat_b = v.b; w.ihat_c = v.c;
+  w.v_a = v.a;
+  w.v_b = v.b;
+  w.v_c = v.c;
+  w.ihat_a = v.a;
+  w.ihat_b = v.b;
+  w.ihat_c = v.c;
   const Features f = compute_features(w, FeatureOptions{});
-  const std::pair<std::string_view, double> expected[] = {
-      {"f1", f.f1}, {"f2", f.f2}, {"f3", f.f3}, {"fv", f.fv}, {"i_pos", f.i_pos_a},
-      {"i_neg", f.i_neg_a}, {"neg_seq_ratio", f.neg_seq_ratio}, {"z_neg", f.z_neg_ohm}};
+  const std::pair<std::string_view, double> expected[] = {{"f1", f.f1},
+                                                          {"f2", f.f2},
+                                                          {"f3", f.f3},
+                                                          {"fv", f.fv},
+                                                          {"i_pos", f.i_pos_a},
+                                                          {"i_neg", f.i_neg_a},
+                                                          {"neg_seq_ratio", f.neg_seq_ratio},
+                                                          {"z_neg", f.z_neg_ohm}};
   ASSERT_EQ(std::size(expected), kFeatureNames.size());
   for (const auto& [name, value] : expected) {
     EXPECT_TRUE(is_feature_name(name)) << name;

@@ -40,8 +40,7 @@ TEST(PlantWindows, FundamentalMatchesTheMotorSpeedOfTheRamp) {
   for (std::uint64_t seed : kSeeds) {
     const PlantCase c = run(0.0, seed);
     ASSERT_EQ(c.features.sequence_status, SequenceStatus::kOk);
-    const double expected_hz =
-        c.result.monitored_truth.mean_motor_speed_rad_s * pole_pairs / (2.0 * std::numbers::pi);
+    const double expected_hz = c.result.monitored_truth.mean_motor_speed_rad_s * pole_pairs / (2.0 * std::numbers::pi);
     // Signed: the ramp direction sets the rotation; the magnitude must match the mean speed.
     EXPECT_NEAR(std::abs(c.features.fundamental_hz), std::abs(expected_hz), 0.01 * std::abs(expected_hz))
         << "seed " << seed;

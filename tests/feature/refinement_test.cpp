@@ -86,7 +86,9 @@ TEST(NewtonRefinement, FeaturesEqualThoseOfTheBrentReference) {
   add_noise(i, 0.05, 7);
   add_noise(v, 0.2, 8);
   WindowView w = test::view_of(i, kFs);
-  w.v_a = v.a; w.v_b = v.b; w.v_c = v.c;
+  w.v_a = v.a;
+  w.v_b = v.b;
+  w.v_c = v.c;
   FeatureOptions reference;
   reference.refinement = Refinement::kBrent;
   const Features fn = compute_features(w, FeatureOptions{});

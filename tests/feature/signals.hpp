@@ -26,8 +26,7 @@ inline ThreePhase sequence_set(std::size_t n, double fs_hz, double f_hz, std::co
     for (std::size_t k = 0; k < n; ++k) {
       const double th = two_pi * f_hz * static_cast<double>(k) / fs_hz;
       const double shift = two_pi * p / 3.0;
-      const double v = (pos * std::polar(1.0, th - shift)).real() +
-                       (neg * std::polar(1.0, th + shift)).real() + offset;
+      const double v = (pos * std::polar(1.0, th - shift)).real() + (neg * std::polar(1.0, th + shift)).real() + offset;
       (*ph[p])[k] = static_cast<float>(v);
     }
   }
@@ -35,8 +34,7 @@ inline ThreePhase sequence_set(std::size_t n, double fs_hz, double f_hz, std::co
 }
 
 // Phase amplitudes (amp_a, amp_b, amp_c) of an otherwise balanced a-b-c set.
-inline ThreePhase unbalanced(std::size_t n, double fs_hz, double f_hz, double amp_a, double amp_b,
-                             double amp_c) {
+inline ThreePhase unbalanced(std::size_t n, double fs_hz, double f_hz, double amp_a, double amp_b, double amp_c) {
   ThreePhase s;
   const double amps[3] = {amp_a, amp_b, amp_c};
   std::vector<float>* ph[3] = {&s.a, &s.b, &s.c};

@@ -54,8 +54,7 @@ TEST(TestIdTracker, JsonRoundTripRestoresTheExactState) {
   const auto restored = TestIdTracker::from_json(t.to_json());
   ASSERT_TRUE(restored.ok()) << restored.error;
   EXPECT_EQ(*restored.value, t);
-  EXPECT_EQ(restored.value->check("ema_right", UINT64_MAX - 1)->reason,
-            RejectionReason::kRepeatedTestId);
+  EXPECT_EQ(restored.value->check("ema_right", UINT64_MAX - 1)->reason, RejectionReason::kRepeatedTestId);
 }
 
 TEST(TestIdTracker, MalformedJsonIsAReasonNotAnException) {

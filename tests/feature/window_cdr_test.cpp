@@ -3,11 +3,11 @@
 // (its own DDS domains), in XCDR1 and XCDR2, and are taken in serialised form (dds::SerializedSamples):
 // read in place they must give exactly what Cyclone's deserialiser gives. Then every truncation and a
 // set of corruptions of those bytes must be refused (nullopt), never read beyond them.
+#include "phm/feature/window_cdr.hpp"
 #include "phm/common/dds.hpp"
 #include "phm/common/dds_serialized.hpp"
 #include "phm/common/idl_util.hpp"
 #include "phm/common/topics.hpp"
-#include "phm/feature/window_cdr.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +22,9 @@ namespace {
 
 // This executable's own domains, one per encoding: ctest runs the two cases as two processes at
 // once, and on one domain each one's reader would also receive the other's windows.
-dds_domainid_t domain_of(dds_data_representation_id_t repr) { return repr == DDS_DATA_REPRESENTATION_XCDR1 ? 230 : 231; }
+dds_domainid_t domain_of(dds_data_representation_id_t repr) {
+  return repr == DDS_DATA_REPRESENTATION_XCDR1 ? 230 : 231;
+}
 
 struct Shape {
   std::string actuator, surface;
@@ -103,7 +105,8 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
     ASSERT_TRUE(taken.valid(0));
     const std::span<const std::byte> bytes = taken.bytes(0);
     ASSERT_GE(bytes.size(), 4u);
-    EXPECT_EQ(bytes[1], (repr == DDS_DATA_REPRESENTATION_XCDR1 ? std::byte{0x01} : std::byte{0x07})) << "the encoding asked for";
+    EXPECT_EQ(bytes[1], (repr == DDS_DATA_REPRESENTATION_XCDR1 ? std::byte{0x01} : std::byte{0x07}))
+        << "the encoding asked for";
 
     // In place: what was written, and what Cyclone's deserialiser gives from the same bytes.
     const std::optional<CdrWindow> got = read_window_cdr(bytes);
@@ -152,11 +155,13 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
     auto u32_at = [&](std::span<std::byte> b, std::size_t off, std::uint32_t v) { std::memcpy(b.data() + off, &v, 4); };
     const std::size_t id_len_at = 4;  // the actuator id's length follows the header
     // Other encodings: big-endian CDR, PL_CDR, XCDR2 delimited, unknown.
-    for (std::byte id : {std::byte{0x00}, std::byte{0x02}, std::byte{0x03}, std::byte{0x06}, std::byte{0x09}, std::byte{0xff}}) {
+    for (std::byte id :
+         {std::byte{0x00}, std::byte{0x02}, std::byte{0x03}, std::byte{0x06}, std::byte{0x09}, std::byte{0xff}}) {
       EXPECT_FALSE(with([&](std::span<std::byte> b) {
         b[1] = id;
         return read_window_cdr(b).has_value();
-      })) << "identifier " << static_cast<int>(id);
+      })) << "identifier "
+          << static_cast<int>(id);
     }
     EXPECT_FALSE(with([&](std::span<std::byte> b) {
       b[0] = std::byte{0x01};
@@ -167,7 +172,8 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
       EXPECT_FALSE(with([&](std::span<std::byte> b) {
         u32_at(b, id_len_at, bad);
         return read_window_cdr(b).has_value();
-      })) << "id length " << bad;
+      })) << "id length "
+          << bad;
     }
     EXPECT_FALSE(with([&](std::span<std::byte> b) {
       b[id_len_at + 4 + sh.actuator.size()] = std::byte{'!'};  // the NUL
@@ -188,7 +194,8 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
       EXPECT_FALSE(with([&](std::span<std::byte> b) {
         u32_at(b, data_at + pos, bad);
         return read_window_cdr(b).has_value();
-      })) << "count " << bad;
+      })) << "count "
+          << bad;
     }
     // Trailing bytes beyond padding: not this type.
     std::vector<std::uint64_t> longer_store((n + 8) / 8 + 2);
@@ -210,7 +217,9 @@ TEST_P(WindowCdr, ReadInPlaceIsWhatCycloneDeserialisesAndDamagedBytesAreRefused)
 
 INSTANTIATE_TEST_SUITE_P(Encodings, WindowCdr,
                          ::testing::Values(DDS_DATA_REPRESENTATION_XCDR1, DDS_DATA_REPRESENTATION_XCDR2),
-                         [](const auto& info) { return info.param == DDS_DATA_REPRESENTATION_XCDR1 ? "Xcdr1" : "Xcdr2"; });
+                         [](const auto& info) {
+                           return info.param == DDS_DATA_REPRESENTATION_XCDR1 ? "Xcdr1" : "Xcdr2";
+                         });
 
 }  // namespace
 }  // namespace phm::feature

@@ -18,8 +18,12 @@ class WindowValidation : public ::testing::Test {
   WindowValidation() : i_(test::unbalanced(100, kFs, 50.0, 1.0, 1.0, 1.0)), v_(i_), ihat_(i_) {}
   WindowView full() const {
     WindowView w = test::view_of(i_, kFs);
-    w.v_a = v_.a; w.v_b = v_.b; w.v_c = v_.c;
-    w.ihat_a = ihat_.a; w.ihat_b = ihat_.b; w.ihat_c = ihat_.c;
+    w.v_a = v_.a;
+    w.v_b = v_.b;
+    w.v_c = v_.c;
+    w.ihat_a = ihat_.a;
+    w.ihat_b = ihat_.b;
+    w.ihat_c = ihat_.c;
     return w;
   }
   RejectionReason reason_of(const WindowView& w, const ValidationLimits& l = {}) const {
@@ -68,8 +72,7 @@ TEST_F(WindowValidation, ActuatorNotInAllowListIsRejected) {
 }
 
 TEST_F(WindowValidation, NonPositiveOrNonFiniteSampleRateIsRejected) {
-  for (double fs : {0.0, -1.0, std::numeric_limits<double>::infinity(),
-                    std::numeric_limits<double>::quiet_NaN()}) {
+  for (double fs : {0.0, -1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
     WindowView w = full();
     w.sample_rate_hz = fs;
     EXPECT_EQ(reason_of(w), RejectionReason::kBadSampleRate) << fs;
@@ -99,9 +102,15 @@ TEST_F(WindowValidation, SampleCountBoundsAreEnforced) {
   l.max_samples = 99;
   EXPECT_EQ(reason_of(full(), l), RejectionReason::kTooManySamples);
   WindowView empty = full();
-  empty.i_a = {}; empty.i_b = {}; empty.i_c = {};
-  empty.v_a = {}; empty.v_b = {}; empty.v_c = {};
-  empty.ihat_a = {}; empty.ihat_b = {}; empty.ihat_c = {};
+  empty.i_a = {};
+  empty.i_b = {};
+  empty.i_c = {};
+  empty.v_a = {};
+  empty.v_b = {};
+  empty.v_c = {};
+  empty.ihat_a = {};
+  empty.ihat_b = {};
+  empty.ihat_c = {};
   EXPECT_EQ(reason_of(empty), RejectionReason::kTooFewSamples);
 }
 
@@ -110,7 +119,9 @@ TEST_F(WindowValidation, PartialOrShortVoltagesAreRejected) {
   w.v_b = {};
   EXPECT_EQ(reason_of(w), RejectionReason::kVoltageLengthMismatch);
   w = full();
-  w.v_a = w.v_a.first(50); w.v_b = w.v_b.first(50); w.v_c = w.v_c.first(50);
+  w.v_a = w.v_a.first(50);
+  w.v_b = w.v_b.first(50);
+  w.v_c = w.v_c.first(50);
   EXPECT_EQ(reason_of(w), RejectionReason::kVoltageLengthMismatch);
 }
 
@@ -130,8 +141,12 @@ TEST_F(WindowValidation, NaNOrInfinityInAnyChannelIsRejectedWithItsName) {
       std::vector<float>* channels[] = {&i.a, &i.b, &i.c, &v.a, &v.b, &v.c, &ih.a, &ih.b, &ih.c};
       (*channels[ch])[37] = value;
       WindowView w = test::view_of(i, kFs);
-      w.v_a = v.a; w.v_b = v.b; w.v_c = v.c;
-      w.ihat_a = ih.a; w.ihat_b = ih.b; w.ihat_c = ih.c;
+      w.v_a = v.a;
+      w.v_b = v.b;
+      w.v_c = v.c;
+      w.ihat_a = ih.a;
+      w.ihat_b = ih.b;
+      w.ihat_c = ih.c;
       const auto r = validate_window(w, {});
       ASSERT_TRUE(r.has_value());
       EXPECT_EQ(r->reason, RejectionReason::kNonFiniteSample);

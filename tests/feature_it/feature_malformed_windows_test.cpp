@@ -27,15 +27,18 @@ bool wait_status(dds::Subscription<phm_ServiceStatus>& sub, const TestBus& bus, 
                  std::chrono::milliseconds timeout, const std::function<bool(const nlohmann::json&)>& pred,
                  nlohmann::json* last = nullptr) {
   bool ok = false;
-  collect<phm_ServiceStatus>(sub, timeout, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j.at("service") == "phm-feature" && j.at("instance") == instance) {
-        if (last) *last = j;
-        if (pred(j)) ok = true;
-      }
-    }
-    return ok;
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      sub, timeout,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j.at("service") == "phm-feature" && j.at("instance") == instance) {
+            if (last) *last = j;
+            if (pred(j)) ok = true;
+          }
+        }
+        return ok;
+      },
+      bus.participant());
   return ok;
 }
 
@@ -46,8 +49,8 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
   dds::Subscription<phm_FeatureSample> features(bus.participant());
   dds::Publisher<phm_PhaseCurrentWindow> windows(bus.participant());
-  bus.start("phm-feature", {"--instance", "fit", "--config", config.string(), "--heartbeat", "0.1",
-                            "--state-dir", bus.dir().string(), "--log-level", "warn"});
+  bus.start("phm-feature", {"--instance", "fit", "--config", config.string(), "--heartbeat", "0.1", "--state-dir",
+                            bus.dir().string(), "--log-level", "warn"});
   ASSERT_TRUE(wait_status(status, bus, "fit", 15s, [](const nlohmann::json& j) {
     return j.at("state") == static_cast<int>(phm_ACTIVE);
   })) << "phm-feature never became active";
@@ -98,7 +101,7 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
   }
   bad(valid_window(54, 10));   // too few samples (< 16)
   bad(valid_window(55, 300));  // too many samples (> max_samples 256 from the config file)
-  {  // zero sample rate
+  {                            // zero sample rate
     Window w = valid_window(56);
     w.sample_rate_hz = 0.0;
     bad(w);
@@ -121,7 +124,7 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
   good(valid_window(3));
   bad(valid_window(3));  // repeated test id
   bad(valid_window(1));  // out-of-order test id
-  {  // an opposing window of the partner actuator
+  {                      // an opposing window of the partner actuator
     Window w = valid_window(4);
     w.actuator = "ema_it2";
     w.role = phm_ROLE_OPPOSING;
@@ -133,14 +136,19 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
 
   for (const Window& w : sent) windows.write(w.to_sample());
 
-  const std::vector<nlohmann::json> got = collect<phm_FeatureSample>(features, 15s, [&](const auto& v) {
-    for (const auto& j : v) if (j.at("actuator_id") == "ema_it1" && j.at("test_id") == 6) return true;
-    return false;
-  }, bus.participant());
+  const std::vector<nlohmann::json> got = collect<phm_FeatureSample>(
+      features, 15s,
+      [&](const auto& v) {
+        for (const auto& j : v)
+          if (j.at("actuator_id") == "ema_it1" && j.at("test_id") == 6) return true;
+        return false;
+      },
+      bus.participant());
   // The last window's feature arrived; the service handles the windows in order, so everything before
   // it has been handled. Nothing else may still be on its way.
   std::vector<nlohmann::json> all = got;
-  const auto late = collect<phm_FeatureSample>(features, 500ms, [](const auto&) { return false; }, bus.participant());
+  const auto late = collect<phm_FeatureSample>(
+      features, 500ms, [](const auto&) { return false; }, bus.participant());
   all.insert(all.end(), late.begin(), late.end());
 
   std::multiset<uint64_t> feature_ids;
@@ -160,9 +168,9 @@ TEST(FeatureService, RejectsEveryMalformedWindowCountsThemAndKeepsAnswering) {
   EXPECT_GT(nsr_6, 2.0 * nsr_1);
 
   nlohmann::json last;
-  const bool counted = wait_status(status, bus, "fit", 10s, [&](const nlohmann::json& j) {
-    return j.at("received").get<uint64_t>() >= sent.size();
-  }, &last);
+  const bool counted = wait_status(
+      status, bus, "fit", 10s, [&](const nlohmann::json& j) { return j.at("received").get<uint64_t>() >= sent.size(); },
+      &last);
   ASSERT_TRUE(counted) << "last status: " << last.dump();
   EXPECT_EQ(last.at("received").get<uint64_t>(), sent.size()) << last.dump();
   EXPECT_EQ(last.at("rejected").get<uint64_t>(), malformed) << last.dump();
@@ -177,12 +185,17 @@ std::set<std::pair<std::string, uint64_t>> features_after(dds::Subscription<phm_
   auto add = [&](const std::vector<nlohmann::json>& v) {
     for (const auto& j : v) seen.emplace(j.at("actuator_id").get<std::string>(), j.at("test_id").get<uint64_t>());
   };
-  add(collect<phm_FeatureSample>(sub, 15s, [&](const std::vector<nlohmann::json>& v) {
-    std::size_t found = 0;
-    for (const auto& j : v) found += expected.count({j.at("actuator_id").get<std::string>(), j.at("test_id").get<uint64_t>()});
-    return found >= expected.size();
-  }, bus.participant()));
-  add(collect<phm_FeatureSample>(sub, 500ms, [](const auto&) { return false; }, bus.participant()));
+  add(collect<phm_FeatureSample>(
+      sub, 15s,
+      [&](const std::vector<nlohmann::json>& v) {
+        std::size_t found = 0;
+        for (const auto& j : v)
+          found += expected.count({j.at("actuator_id").get<std::string>(), j.at("test_id").get<uint64_t>()});
+        return found >= expected.size();
+      },
+      bus.participant()));
+  add(collect<phm_FeatureSample>(
+      sub, 500ms, [](const auto&) { return false; }, bus.participant()));
   return seen;
 }
 
@@ -225,9 +238,12 @@ TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   auto rejected_by = [&](const ChildProcess& c, uint64_t n) {
     nlohmann::json last;
     const auto pid = static_cast<uint64_t>(c.pid());
-    const bool ok = wait_status(status, bus, "rst", 10s, [&](const nlohmann::json& j) {
-      return j.at("pid").get<uint64_t>() == pid && j.at("rejected").get<uint64_t>() >= n;
-    }, &last);
+    const bool ok = wait_status(
+        status, bus, "rst", 10s,
+        [&](const nlohmann::json& j) {
+          return j.at("pid").get<uint64_t>() == pid && j.at("rejected").get<uint64_t>() >= n;
+        },
+        &last);
     EXPECT_TRUE(ok) << "last status: " << last.dump();
     return last.at("rejected").get<uint64_t>();
   };
@@ -276,9 +292,13 @@ TEST(FeatureService, TestIdsSurviveARestartAndAnOlderStateIsMovedToRows) {
   ChildProcess& third = start();
   nlohmann::json last;
   const auto third_pid = static_cast<uint64_t>(third.pid());
-  ASSERT_TRUE(wait_status(status, bus, "rst", 10s, [&](const nlohmann::json& j) {
-    return j.at("pid").get<uint64_t>() == third_pid && j.at("rejected").get<uint64_t>() >= 1;
-  }, &last)) << "last status: " << last.dump();
+  ASSERT_TRUE(wait_status(
+      status, bus, "rst", 10s,
+      [&](const nlohmann::json& j) {
+        return j.at("pid").get<uint64_t>() == third_pid && j.at("rejected").get<uint64_t>() >= 1;
+      },
+      &last))
+      << "last status: " << last.dump();
   EXPECT_EQ(last.at("rejected").get<uint64_t>(), 1u);
   const std::string why = last.at("last_rejection").get<std::string>();
   EXPECT_NE(why.find("corrupt_state"), std::string::npos) << why;

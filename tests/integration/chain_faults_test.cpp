@@ -136,17 +136,22 @@ RunResult run(const std::vector<Kill>& plan) {
   dds::Subscription<phm_AnomalyStatus> statuses(bus.participant());
   dds::Subscription<phm_RulEstimate> estimates(bus.participant());
   std::map<std::string, ChildProcess*> procs;
-  for (const std::string exe : {"phm-feature", "phm-anomaly", "phm-prognostics"}) procs[exe] = &bus.start(exe, args(exe, state));
+  for (const std::string exe : {"phm-feature", "phm-anomaly", "phm-prognostics"})
+    procs[exe] = &bus.start(exe, args(exe, state));
   dds::Publisher<phm_PhaseCurrentWindow> pub(bus.participant());
   RunResult out;
   auto take = [&] {
-    features.reader().take_each([&](const phm_FeatureSample& s, const dds_sample_info_t&) { out.features.add(json_io::to_json(s)); });
-    statuses.reader().take_each([&](const phm_AnomalyStatus& s, const dds_sample_info_t&) { out.statuses.add(json_io::to_json(s)); });
-    estimates.reader().take_each([&](const phm_RulEstimate& s, const dds_sample_info_t&) { out.estimates.add(json_io::to_json(s)); });
+    features.reader().take_each(
+        [&](const phm_FeatureSample& s, const dds_sample_info_t&) { out.features.add(json_io::to_json(s)); });
+    statuses.reader().take_each(
+        [&](const phm_AnomalyStatus& s, const dds_sample_info_t&) { out.statuses.add(json_io::to_json(s)); });
+    estimates.reader().take_each(
+        [&](const phm_RulEstimate& s, const dds_sample_info_t&) { out.estimates.add(json_io::to_json(s)); });
   };
   // All three services up and matched (the feature service on the windows; the others on features).
   const auto ready_deadline = std::chrono::steady_clock::now() + 20s;
-  while (pub.writer().matched_readers() < 1 && std::chrono::steady_clock::now() < ready_deadline) std::this_thread::sleep_for(10ms);
+  while (pub.writer().matched_readers() < 1 && std::chrono::steady_clock::now() < ready_deadline)
+    std::this_thread::sleep_for(10ms);
   EXPECT_GE(pub.writer().matched_readers(), 1u);
   std::this_thread::sleep_for(1000ms);  // let the services' own readers match each other
 
@@ -173,7 +178,8 @@ RunResult run(const std::vector<Kill>& plan) {
   auto complete = [&] {
     for (const std::string& a : kActuators) {
       if (!out.features.samples.count({a, kTests}) || !out.statuses.samples.count({a, kTests}) ||
-          !out.estimates.samples.count({a, kTests})) return false;
+          !out.estimates.samples.count({a, kTests}))
+        return false;
     }
     return true;
   };
@@ -206,7 +212,8 @@ void expect_once(const Received& r, const char* what, uint64_t first_test) {
 }
 
 uint64_t first_estimate(const Received& r, const std::string& actuator) {
-  for (const auto& [key, v] : r.samples) if (key.first == actuator) return key.second;
+  for (const auto& [key, v] : r.samples)
+    if (key.first == actuator) return key.second;
   return 0;
 }
 

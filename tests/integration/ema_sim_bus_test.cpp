@@ -38,10 +38,14 @@ void start_pair(TestBus& bus, const std::filesystem::path& scenario, const std::
 void wait_active(TestBus& bus, const std::set<std::string>& instances) {
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
   std::set<std::string> active;
-  collect<phm_ServiceStatus>(status, std::chrono::seconds(15), [&](const std::vector<nlohmann::json>& v) {
-    for (const nlohmann::json& j : v) if (j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("instance").get<std::string>());
-    return std::includes(active.begin(), active.end(), instances.begin(), instances.end());
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(15),
+      [&](const std::vector<nlohmann::json>& v) {
+        for (const nlohmann::json& j : v)
+          if (j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("instance").get<std::string>());
+        return std::includes(active.begin(), active.end(), instances.begin(), instances.end());
+      },
+      bus.participant());
   ASSERT_TRUE(std::includes(active.begin(), active.end(), instances.begin(), instances.end()));
 }
 
@@ -85,8 +89,8 @@ TEST(EmaSimBus, CoupledOverDdsMatchesTheInProcessPair) {
   opt.seed = 42;
   opt.ambient_temp_c = 10.0;
   opt.execution = plant::ExecutionMode::kCoSimulation;
-  const plant::PairTestResult cosim =
-      plant::run_pair_test_cosim(plant::make_pair_test_plan(plant::default_params(), mon, {}, opt));
+  const plant::PairTestResult cosim = plant::run_pair_test_cosim(
+      plant::make_pair_test_plan(plant::default_params(), mon, {}, opt));
   opt.execution = plant::ExecutionMode::kMonolithic;
   const plant::PairTestResult mono = plant::run_pair_test(plant::default_params(), mon, {}, opt);
   for (const auto& w : got) {
@@ -102,7 +106,8 @@ TEST(EmaSimBus, CoupledOverDdsMatchesTheInProcessPair) {
       const double dev_cosim = std::abs(bus_rms - rms(*ref_phases[p])) / rms(*ref_phases[p]);
       const double dev_mono = std::abs(bus_rms - rms(*mono_phases[p])) / rms(*mono_phases[p]);
       std::cout << (monitored ? "monitored " : "opposing  ") << phase << " RMS over DDS " << bus_rms
-                << " A; vs in-process co-simulation " << dev_cosim * 100 << " %, vs monolithic " << dev_mono * 100 << " %\n";
+                << " A; vs in-process co-simulation " << dev_cosim * 100 << " %, vs monolithic " << dev_mono * 100
+                << " %\n";
       EXPECT_LT(dev_cosim, 0.005) << phase;
       EXPECT_LT(dev_mono, 0.005) << phase;
       ++p;
@@ -162,7 +167,8 @@ TEST(EmaSimBus, ABadPartnerSampleAbortsTheTestWithAReason) {
     const char* reason;
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const Case& k : {Case{1, 0.0, 0.0, nan, "non_finite_partner_force"}, Case{2, 0.0, 1e300, 0.0, "plant failure"}}) {
+  for (const Case& k :
+       {Case{1, 0.0, 0.0, nan, "non_finite_partner_force"}, Case{2, 0.0, 1e300, 0.0, "plant failure"}}) {
     SCOPED_TRACE(k.reason);
     command(pub, k.test_id, 7, 10.0);
     phm_ForceSample f{};
@@ -187,10 +193,14 @@ TEST(EmaSimBus, ABadPartnerSampleAbortsTheTestWithAReason) {
     EXPECT_TRUE(sim.running()) << "phm-ema-sim died";
   }
   // The non-finite sample is counted as a rejection in ema_a's heartbeat.
-  const auto beats = collect<phm_ServiceStatus>(status, std::chrono::seconds(5), [](const auto& v) {
-    for (const auto& j : v) if (j.at("instance") == "ema_a" && j.at("rejected").template get<uint64_t>() >= 1) return true;
-    return false;
-  }, bus.participant());
+  const auto beats = collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(5),
+      [](const auto& v) {
+        for (const auto& j : v)
+          if (j.at("instance") == "ema_a" && j.at("rejected").template get<uint64_t>() >= 1) return true;
+        return false;
+      },
+      bus.participant());
   bool counted = false;
   for (const auto& j : beats) {
     counted |= j.at("instance") == "ema_a" && j.at("rejected").get<uint64_t>() == 1 &&
@@ -210,7 +220,8 @@ TEST(EmaSimBus, PairAndSequencerRunFourTestsPerMission) {
   ChildProcess& seq = bus.start("phm-sequencer", {"--surface", "srf", "--actuators", "ema_a", "ema_b", "--hours", "3",
                                                   "--seed", "8", "--log-level", "warn"});
   ASSERT_EQ(seq.wait(std::chrono::seconds(150)), std::optional<int>(0)) << "the sequencer did not finish";
-  const auto cmds = collect<phm_TestCommand>(commands, std::chrono::seconds(2), [](const auto&) { return false; }, bus.participant());
+  const auto cmds = collect<phm_TestCommand>(
+      commands, std::chrono::seconds(2), [](const auto&) { return false; }, bus.participant());
   ASSERT_FALSE(cmds.empty());
   const auto wins = collect_n(windows, 2 * cmds.size(), std::chrono::seconds(20), bus.participant());
   std::map<uint32_t, int> per_mission;

@@ -49,8 +49,8 @@ TestBus::~TestBus() {
 }
 
 ChildProcess& TestBus::start(const std::string& executable, std::vector<std::string> args) {
-  std::vector<std::string> argv{(bin_dir() / executable).string(), "--domain", std::to_string(domain_),
-                                "--dds-config", dds_config_};
+  std::vector<std::string> argv{(bin_dir() / executable).string(), "--domain", std::to_string(domain_), "--dds-config",
+                                dds_config_};
   argv.insert(argv.end(), args.begin(), args.end());
   children_.emplace_back(executable, std::move(argv), dir_);
   return children_.back();
@@ -60,12 +60,16 @@ std::set<std::string> active_services(dds::Subscription<phm_ServiceStatus>& sub,
                                       std::size_t count, std::chrono::milliseconds timeout,
                                       const dds::Participant& participant) {
   std::set<std::string> active;
-  collect<phm_ServiceStatus>(sub, timeout, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j.at("instance") == instance && j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert(j.at("service"));
-    }
-    return active.size() >= count;
-  }, participant);
+  collect<phm_ServiceStatus>(
+      sub, timeout,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j.at("instance") == instance && j.at("state") == static_cast<int>(phm_ACTIVE))
+            active.insert(j.at("service"));
+        }
+        return active.size() >= count;
+      },
+      participant);
   return active;
 }
 

@@ -20,8 +20,8 @@
 #include <chrono>
 #include <deque>
 #include <filesystem>
-#include <map>
 #include <functional>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -82,7 +82,8 @@ std::vector<nlohmann::json> collect(dds::Subscription<T>& sub, std::chrono::mill
 template <typename T>
 std::vector<nlohmann::json> collect_n(dds::Subscription<T>& sub, std::size_t n, std::chrono::milliseconds timeout,
                                       const dds::Participant& participant) {
-  return collect<T>(sub, timeout, [n](const auto& v) { return v.size() >= n; }, participant);
+  return collect<T>(
+      sub, timeout, [n](const auto& v) { return v.size() >= n; }, participant);
 }
 
 // Reads ServiceStatus until `count` services of `instance` are ACTIVE or the timeout passes; returns
@@ -95,17 +96,21 @@ std::set<std::string> active_services(dds::Subscription<phm_ServiceStatus>& sub,
 // reached `last_test_id` or the timeout passes; returns the newest test id seen per key.
 template <typename T>
 std::map<std::string, uint64_t> newest_per_key(dds::Subscription<T>& sub, const std::vector<std::string>& keys,
-                                              uint64_t last_test_id, std::chrono::milliseconds timeout,
-                                              const dds::Participant& participant) {
+                                               uint64_t last_test_id, std::chrono::milliseconds timeout,
+                                               const dds::Participant& participant) {
   std::map<std::string, uint64_t> newest;
-  collect<T>(sub, timeout, [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      uint64_t& n = newest[j.at("actuator_id").get<std::string>()];
-      n = std::max<uint64_t>(n, j.at("test_id").get<uint64_t>());
-    }
-    for (const auto& k : keys) if (newest[k] < last_test_id) return false;
-    return true;
-  }, participant);
+  collect<T>(
+      sub, timeout,
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          uint64_t& n = newest[j.at("actuator_id").get<std::string>()];
+          n = std::max<uint64_t>(n, j.at("test_id").get<uint64_t>());
+        }
+        for (const auto& k : keys)
+          if (newest[k] < last_test_id) return false;
+        return true;
+      },
+      participant);
   return newest;
 }
 

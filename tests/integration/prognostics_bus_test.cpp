@@ -27,7 +27,7 @@ constexpr int kSamples = 260;
 const std::vector<std::string> kActuators{"ema_p1", "ema_p2"};
 
 double feature_at(int k, int actuator, std::mt19937_64& rng) {
-  const double t = 0.75 * k;                         // flight hours: two checks per 1.5 h mission
+  const double t = 0.75 * k;                          // flight hours: two checks per 1.5 h mission
   const double onset = 0.75 * (140 + 20 * actuator);  // the fault grows after the baseline
   const double dt = std::max(0.0, t - onset);
   std::normal_distribution<double> noise(0.0, 0.05);
@@ -53,7 +53,8 @@ std::vector<phm_FeatureSample> series() {
 
 std::vector<std::string> service_args(const std::filesystem::path& state, const char* instance,
                                       const std::filesystem::path& config = {}) {
-  std::vector<std::string> a{"--state-dir", state.string(), "--instance", instance, "--log-level", "warn", "--feature", "f1"};
+  std::vector<std::string> a{"--state-dir", state.string(), "--instance", instance,
+                             "--log-level", "warn",         "--feature",  "f1"};
   if (std::string(instance) == "pp") a.insert(a.end(), {"--threshold", "9.0"});
   if (!config.empty()) a.insert(a.end(), {"--config", config.string()});
   return a;
@@ -70,7 +71,8 @@ std::filesystem::path exposure_config(const std::filesystem::path& dir) {
        {{"feature_scale", "log"},
         {"window_size", 50},
         {"particle_count", 200},
-        {"health_map", {{"feature", {6.02, 6.2, 6.6, 7.5, 9.0, 12.0}}, {"fault_ratio", {0.02, 0.05, 0.1, 0.25, 0.6, 0.9}}}}}},
+        {"health_map",
+         {{"feature", {6.02, 6.2, 6.6, 7.5, 9.0, 12.0}}, {"fault_ratio", {0.02, 0.05, 0.1, 0.25, 0.6, 0.9}}}}}},
       {"exposure", {{"future_paths", 16}, {"future_missions", 256}, {"rate_noise_per_sqrt_exposure", 0.1}}}};
   const auto f = dir / "prognostics_exposure.json";
   std::ofstream(f) << c.dump(2);
@@ -97,7 +99,8 @@ Command command(int k) {
   if (k > 1) {
     const uint32_t m = static_cast<uint32_t>(k - 2);
     const double ground = -30.0 + static_cast<double>((k * 37) % 70);  // a varied, seeded weather
-    out.segments = {{phm_PHASE_TAKEOFF, 0.1, ground, -54.0, 0.4, m}, {phm_PHASE_CRUISE, 0.5, -54.0, -54.0, 0.15, m},
+    out.segments = {{phm_PHASE_TAKEOFF, 0.1, ground, -54.0, 0.4, m},
+                    {phm_PHASE_CRUISE, 0.5, -54.0, -54.0, 0.15, m},
                     {phm_PHASE_LANDING, 0.15, -54.0, ground, 0.35, m}};
   }
   c.mission = static_cast<uint32_t>(std::max(0, k - 2));
@@ -176,7 +179,8 @@ Estimates run(bool kill_midway, bool exposure = false) {
   dds::Subscription<phm_RulEstimate> late(bus.participant(), dds::qos::latest_reader());
   const auto newest = newest_per_key(late, kActuators, kSamples, std::chrono::seconds(10), bus.participant());
   for (const std::string& a : kActuators) {
-    EXPECT_EQ(newest.count(a) ? newest.at(a) : 0u, static_cast<uint64_t>(kSamples)) << a << ": the late joiner did not get the last estimate";
+    EXPECT_EQ(newest.count(a) ? newest.at(a) : 0u, static_cast<uint64_t>(kSamples))
+        << a << ": the late joiner did not get the last estimate";
   }
   return got;
 }

@@ -20,8 +20,9 @@ namespace {
 
 std::vector<std::string> sim_args(const std::string& id, const std::filesystem::path& scenario,
                                   const std::filesystem::path& state) {
-  return {"--actuator", id, "--surface", "srf", "--scenario", scenario.string(), "--state-dir", state.string(),
-          "--partner-timeout", "1", "--log-level", "info"};
+  return {
+      "--actuator",        id,  "--surface",   "srf", "--scenario", scenario.string(), "--state-dir", state.string(),
+      "--partner-timeout", "1", "--log-level", "info"};
 }
 
 TEST(SequencerRetry, SimulatorKilledMidTestIsRetriedAtTheNextCheck) {
@@ -44,20 +45,28 @@ TEST(SequencerRetry, SimulatorKilledMidTestIsRetriedAtTheNextCheck) {
 
   // Let three tests complete, then kill ema_b once it has started to exchange forces in test 4.
   const uint64_t killed_test = 4;
-  const auto steps = collect<phm_ForceSample>(force, std::chrono::seconds(60), [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& f : got) {
-      if (f.at("test_id") == killed_test && f.at("actuator_id") == "ema_b" && f.at("step").get<uint64_t>() >= 20) return true;
-    }
-    return false;
-  }, bus.participant());
+  const auto steps = collect<phm_ForceSample>(
+      force, std::chrono::seconds(60),
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& f : got) {
+          if (f.at("test_id") == killed_test && f.at("actuator_id") == "ema_b" && f.at("step").get<uint64_t>() >= 20)
+            return true;
+        }
+        return false;
+      },
+      bus.participant());
   ASSERT_FALSE(steps.empty()) << "test " << killed_test << " never started";
   ASSERT_EQ(bus.children()[1].stop(SIGKILL), std::optional<int>(128 + SIGKILL));
 
   // The survivor reports the abort with the partner's name, within its partner time-out.
-  std::vector<nlohmann::json> truths = collect<phm_SimTruth>(truth, std::chrono::seconds(10), [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& t : got) if (t.at("test_id") == killed_test && t.at("actuator_id") == "ema_a") return true;
-    return false;
-  }, bus.participant());
+  std::vector<nlohmann::json> truths = collect<phm_SimTruth>(
+      truth, std::chrono::seconds(10),
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& t : got)
+          if (t.at("test_id") == killed_test && t.at("actuator_id") == "ema_a") return true;
+        return false;
+      },
+      bus.participant());
   const auto abort = std::find_if(truths.begin(), truths.end(), [&](const nlohmann::json& t) {
     return t.at("test_id") == killed_test && t.at("actuator_id") == "ema_a";
   });
@@ -77,12 +86,13 @@ TEST(SequencerRetry, SimulatorKilledMidTestIsRetriedAtTheNextCheck) {
   ASSERT_EQ(rc, std::optional<int>(0)) << "the sequencer did not end its run";
   std::cout << "run with the kill and the restart: "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
-  const auto more = collect<phm_SimTruth>(truth, std::chrono::seconds(2), [](const auto&) { return false; }, bus.participant());
+  const auto more = collect<phm_SimTruth>(
+      truth, std::chrono::seconds(2), [](const auto&) { return false; }, bus.participant());
   truths.insert(truths.end(), more.begin(), more.end());
-  const auto cmds = collect<phm_TestCommand>(commands, std::chrono::milliseconds(500), [](const auto&) { return false; },
-                                             bus.participant());
-  const auto wins = collect<phm_PhaseCurrentWindow>(windows, std::chrono::seconds(2), [](const auto&) { return false; },
-                                                    bus.participant());
+  const auto cmds = collect<phm_TestCommand>(
+      commands, std::chrono::milliseconds(500), [](const auto&) { return false; }, bus.participant());
+  const auto wins = collect<phm_PhaseCurrentWindow>(
+      windows, std::chrono::seconds(2), [](const auto&) { return false; }, bus.participant());
 
   // Test ids increase by one over the whole run, across the abort.
   ASSERT_GE(cmds.size(), 12u);
@@ -92,7 +102,8 @@ TEST(SequencerRetry, SimulatorKilledMidTestIsRetriedAtTheNextCheck) {
   // Per test: who reported, who aborted; windows per test.
   std::map<uint64_t, std::set<std::string>> ok, aborted;
   for (const auto& t : truths) {
-    (t.at("aborted") == true ? aborted : ok)[t.at("test_id").get<uint64_t>()].insert(t.at("actuator_id").get<std::string>());
+    (t.at("aborted") == true ? aborted : ok)[t.at("test_id").get<uint64_t>()].insert(
+        t.at("actuator_id").get<std::string>());
   }
   std::map<uint64_t, int> windows_per_test;
   for (const auto& w : wins) ++windows_per_test[w.at("test_id").get<uint64_t>()];

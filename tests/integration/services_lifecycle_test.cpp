@@ -27,8 +27,11 @@ std::vector<Spec> all_six(const std::filesystem::path& dir) {
       {"phm-ema-sim", {"--actuator", "ema_l1", "--surface", "aileron_l"}, "phm-ema-sim", "ema_l1"},
       {"phm-ema-sim", {"--actuator", "ema_l2", "--surface", "aileron_l"}, "phm-ema-sim", "ema_l2"},
       // --sim-wait long enough that the sequencer waits for commands to make sense, not for this test
-      {"phm-sequencer", {"--surface", "aileron_l", "--actuators", "ema_l1", "ema_l2", "--hours", "100000",
-                         "--rate", "0.001", "--state-dir", dir.string()}, "phm-sequencer", "aileron_l"},
+      {"phm-sequencer",
+       {"--surface", "aileron_l", "--actuators", "ema_l1", "ema_l2", "--hours", "100000", "--rate", "0.001",
+        "--state-dir", dir.string()},
+       "phm-sequencer",
+       "aileron_l"},
       {"phm-feature", {"--instance", "it", "--state-dir", dir.string()}, "phm-feature", "it"},
       {"phm-anomaly", {"--instance", "it", "--state-dir", dir.string()}, "phm-anomaly", "it"},
       {"phm-prognostics", {"--instance", "it", "--state-dir", dir.string()}, "phm-prognostics", "it"},
@@ -47,12 +50,16 @@ TEST(Services, AllDiscoverEachOtherAndStopCleanlyOnSigterm) {
   std::set<std::pair<std::string, std::string>> wanted;
   for (const Spec& s : specs) wanted.insert({s.service, s.instance});
   std::set<std::pair<std::string, std::string>> active;
-  collect<phm_ServiceStatus>(status, std::chrono::seconds(15), [&](const std::vector<nlohmann::json>& got) {
-    for (const auto& j : got) {
-      if (j.at("state") == static_cast<int>(phm_ACTIVE)) active.insert({j.at("service").get<std::string>(), j.at("instance").get<std::string>()});
-    }
-    return std::includes(active.begin(), active.end(), wanted.begin(), wanted.end());
-  }, bus.participant());
+  collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(15),
+      [&](const std::vector<nlohmann::json>& got) {
+        for (const auto& j : got) {
+          if (j.at("state") == static_cast<int>(phm_ACTIVE))
+            active.insert({j.at("service").get<std::string>(), j.at("instance").get<std::string>()});
+        }
+        return std::includes(active.begin(), active.end(), wanted.begin(), wanted.end());
+      },
+      bus.participant());
   for (const auto& w : wanted) EXPECT_TRUE(active.count(w)) << w.first << "/" << w.second << " never became active";
 
   // phm-watch --services lists what it sees on the bus (its own output format, checked as JSON).
@@ -60,7 +67,8 @@ TEST(Services, AllDiscoverEachOtherAndStopCleanlyOnSigterm) {
   ASSERT_EQ(lister.wait(std::chrono::seconds(10)), std::optional<int>(0));
   const nlohmann::json listed = nlohmann::json::parse(lister.log());
   std::set<std::pair<std::string, std::string>> seen;
-  for (const auto& s : listed.at("services")) seen.insert({s.at("service").get<std::string>(), s.at("instance").get<std::string>()});
+  for (const auto& s : listed.at("services"))
+    seen.insert({s.at("service").get<std::string>(), s.at("instance").get<std::string>()});
   for (const auto& w : wanted) EXPECT_TRUE(seen.count(w)) << "phm-watch --services does not list " << w.first;
 
   // SIGTERM: each exits 0 within a second.
@@ -76,10 +84,14 @@ TEST(Services, SigintAlsoStopsCleanly) {
   TestBus bus;
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
   ChildProcess& p = bus.start("phm-feature", {"--instance", "sigint"});
-  const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(10), [](const auto& v) {
-    for (const auto& j : v) if (j.at("instance") == "sigint" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
-    return false;
-  }, bus.participant());
+  const auto got = collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(10),
+      [](const auto& v) {
+        for (const auto& j : v)
+          if (j.at("instance") == "sigint" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
+        return false;
+      },
+      bus.participant());
   ASSERT_FALSE(got.empty());
   EXPECT_EQ(p.stop(SIGINT, std::chrono::milliseconds(1000)), std::optional<int>(0));
 }
@@ -91,19 +103,26 @@ TEST(Services, AnOutsideSigusr1NeitherKillsNorDisablesShutdown) {
   TestBus bus;
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
   ChildProcess& p = bus.start("phm-feature", {"--instance", "usr1"});
-  const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(10), [](const auto& v) {
-    for (const auto& j : v) if (j.at("instance") == "usr1" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
-    return false;
-  }, bus.participant());
+  const auto got = collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(10),
+      [](const auto& v) {
+        for (const auto& j : v)
+          if (j.at("instance") == "usr1" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
+        return false;
+      },
+      bus.participant());
   ASSERT_FALSE(got.empty());
   ASSERT_EQ(::kill(p.pid(), SIGUSR1), 0);
   ASSERT_EQ(::kill(p.pid(), SIGUSR2), 0);
   // Still alive and still beating after the user signals.
-  const auto beats = collect<phm_ServiceStatus>(status, std::chrono::seconds(5), [](const auto& v) {
-    int n = 0;
-    for (const auto& j : v) n += j.at("instance") == "usr1";
-    return n >= 2;
-  }, bus.participant());
+  const auto beats = collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(5),
+      [](const auto& v) {
+        int n = 0;
+        for (const auto& j : v) n += j.at("instance") == "usr1";
+        return n >= 2;
+      },
+      bus.participant());
   EXPECT_TRUE(p.running()) << "phm-feature died of SIGUSR1";
   EXPECT_GE(beats.size(), 2u);
   const auto t0 = std::chrono::steady_clock::now();
@@ -130,11 +149,16 @@ TEST(Services, ACorruptStateRowIsQuarantinedAndTheServiceRuns) {
     return f;
   };
   const auto status_of = [&](const std::function<bool(const nlohmann::json&)>& done) {
-    const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(15), [&](const auto& v) {
-      for (const auto& j : v) if (j.at("instance") == "quar" && done(j)) return true;
-      return false;
-    }, bus.participant());
-    for (const auto& j : got) if (j.at("instance") == "quar" && done(j)) return std::optional<nlohmann::json>(j);
+    const auto got = collect<phm_ServiceStatus>(
+        status, std::chrono::seconds(15),
+        [&](const auto& v) {
+          for (const auto& j : v)
+            if (j.at("instance") == "quar" && done(j)) return true;
+          return false;
+        },
+        bus.participant());
+    for (const auto& j : got)
+      if (j.at("instance") == "quar" && done(j)) return std::optional<nlohmann::json>(j);
     return std::optional<nlohmann::json>();
   };
   const auto active = [](const nlohmann::json& j) { return j.at("state") == static_cast<int>(phm_ACTIVE); };
@@ -153,7 +177,8 @@ TEST(Services, ACorruptStateRowIsQuarantinedAndTheServiceRuns) {
     store.put("anomaly", "ema_q1", "{\"detector\": ");  // a torn row
   }
   ChildProcess& second = bus.start("phm-anomaly", args);
-  const std::optional<nlohmann::json> up = status_of([&](const nlohmann::json& j) { return active(j) && j.at("rejected") == 1; });
+  const std::optional<nlohmann::json> up = status_of(
+      [&](const nlohmann::json& j) { return active(j) && j.at("rejected") == 1; });
   ASSERT_TRUE(up) << "phm-anomaly did not come up with one rejection";
   const std::string why = up->at("last_rejection").get<std::string>();
   EXPECT_NE(why.find("corrupt_state"), std::string::npos) << why;
@@ -170,10 +195,14 @@ TEST(Services, ACorruptStateRowIsQuarantinedAndTheServiceRuns) {
   // ema_q2 kept its history (test 1 again is out of order); ema_q1 starts afresh and is processed.
   features.write(feature("ema_q2", 1));
   features.write(feature("ema_q1", 2));
-  const auto after = collect<phm_AnomalyStatus>(anomaly, std::chrono::seconds(15), [](const auto& v) {
-    for (const auto& j : v) if (j.at("actuator_id") == "ema_q1" && j.at("test_id") == 2) return true;
-    return false;
-  }, bus.participant());
+  const auto after = collect<phm_AnomalyStatus>(
+      anomaly, std::chrono::seconds(15),
+      [](const auto& v) {
+        for (const auto& j : v)
+          if (j.at("actuator_id") == "ema_q1" && j.at("test_id") == 2) return true;
+        return false;
+      },
+      bus.participant());
   bool q1 = false;
   for (const auto& j : after) {
     q1 |= j.at("actuator_id") == "ema_q1" && j.at("test_id") == 2;
@@ -181,7 +210,8 @@ TEST(Services, ACorruptStateRowIsQuarantinedAndTheServiceRuns) {
   }
   EXPECT_TRUE(q1) << "no output for ema_q1 after its row was quarantined";
   EXPECT_TRUE(status_of([](const nlohmann::json& j) {
-    return j.at("rejected") == 2 && j.at("last_rejection").get<std::string>().find("repeated_test_id") != std::string::npos;
+    return j.at("rejected") == 2 &&
+           j.at("last_rejection").get<std::string>().find("repeated_test_id") != std::string::npos;
   })) << "ema_q2's repeated test 1 was not rejected";
   EXPECT_EQ(second.stop(SIGTERM), std::optional<int>(0));
 }
@@ -190,11 +220,14 @@ TEST(Services, HeartbeatRepeatsAtTheConfiguredPeriod) {
   TestBus bus;
   dds::Subscription<phm_ServiceStatus> status(bus.participant());
   bus.start("phm-anomaly", {"--instance", "hb", "--heartbeat", "0.1"});
-  const auto got = collect<phm_ServiceStatus>(status, std::chrono::seconds(10), [](const auto& v) {
-    int n = 0;
-    for (const auto& j : v) n += j.at("instance") == "hb" && j.at("state") == static_cast<int>(phm_ACTIVE);
-    return n >= 5;
-  }, bus.participant());
+  const auto got = collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(10),
+      [](const auto& v) {
+        int n = 0;
+        for (const auto& j : v) n += j.at("instance") == "hb" && j.at("state") == static_cast<int>(phm_ACTIVE);
+        return n >= 5;
+      },
+      bus.participant());
   int beats = 0;
   for (const auto& j : got) beats += j.at("instance") == "hb";
   EXPECT_GE(beats, 5);
@@ -206,7 +239,8 @@ TEST(Services, ExitCodes) {
   std::ofstream(bad) << "{ \"feature\": ";  // truncated JSON
   const std::filesystem::path wrong = bus.dir() / "wrong.json";
   std::ofstream(wrong) << R"({"feature": "no_such_feature"})";
-  for (const std::string exe : {"phm-ema-sim", "phm-sequencer", "phm-feature", "phm-anomaly", "phm-prognostics", "phm-watch"}) {
+  for (const std::string exe :
+       {"phm-ema-sim", "phm-sequencer", "phm-feature", "phm-anomaly", "phm-prognostics", "phm-watch"}) {
     ChildProcess& help = bus.start(exe, {"--help"});
     EXPECT_EQ(help.wait(std::chrono::seconds(5)), std::optional<int>(0)) << exe << " --help";
     std::vector<std::string> args{"--config", bad.string()};
@@ -224,16 +258,21 @@ TEST(Services, ExitCodes) {
   }
   // The exposure model's thermal and climate settings: a bad one exits 78 and names its key.
   const std::pair<const char*, const char*> exposure_errors[] = {
-      {R"({"model": "exposure", "exposure": {"climate": {"ground_min_c": 30, "ground_max_c": 10}}})", "exposure.climate.ground_min_c"},
-      {R"({"model": "exposure", "exposure": {"climate": {"ground_mn_c": 3}}})", "exposure.climate.ground_mn_c: unknown key"},
-      {R"({"model": "exposure", "exposure": {"thermal": {"conductance_w_per_k": -1}}})", "exposure.thermal.conductance_w_per_k"},
-      {R"({"model": "exposure", "exposure": {"climate_file": "absent-climate.json"}})", "exposure.climate_file: cannot read"},
+      {R"({"model": "exposure", "exposure": {"climate": {"ground_min_c": 30, "ground_max_c": 10}}})",
+       "exposure.climate.ground_min_c"},
+      {R"({"model": "exposure", "exposure": {"climate": {"ground_mn_c": 3}}})",
+       "exposure.climate.ground_mn_c: unknown key"},
+      {R"({"model": "exposure", "exposure": {"thermal": {"conductance_w_per_k": -1}}})",
+       "exposure.thermal.conductance_w_per_k"},
+      {R"({"model": "exposure", "exposure": {"climate_file": "absent-climate.json"}})",
+       "exposure.climate_file: cannot read"},
       {R"({"model": "hours"})", "model"},
   };
   int n = 0;
   for (const auto& [text, key] : exposure_errors) {
     // Over the deployed file (its fv threshold and health map), so that only the exposure setting is wrong.
-    nlohmann::json j = nlohmann::json::parse(std::ifstream(std::string(PHM_SOURCE_DIR) + "/deploy/config/prognostics.json"));
+    nlohmann::json j = nlohmann::json::parse(
+        std::ifstream(std::string(PHM_SOURCE_DIR) + "/deploy/config/prognostics.json"));
     j.merge_patch(nlohmann::json::parse(text));
     const std::filesystem::path f = bus.dir() / ("exposure" + std::to_string(n++) + ".json");
     std::ofstream(f) << j.dump();

@@ -55,7 +55,7 @@ class DdsSecurity : public ::testing::Test {
   }
   static std::filesystem::path creds() { return dir_->path() / "creds"; }
   static std::filesystem::path foreign() { return dir_->path() / "foreign"; }
-  static std::filesystem::path mixed() { return dir_->path() / "mixed" ; }
+  static std::filesystem::path mixed() { return dir_->path() / "mixed"; }
   static std::string unsecured() { return dds_config_uri(); }
 
   void TearDown() override {
@@ -67,8 +67,13 @@ class DdsSecurity : public ::testing::Test {
 
   // Common options first: phm-probe's subcommand comes after them.
   ChildProcess& start(const std::string& exe, const std::string& dds_config, std::vector<std::string> args) {
-    std::vector<std::string> argv{(bin_dir() / exe).string(), "--domain", std::to_string(test_domain()),
-                                  "--dds-config", dds_config, "--log-level", "warn"};
+    std::vector<std::string> argv{(bin_dir() / exe).string(),
+                                  "--domain",
+                                  std::to_string(test_domain()),
+                                  "--dds-config",
+                                  dds_config,
+                                  "--log-level",
+                                  "warn"};
     argv.insert(argv.end(), args.begin(), args.end());
     procs_.emplace_back(exe, std::move(argv), dir_->path());
     return procs_.back();
@@ -89,8 +94,11 @@ class DdsSecurity : public ::testing::Test {
   void expect_feature_counters(const std::string& instance, int received, int rejected) {
     ChildProcess& c = start("phm-probe", participant_config(creds(), "probe"),
                             {"expect", "--topic", "phm_service_status", "--latest", "--timeout", "6", "--match",
-                             nlohmann::json{{"service", "phm-feature"}, {"instance", instance},
-                                            {"received", received}, {"rejected", rejected}}.dump()});
+                             nlohmann::json{{"service", "phm-feature"},
+                                            {"instance", instance},
+                                            {"received", received},
+                                            {"rejected", rejected}}
+                                 .dump()});
     EXPECT_EQ(c.wait(10s), std::optional<int>(0))
         << "phm-feature '" << instance << "' did not report received=" << received << " rejected=" << rejected;
   }
@@ -122,8 +130,8 @@ TEST_F(DdsSecurity, ParticipantsWithoutOurCredentialsReceiveNothingAndInjectNoth
 
   // Positive control: a secured simulator identity's window is processed and read by phm-watch's identity.
   ChildProcess& sec_pub = start("phm-probe", participant_config(creds(), "ema_bench"),
-                                {"publish", "--topic", "phm_phase_currents", "--json",
-                                 window_json("ema_sec", 1).dump(), "--wait-readers", "1", "--timeout", "10"});
+                                {"publish", "--topic", "phm_phase_currents", "--json", window_json("ema_sec", 1).dump(),
+                                 "--wait-readers", "1", "--timeout", "10"});
   EXPECT_EQ(sec_pub.wait(15s), std::optional<int>(0)) << "the secured window was not delivered";
   ChildProcess& sec_read = start("phm-probe", participant_config(creds(), "watch"),
                                  {"expect", "--topic", "phm_feature", "--timeout", "10", "--match",
@@ -137,8 +145,9 @@ TEST_F(DdsSecurity, ParticipantsWithoutOurCredentialsReceiveNothingAndInjectNoth
   // Reading attempts, after the feature exists: the topics are transient-local, so a participant
   // that could match would be replayed the feature sample and the heartbeats at once.
   ChildProcess& unsec_feature = start("phm-probe", unsecured(), {"expect", "--topic", "phm_feature", "--timeout", "4"});
-  ChildProcess& unsec_status = start("phm-probe", unsecured(), {"expect", "--topic", "phm_service_status", "--timeout", "4",
-                                     "--match", R"({"service":"phm-feature"})"});
+  ChildProcess& unsec_status = start("phm-probe", unsecured(),
+                                     {"expect", "--topic", "phm_service_status", "--timeout", "4", "--match",
+                                      R"({"service":"phm-feature"})"});
   ChildProcess& foreign_feature = start("phm-probe", participant_config(foreign(), "probe_rogue"),
                                         {"expect", "--topic", "phm_feature", "--timeout", "4"});
   for (ChildProcess* c : {&unsec_feature, &unsec_status, &foreign_feature}) {
@@ -160,8 +169,8 @@ TEST_F(DdsSecurity, PermissionsSignedByAnotherCaAreRefusedByThePeers) {
   dds::Writer<phm_PhaseCurrentWindow> writer(*p, topic);  // its (foreign) permissions allow this
   // ... while a secured simulator identity matches the feature's reader (positive control) ...
   ChildProcess& sec_pub = start("phm-probe", participant_config(creds(), "ema_bench"),
-                                {"publish", "--topic", "phm_phase_currents", "--json",
-                                 window_json("ema_ok", 1).dump(), "--wait-readers", "1", "--timeout", "10"});
+                                {"publish", "--topic", "phm_phase_currents", "--json", window_json("ema_ok", 1).dump(),
+                                 "--wait-readers", "1", "--timeout", "10"});
   EXPECT_EQ(sec_pub.wait(15s), std::optional<int>(0));
   // ... its writer never matches: the feature service refuses its permissions in the handshake.
   const auto deadline = std::chrono::steady_clock::now() + 3s;

@@ -41,9 +41,10 @@ class DemoSecure : public ::testing::Test {
   }
   // Starts phm-watch --once --json on the demo's domain with `dds_config`.
   ChildProcess& start_watch(const std::string& dds_config, const std::filesystem::path& dir) {
-    procs_.emplace_back("phm-watch", std::vector<std::string>{(bin_dir() / "phm-watch").string(), "--domain",
-                                                              std::to_string(test_domain()), "--dds-config", dds_config,
-                                                              "--log-level", "warn", "--once", "--json", "--wait", "2"},
+    procs_.emplace_back("phm-watch",
+                        std::vector<std::string>{(bin_dir() / "phm-watch").string(), "--domain",
+                                                 std::to_string(test_domain()), "--dds-config", dds_config,
+                                                 "--log-level", "warn", "--once", "--json", "--wait", "2"},
                         dir);
     return procs_.back();
   }
@@ -57,22 +58,26 @@ class DemoSecure : public ::testing::Test {
 TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
   ScratchDir dir("demo");
   const auto t0 = std::chrono::steady_clock::now();
-  procs_.emplace_back("demo", std::vector<std::string>{"/bin/bash", (std::filesystem::path(PHM_SOURCE_DIR) / "tools/demo.sh").string(),
-                                                       bin_dir().string(), "--secure", "--no-watch", "--dashboard-port", "0", "--hours", PHM_DEMO_HOURS,
-                                                       "--rate", "0.2",  // at least 15 s: time to look at it
-                                                       "--domain", std::to_string(test_domain()), "--state-dir",
-                                                       (dir.path() / "state").string()},
+  procs_.emplace_back("demo",
+                      std::vector<std::string>{
+                          "/bin/bash", (std::filesystem::path(PHM_SOURCE_DIR) / "tools/demo.sh").string(),
+                          bin_dir().string(), "--secure", "--no-watch", "--dashboard-port", "0", "--hours",
+                          PHM_DEMO_HOURS, "--rate", "0.2",  // at least 15 s: time to look at it
+                          "--domain", std::to_string(test_domain()), "--state-dir", (dir.path() / "state").string()},
                       dir.path());
   ChildProcess& demo = procs_.back();
 
   // The run folder, from the demo's first line.
   std::filesystem::path run;
   const std::regex run_line("phm demo: logs and state in (\\S+)");
-  for (auto deadline = std::chrono::steady_clock::now() + 60s; run.empty() && std::chrono::steady_clock::now() < deadline;) {
+  for (auto deadline = std::chrono::steady_clock::now() + 60s;
+       run.empty() && std::chrono::steady_clock::now() < deadline;) {
     std::smatch m;
     const std::string log = demo.log();
-    if (std::regex_search(log, m, run_line)) run = m[1].str();
-    else std::this_thread::sleep_for(100ms);
+    if (std::regex_search(log, m, run_line))
+      run = m[1].str();
+    else
+      std::this_thread::sleep_for(100ms);
     ASSERT_TRUE(demo.running() || !run.empty()) << "the demo ended before it started its fleet";
   }
   ASSERT_FALSE(run.empty()) << "no 'logs and state in' line";
@@ -81,7 +86,8 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
 
   // The dashboard's URL, printed before the sequencer starts.
   int port = 0;
-  for (auto deadline = std::chrono::steady_clock::now() + 30s; port == 0 && std::chrono::steady_clock::now() < deadline;) {
+  for (auto deadline = std::chrono::steady_clock::now() + 30s;
+       port == 0 && std::chrono::steady_clock::now() < deadline;) {
     std::smatch url;
     const std::string log = demo.log();
     if (std::regex_search(log, url, std::regex("fleet dashboard on http://127\\.0\\.0\\.1:([0-9]+)/"))) {
@@ -96,11 +102,13 @@ TEST_F(DemoSecure, WholeFleetRunsSecuredAndIsInvisibleWithoutCredentials) {
 
   // Secured view: both actuators with features, the six services ACTIVE. Each round, a watcher
   // without credentials listens on the same bus at the same time.
-  const std::set<std::string> services = {"phm-feature", "phm-anomaly", "phm-prognostics", "phm-ema-sim", "phm-sequencer"};
+  const std::set<std::string> services = {"phm-feature", "phm-anomaly", "phm-prognostics", "phm-ema-sim",
+                                          "phm-sequencer"};
   nlohmann::json seen, blind;
   pid_t blind_pid = 0;
   bool complete = false;
-  for (auto deadline = std::chrono::steady_clock::now() + 60s; !complete && std::chrono::steady_clock::now() < deadline && demo.running();) {
+  for (auto deadline = std::chrono::steady_clock::now() + 60s;
+       !complete && std::chrono::steady_clock::now() < deadline && demo.running();) {
     ChildProcess& secured_watch = start_watch(watch_config, dir.path());
     ChildProcess& blind_watch = start_watch(dds_config_uri(), dir.path());
     blind_pid = blind_watch.pid();

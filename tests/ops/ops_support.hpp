@@ -78,8 +78,14 @@ inline nlohmann::json window_json(const std::string& actuator, uint64_t test_id,
     b.push_back(amplitude_a * std::sin(w - 2.0 * M_PI / 3.0));
     c.push_back(amplitude_a * std::sin(w + 2.0 * M_PI / 3.0));
   }
-  return {{"actuator_id", actuator}, {"test_id", test_id}, {"flight_hours", 1.0 + static_cast<double>(test_id)},
-          {"sample_rate_hz", rate_hz}, {"i_a", a}, {"i_b", b}, {"i_c", c}, {"surface_id", "aileron_l"},
+  return {{"actuator_id", actuator},
+          {"test_id", test_id},
+          {"flight_hours", 1.0 + static_cast<double>(test_id)},
+          {"sample_rate_hz", rate_hz},
+          {"i_a", a},
+          {"i_b", b},
+          {"i_c", c},
+          {"surface_id", "aileron_l"},
           {"role", 0}};
 }
 

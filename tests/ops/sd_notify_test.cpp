@@ -188,8 +188,17 @@ class SdNotify : public ::testing::Test {
     }
   }
   std::vector<std::string> feature_argv(const std::string& instance) const {
-    return {(bin_dir() / "phm-feature").string(), "--domain", std::to_string(test_domain()), "--dds-config",
-            dds_config_uri(), "--instance", instance, "--state-dir", dir_.string(), "--heartbeat", "0.2"};
+    return {(bin_dir() / "phm-feature").string(),
+            "--domain",
+            std::to_string(test_domain()),
+            "--dds-config",
+            dds_config_uri(),
+            "--instance",
+            instance,
+            "--state-dir",
+            dir_.string(),
+            "--heartbeat",
+            "0.2"};
   }
   std::filesystem::path dir_;
 };
@@ -208,7 +217,8 @@ TEST_F(SdNotify, ReadyWatchdogAndStoppingFromTheMainProcess) {
   ASSERT_GT(svc.pid, 0);
 
   const auto t0 = Clock::now();
-  auto got = sock.receive_until(std::chrono::seconds(15), [](const Datagram& d) { return has_line(d.text, "READY=1"); });
+  auto got = sock.receive_until(std::chrono::seconds(15),
+                                [](const Datagram& d) { return has_line(d.text, "READY=1"); });
   ASSERT_FALSE(got.empty()) << "no notify message within 15 s";
   ASSERT_TRUE(has_line(got.back().text, "READY=1")) << "last message: " << got.back().text;
   EXPECT_EQ(got.back().sender, svc.pid) << "READY=1 not sent by the main process (NotifyAccess=main)";
@@ -218,12 +228,15 @@ TEST_F(SdNotify, ReadyWatchdogAndStoppingFromTheMainProcess) {
   std::cout << "READY=1 after " << std::chrono::duration<double>(got.back().at - t0).count() << " s\n";
 
   // By READY=1 the service has published its ACTIVE heartbeat (it is on the bus).
-  const auto active = collect<phm_ServiceStatus>(status, std::chrono::seconds(5), [](const auto& v) {
-    for (const auto& j : v) {
-      if (j.at("instance") == "notify" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
-    }
-    return false;
-  }, participant);
+  const auto active = collect<phm_ServiceStatus>(
+      status, std::chrono::seconds(5),
+      [](const auto& v) {
+        for (const auto& j : v) {
+          if (j.at("instance") == "notify" && j.at("state") == static_cast<int>(phm_ACTIVE)) return true;
+        }
+        return false;
+      },
+      participant);
   EXPECT_FALSE(active.empty()) << "READY=1 was sent but no ACTIVE ServiceStatus appeared on the bus";
 
   // Watchdog: at least 4 pings in the next 2.5 s, from the main process, none more than
@@ -264,7 +277,8 @@ TEST_F(SdNotify, NoWatchdogPingsWhenWatchdogPidIsAnotherProcess) {
   svc.log = dir_ / "service.log";
   start_service(svc, feature_argv("notify-other"), dir_ / "notify.sock", 200'000, getpid());
   ASSERT_GT(svc.pid, 0);
-  auto got = sock.receive_until(std::chrono::seconds(15), [](const Datagram& d) { return has_line(d.text, "READY=1"); });
+  auto got = sock.receive_until(std::chrono::seconds(15),
+                                [](const Datagram& d) { return has_line(d.text, "READY=1"); });
   ASSERT_FALSE(got.empty());
   ASSERT_TRUE(has_line(got.back().text, "READY=1"));
   // 1 s = 5 watchdog periods: a service that ignored WATCHDOG_PID would ping about 10 times.

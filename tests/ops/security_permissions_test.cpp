@@ -33,13 +33,17 @@ std::set<std::string> all_topics() {
 // Issue 8's least-privilege mapping (written here independently of the script).
 const std::vector<Role>& roles() {
   static const std::vector<Role> r = {
-      {"ema_l1", {"phm_phase_currents", "phm_force", "phm_sim_truth", "phm_service_status"}, {"phm_test_command", "phm_force"}},
+      {"ema_l1",
+       {"phm_phase_currents", "phm_force", "phm_sim_truth", "phm_service_status"},
+       {"phm_test_command", "phm_force"}},
       {"sequencer", {"phm_test_command", "phm_service_status"}, {"phm_sim_truth", "phm_service_status"}},
       {"feature", {"phm_feature", "phm_service_status"}, {"phm_phase_currents"}},
       {"anomaly", {"phm_anomaly", "phm_service_status"}, {"phm_feature"}},
       {"prognostics", {"phm_rul", "phm_service_status"}, {"phm_feature", "phm_anomaly", "phm_test_command"}},
       {"watch", {"phm_service_status"}, {"phm_rul", "phm_anomaly", "phm_service_status", "phm_feature"}},
-      {"fleetdash", {"phm_service_status"}, {"phm_rul", "phm_anomaly", "phm_feature", "phm_service_status", "phm_test_command"}},
+      {"fleetdash",
+       {"phm_service_status"},
+       {"phm_rul", "phm_anomaly", "phm_feature", "phm_service_status", "phm_test_command"}},
       {"dashboard", {}, {"phm_rul", "phm_anomaly", "phm_service_status"}},
       {"probe", {"phm_service_status"}, all_topics()},
   };
@@ -125,14 +129,16 @@ TEST_F(SecurityPermissions, EveryRoleMayPublishItsOutputsAndSubscribeItsInputsOn
                                << dds_strretcode(a.writer);
       } else {
         EXPECT_EQ(a.writer, DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
-            << role.participant << " writer on " << topic << ": " << (a.writer > 0 ? "created" : dds_strretcode(a.writer));
+            << role.participant << " writer on " << topic << ": "
+            << (a.writer > 0 ? "created" : dds_strretcode(a.writer));
       }
       if (may_read) {
         EXPECT_GT(a.reader, 0) << role.participant << " cannot create its reader on " << topic << ": "
                                << dds_strretcode(a.reader);
       } else {
         EXPECT_EQ(a.reader, DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
-            << role.participant << " reader on " << topic << ": " << (a.reader > 0 ? "created" : dds_strretcode(a.reader));
+            << role.participant << " reader on " << topic << ": "
+            << (a.reader > 0 ? "created" : dds_strretcode(a.reader));
       }
     }
   }
@@ -190,14 +196,16 @@ TEST_F(SecurityPermissions, PermissionsEditedAfterSigningAreRefused) {
   const auto edited = copy_participant("feature", "feature-edited");
   // Grant itself the phase currents: the signed text no longer matches its signature.
   ASSERT_EQ(replace_in_file(edited / "permissions.p7s", "<topic>phm_feature</topic>",
-                            "<topic>phm_feature</topic><topic>phm_phase_currents</topic>"), 1);
+                            "<topic>phm_feature</topic><topic>phm_phase_currents</topic>"),
+            1);
   EXPECT_LT(participant_verdict(edited / "cyclone.xml"), 0) << "edited permissions were accepted";
 }
 
 TEST_F(SecurityPermissions, GovernanceEditedAfterSigningIsRefused) {
   const auto edited = copy_participant("feature", "feature-governance");
   ASSERT_EQ(replace_in_file(edited / "governance.p7s", "<allow_unauthenticated_participants>false",
-                            "<allow_unauthenticated_participants>true"), 1);
+                            "<allow_unauthenticated_participants>true"),
+            1);
   EXPECT_LT(participant_verdict(edited / "cyclone.xml"), 0) << "an edited governance was accepted";
 }
 

@@ -61,8 +61,10 @@ TEST(ExponentialRk, EveryOrderIsExactForALinearProblemWithConstantForcing) {
   j << -2000.0, 40.0, 0.0, -3.0;
   const Eigen::Vector2d b(5.0, -1.0), y0(1.0, 2.0);
   const double t = 0.3;
-  const Eigen::Matrix2d e = (Eigen::Matrix2d() << std::exp(-2000.0 * t), 40.0 * (std::exp(-3.0 * t) - std::exp(-2000.0 * t)) / (2000.0 - 3.0),
-                             0.0, std::exp(-3.0 * t)).finished();
+  const Eigen::Matrix2d e = (Eigen::Matrix2d() << std::exp(-2000.0 * t),
+                             40.0 * (std::exp(-3.0 * t) - std::exp(-2000.0 * t)) / (2000.0 - 3.0), 0.0,
+                             std::exp(-3.0 * t))
+                                .finished();
   const Eigen::Vector2d exact = e * y0 + j.inverse() * (e - Eigen::Matrix2d::Identity()) * b;
   for (int order = 1; order <= 4; ++order) {
     for (double h : {0.1, 0.01}) {  // steps 200x and 20x the stiff time constant
@@ -84,7 +86,8 @@ TEST(ExponentialRk, ConvergesWithItsClassicalOrderOnAStiffNonlinearProblem) {
     auto err = [&](double h) {
       const std::vector<double> y = integrate(order, nonlinear, h, t_end, y0);
       double e = 0;
-      for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(y[static_cast<std::size_t>(i)] - ref[static_cast<std::size_t>(i)]));
+      for (int i = 0; i < 3; ++i)
+        e = std::max(e, std::abs(y[static_cast<std::size_t>(i)] - ref[static_cast<std::size_t>(i)]));
       return e;
     };
     const double e1 = err(0.01), e2 = err(0.005);

@@ -12,7 +12,8 @@ namespace {
 
 // The steady winding temperature at a constant ambient and load (a very long segment).
 double steady_winding_temp(const PlantParams& p, double ambient_c, double load) {
-  return segment_winding_temperature(p, 1e7, ambient_c, phase_current_rms_for_load(p, load), ambient_c).final_winding_temp_c;
+  return segment_winding_temperature(p, 1e7, ambient_c, phase_current_rms_for_load(p, load), ambient_c)
+      .final_winding_temp_c;
 }
 
 TEST(Exposure, AtConstantTemperatureExposureIsHoursTimesTheArrheniusFactor) {
@@ -27,7 +28,8 @@ TEST(Exposure, AtConstantTemperatureExposureIsHoursTimesTheArrheniusFactor) {
   for (double h : hours) {
     clock.apply(p, law, FlightSegment{h, ambient, ambient, load});
     total += h;
-    EXPECT_NEAR(clock.exposure_h, total * std::exp(law.alpha_per_c * (t_ss - law.reference_temp_c)), 1e-9 * clock.exposure_h);
+    EXPECT_NEAR(clock.exposure_h, total * std::exp(law.alpha_per_c * (t_ss - law.reference_temp_c)),
+                1e-9 * clock.exposure_h);
   }
   EXPECT_DOUBLE_EQ(clock.operated_h, total);
   EXPECT_NEAR(clock.winding_temp_c, t_ss, 1e-9);

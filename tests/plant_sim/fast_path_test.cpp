@@ -57,8 +57,9 @@ double rms_diff(const std::vector<double>& a, const std::vector<double>& b) {
 
 std::map<std::string, double> features(const AcquisitionWindow& w) {
   const feature::Features f = feature::compute_features(feature::make_view(w, "m"), feature::FeatureOptions{});
-  return {{"f1", f.f1}, {"f2", f.f2}, {"f3", f.f3}, {"fv", f.fv}, {"i_neg", f.i_neg_a},
-          {"neg_seq_ratio", f.neg_seq_ratio}, {"z_neg", f.z_neg_ohm}};
+  return {{"f1", f.f1},          {"f2", f.f2},         {"f3", f.f3},
+          {"fv", f.fv},          {"i_neg", f.i_neg_a}, {"neg_seq_ratio", f.neg_seq_ratio},
+          {"z_neg", f.z_neg_ohm}};
 }
 
 // Noise-free waveforms of one actuator, fast against reference: the RMS over the window of each
@@ -97,19 +98,24 @@ TEST(FastPath, WaveformsAndFeaturesMatchTheReferenceOnAGridOfFaultsSeedsAndDraws
     FaultModel model;
     double wf;
   };
-  const Grid grid[] = {{FaultModel::kInterTurn, 0.0}, {FaultModel::kInterTurn, 0.1}, {FaultModel::kInterTurn, 0.3},
-                       {FaultModel::kInterTurn, 0.6}, {FaultModel::kPaperEq5, 0.3}};
+  const Grid grid[] = {{FaultModel::kInterTurn, 0.0},
+                       {FaultModel::kInterTurn, 0.1},
+                       {FaultModel::kInterTurn, 0.3},
+                       {FaultModel::kInterTurn, 0.6},
+                       {FaultModel::kPaperEq5, 0.3}};
   for (const Grid& g : grid) {
     std::vector<Run> runs;
     for (std::uint64_t seed : seeds) {
       const std::string what = std::string(g.model == FaultModel::kPaperEq5 ? "eq5" : "inter-turn") + " W_f " +
                                std::to_string(g.wf) + " seed " + std::to_string(seed);
-      const PairTestResult ref = run_pair_test(default_params(), faulted(g.wf), HealthState{}, options(seed, g.model, false));
+      const PairTestResult ref = run_pair_test(default_params(), faulted(g.wf), HealthState{},
+                                               options(seed, g.model, false));
       TestOptions tight_o = options(seed, g.model, false);
       tight_o.solver.rtol *= 0.05;
       tight_o.solver.atol_scale *= 0.05;
       const PairTestResult tight = run_pair_test(default_params(), faulted(g.wf), HealthState{}, tight_o);
-      const PairTestResult fast = run_pair_test(default_params(), faulted(g.wf), HealthState{}, options(seed, g.model, true));
+      const PairTestResult fast = run_pair_test(default_params(), faulted(g.wf), HealthState{},
+                                                options(seed, g.model, true));
       EXPECT_GT(fast.stats.steps, 0) << what;
       const bool loop = g.model == FaultModel::kInterTurn && g.wf > 0;
       expect_waveforms_match(fast, ref, true, loop, what + " monitored");
@@ -144,8 +150,8 @@ TEST(FastPath, WaveformsAndFeaturesMatchTheReferenceOnAGridOfFaultsSeedsAndDraws
         // is the default reference's own distance from the converged one.
         const double bound = std::max({0.01 * std::abs(tight), 0.1 * spread, std::abs(ref - tight)});
         EXPECT_LE(std::abs(fast - tight), bound)
-            << name << " W_f " << g.wf << " seed " << seeds[k] << ": converged reference " << tight << ", default reference "
-            << ref << ", fast " << fast << ", spread " << spread;
+            << name << " W_f " << g.wf << " seed " << seeds[k] << ": converged reference " << tight
+            << ", default reference " << ref << ", fast " << fast << ", spread " << spread;
       }
     }
   }
@@ -244,7 +250,8 @@ TEST(FastPath, SameSeedGivesBitIdenticalSamples) {
 
 TEST(FastPath, CoSimulationMatchesMonolithicWithinHalfAPercent) {
   for (double wf : {0.0, 0.4}) {
-    const PairTestResult mono = run_pair_test(default_params(), faulted(wf), HealthState{}, options(3, FaultModel::kInterTurn, true));
+    const PairTestResult mono = run_pair_test(default_params(), faulted(wf), HealthState{},
+                                              options(3, FaultModel::kInterTurn, true));
     const PairTestResult co = run_pair_test(default_params(), faulted(wf), HealthState{},
                                             options(3, FaultModel::kInterTurn, true, ExecutionMode::kCoSimulation));
     for (std::size_t j = 0; j < 3; ++j) {
@@ -257,7 +264,8 @@ TEST(FastPath, CoSimulationMatchesMonolithicWithinHalfAPercent) {
 // The start from rest and the contact corners run in the local mode, the rest in regime mode; the
 // reference ERK only where the current PI saturates.
 TEST(FastPath, LocalModeCoversWhatIsOutsideALinearRegime) {
-  const PairTestResult r = run_pair_test(default_params(), faulted(0.3), HealthState{}, options(4, FaultModel::kInterTurn, true));
+  const PairTestResult r = run_pair_test(default_params(), faulted(0.3), HealthState{},
+                                         options(4, FaultModel::kInterTurn, true));
   EXPECT_GT(r.stats.exp_rk_local_macro_steps, 0);  // the start from rest
   EXPECT_LT(r.stats.exp_rk_local_macro_steps, 200);
   EXPECT_LT(r.stats.erk_fallback_macro_steps, 10);

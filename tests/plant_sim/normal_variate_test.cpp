@@ -96,13 +96,16 @@ TEST_P(NormalVariateBoth, TailMassBeyondRAndFourSigma) {
   for (double x : {3.442619855899, 4.0}) {
     const double p = 2.0 * upper(x);
     const double expected = p * static_cast<double>(kDraws);
-    const auto count = static_cast<double>(std::count_if(v.begin(), v.end(), [x](double d) { return std::abs(d) > x; }));
+    const auto count = static_cast<double>(
+        std::count_if(v.begin(), v.end(), [x](double d) { return std::abs(d) > x; }));
     EXPECT_NEAR(count, expected, 5.0 * std::sqrt(expected)) << x;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, NormalVariateBoth, ::testing::Values(NormalMethod::kBoxMuller, NormalMethod::kZiggurat),
-                         [](const auto& info) { return info.param == NormalMethod::kZiggurat ? "Ziggurat" : "BoxMuller"; });
+INSTANTIATE_TEST_SUITE_P(Methods, NormalVariateBoth,
+                         ::testing::Values(NormalMethod::kBoxMuller, NormalMethod::kZiggurat), [](const auto& info) {
+                           return info.param == NormalMethod::kZiggurat ? "Ziggurat" : "BoxMuller";
+                         });
 
 // The same statistics reject a 1 % scale error (sigma = 1.01) at this sample size.
 TEST(NormalVariate, PowerOfTheChecks) {
@@ -120,7 +123,10 @@ TEST(NormalVariate, TheTwoMethodsHaveTheSameDistribution) {
   double d = 0.0;
   const double n = static_cast<double>(kDraws);
   while (i < a.size() && j < b.size()) {
-    if (a[i] <= b[j]) ++i; else ++j;
+    if (a[i] <= b[j])
+      ++i;
+    else
+      ++j;
     d = std::max(d, std::abs(static_cast<double>(i) / n - static_cast<double>(j) / n));
   }
   EXPECT_LT(std::sqrt(n / 2.0) * d, 1.628);

@@ -320,7 +320,8 @@ TEST(PairTest, StiffOnsetOfAnInterTurnFaultIsIntegratedAndContinuous) {
   EXPECT_GT(onset.monitored_truth.fault_current_rms_a, 0.0);
   EXPECT_LT(onset.monitored_truth.fault_current_rms_a, 0.1);
   for (std::size_t j = 0; j < 3; ++j)
-    EXPECT_NEAR(onset.monitored_truth.phase_current_rms_a[j] / healthy.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3);
+    EXPECT_NEAR(onset.monitored_truth.phase_current_rms_a[j] / healthy.monitored_truth.phase_current_rms_a[j], 1.0,
+                1e-3);
 }
 
 TEST(PairTest, RejectsAnEnergyAuditOfACoSimulation) {
@@ -351,9 +352,11 @@ TEST(PairTest, QuasiSteadyFaultLoopMatchesTheFullModel) {
     o.solver.averaged = AveragedIntegrator::kArkodeErk;  // full model, same integrator
     const PairTestResult full = run_pair_test(short_test_params(), faulted(wf), HealthState{}, o);
     for (std::size_t j = 0; j < 3; ++j)
-      EXPECT_NEAR(reduced.monitored_truth.phase_current_rms_a[j] / full.monitored_truth.phase_current_rms_a[j], 1.0, 1e-3)
+      EXPECT_NEAR(reduced.monitored_truth.phase_current_rms_a[j] / full.monitored_truth.phase_current_rms_a[j], 1.0,
+                  1e-3)
           << wf;
-    EXPECT_NEAR(reduced.monitored_truth.fault_current_rms_a / full.monitored_truth.fault_current_rms_a, 1.0, 1e-3) << wf;
+    EXPECT_NEAR(reduced.monitored_truth.fault_current_rms_a / full.monitored_truth.fault_current_rms_a, 1.0, 1e-3)
+        << wf;
     const Rms3 a = window_rms(reduced.monitored), b = window_rms(full.monitored);
     EXPECT_NEAR(a.f1() / b.f1(), 1.0, 1e-3) << wf;
     EXPECT_NEAR(a.f3(), b.f3(), 1e-3) << wf;  // A; the healthy f3 is about 0.01 A
@@ -453,8 +456,12 @@ TEST(PairTest, ExponentialPartitionEnergyBalanceClosesWithinOnePercent) {
 // solver) against the default, on the acquired phase RMS and the noise-free RMS of both
 // actuators, healthy and faulted (docs/plant-model.md, "Implicit and IMEX integrators").
 TEST(PairTest, ArkImexMatchesTheDefaultOnThePhaseRms) {
-  const struct { std::uint64_t seed; double wf; bool full_jacobian; double rtol; } cases[] = {
-      {2, 0.0, false, 1e-4}, {3, 0.6, false, 1e-4}, {3, 0.6, true, 1e-2}};
+  const struct {
+    std::uint64_t seed;
+    double wf;
+    bool full_jacobian;
+    double rtol;
+  } cases[] = {{2, 0.0, false, 1e-4}, {3, 0.6, false, 1e-4}, {3, 0.6, true, 1e-2}};
   for (const auto& c : cases) {
     TestOptions o;
     o.seed = c.seed;

@@ -34,7 +34,8 @@ void dump(const char* name, phm::plant::PlantPath path, phm::plant::ExecutionMod
   const PairTestResult r = run_pair_test(default_params(), mon, HealthState{}, o);
   std::uint64_t h = 14695981039346656037ull;
   for (const AcquisitionWindow* w : {&r.monitored, &r.opposing})
-    for (const std::vector<float>* v : {&w->i_a, &w->i_b, &w->i_c, &w->v_a, &w->v_b, &w->v_c, &w->ihat_a}) h = fnv(*v, h);
+    for (const std::vector<float>* v : {&w->i_a, &w->i_b, &w->i_c, &w->v_a, &w->v_b, &w->v_c, &w->ihat_a})
+      h = fnv(*v, h);
   std::printf("%s samples %016llx rms %a %a %a i_f %a temp %a\n", name, static_cast<unsigned long long>(h),
               r.monitored_truth.phase_current_rms_a[0], r.monitored_truth.phase_current_rms_a[1],
               r.monitored_truth.phase_current_rms_a[2], r.monitored_truth.fault_current_rms_a,

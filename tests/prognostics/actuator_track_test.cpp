@@ -75,7 +75,8 @@ using Published = std::vector<std::pair<std::uint64_t, std::string>>;
 
 std::string key(const TrackOutput& o) {
   const RulEstimate& e = o.estimate;
-  return nlohmann::json{o.flight_hours, e.valid, e.rul_p05_h, e.rul_p50_h, e.rul_p95_h, e.a, e.b, e.c, e.d, e.origin_h}.dump();
+  return nlohmann::json{o.flight_hours, e.valid, e.rul_p05_h, e.rul_p50_h, e.rul_p95_h, e.a, e.b, e.c, e.d, e.origin_h}
+      .dump();
 }
 
 // Runs the events; restart_every > 0 serializes and restores the track every that many events.
@@ -85,7 +86,8 @@ Published run(const std::vector<Event>& events, std::size_t restart_every = 0, s
   Published out;
   for (std::size_t k = 0; k < events.size(); ++k) {
     const Event& e = events[k];
-    const TrackResult r = e.feature ? t.on_feature(e.test_id, e.flight_hours, e.value) : t.on_anomaly(e.test_id, e.detected);
+    const TrackResult r = e.feature ? t.on_feature(e.test_id, e.flight_hours, e.value)
+                                    : t.on_anomaly(e.test_id, e.detected);
     EXPECT_EQ(r.reject, TrackReject::kNone) << "event " << k;
     EXPECT_EQ(r.forced_releases, 0u);
     for (const TrackOutput& o : r.outputs) out.emplace_back(o.test_id, key(o));
@@ -154,7 +156,8 @@ TEST(ActuatorTrack, EachModeEqualsAPrognoserFedItsFeatures) {
     Published expected;
     for (std::size_t i = first; i < f.size(); ++i) {
       ASSERT_TRUE(p.observe(f[i].flight_hours, f[i].value).accepted);
-      if (f[i].test_id >= kDetection) expected.emplace_back(f[i].test_id, key(TrackOutput{f[i].test_id, f[i].flight_hours, p.predict()}));
+      if (f[i].test_id >= kDetection)
+        expected.emplace_back(f[i].test_id, key(TrackOutput{f[i].test_id, f[i].flight_hours, p.predict()}));
     }
     EXPECT_EQ(run(interleave(5, 2, kN), 0, history), expected);
   }
@@ -225,20 +228,20 @@ TEST(ActuatorTrack, AFeatureTheAnomalyServiceRejectedIsReleasedByTheNextStatus) 
 
 TEST(ActuatorTrack, RejectsBadSamplesWithoutChangingTheState) {
   for (std::size_t history : kModes) {
-  SCOPED_TRACE(testing::Message() << "history_size " << history);
-  ActuatorTrack t(config(history));
-  t.on_feature(5, 3.0, 5.0);
-  const std::string before = t.serialize();
-  EXPECT_EQ(t.on_feature(6, 3.5, std::nan("")).reject, TrackReject::kNonFiniteFeature);
-  EXPECT_EQ(t.on_feature(6, -1.0, 5.0).reject, TrackReject::kBadFlightHours);
-  EXPECT_EQ(t.on_feature(6, std::numeric_limits<double>::infinity(), 5.0).reject, TrackReject::kBadFlightHours);
-  EXPECT_EQ(t.on_feature(5, 3.5, 5.0).reject, TrackReject::kOutOfOrderTestId);
-  EXPECT_EQ(t.on_feature(4, 3.5, 5.0).reject, TrackReject::kOutOfOrderTestId);
-  EXPECT_EQ(t.on_feature(6, 2.9, 5.0).reject, TrackReject::kTimeWentBackwards);
-  EXPECT_EQ(t.serialize(), before);
-  // Equal flight hours are a second measurement at the same time (§5.1: post-flight check of one
-  // mission and pre-flight check of the next), not an error.
-  EXPECT_EQ(t.on_feature(6, 3.0, 5.1).reject, TrackReject::kNone);
+    SCOPED_TRACE(testing::Message() << "history_size " << history);
+    ActuatorTrack t(config(history));
+    t.on_feature(5, 3.0, 5.0);
+    const std::string before = t.serialize();
+    EXPECT_EQ(t.on_feature(6, 3.5, std::nan("")).reject, TrackReject::kNonFiniteFeature);
+    EXPECT_EQ(t.on_feature(6, -1.0, 5.0).reject, TrackReject::kBadFlightHours);
+    EXPECT_EQ(t.on_feature(6, std::numeric_limits<double>::infinity(), 5.0).reject, TrackReject::kBadFlightHours);
+    EXPECT_EQ(t.on_feature(5, 3.5, 5.0).reject, TrackReject::kOutOfOrderTestId);
+    EXPECT_EQ(t.on_feature(4, 3.5, 5.0).reject, TrackReject::kOutOfOrderTestId);
+    EXPECT_EQ(t.on_feature(6, 2.9, 5.0).reject, TrackReject::kTimeWentBackwards);
+    EXPECT_EQ(t.serialize(), before);
+    // Equal flight hours are a second measurement at the same time (§5.1: post-flight check of one
+    // mission and pre-flight check of the next), not an error.
+    EXPECT_EQ(t.on_feature(6, 3.0, 5.1).reject, TrackReject::kNone);
   }
 }
 

@@ -57,7 +57,8 @@ Series make_series(const ExposureConfig& e, double z0, double r, double sigma, s
     s.exposure.push_back(clock.exposure_h);
     s.feature.push_back(std::exp(z0 + r * clock.exposure_h + sigma * g(rng)));
     for (const sequencer::Segment& seg : planner.next().flight)
-      clock.apply(e.params, e.law, plant::FlightSegment{seg.duration_h, seg.ambient_start_c, seg.ambient_end_c, seg.load_fraction});
+      clock.apply(e.params, e.law,
+                  plant::FlightSegment{seg.duration_h, seg.ambient_start_c, seg.ambient_end_c, seg.load_fraction});
   }
   return s;
 }
@@ -174,7 +175,8 @@ TEST(ExposurePrognoser, BadSamplesAreRefusedAndLeaveTheStateAlone) {
   auto future = std::make_shared<const FutureExposure>(e);
   ExposurePrognoser p(log_config(), e, future);
   const Series s = make_series(e, std::log(0.02), 0.01, 0.1, 40, 4);
-  for (std::size_t k = 0; k < s.hours.size(); ++k) ASSERT_TRUE(p.observe(s.hours[k], s.exposure[k], s.feature[k]).accepted);
+  for (std::size_t k = 0; k < s.hours.size(); ++k)
+    ASSERT_TRUE(p.observe(s.hours[k], s.exposure[k], s.feature[k]).accepted);
   const std::string before = p.serialize();
   const double t = s.hours.back() + 1.5, x = s.exposure.back();
   EXPECT_EQ(p.observe(t, x - 0.1, 0.05).reason, RejectReason::kBadExposure);  // exposure went back
@@ -192,21 +194,22 @@ TEST(ExposureConfig, UnknownKeysAndBadValuesAreNamed) {
   EXPECT_EQ(error_of(R"({"alpha_per_c": "hot"})"), "exposure.alpha_per_c: must be a number");
   EXPECT_NE(error_of(R"({"alpha_per_c": -0.1})").find("exposure.alpha_per_c"), std::string::npos);
   EXPECT_EQ(error_of(R"({"climate": {"ground_min": 3}})"), "exposure.climate.ground_min: unknown key");
-  EXPECT_NE(error_of(R"({"climate": {"ground_min_c": 30, "ground_max_c": 10}})").find("ground_min_c"), std::string::npos);
+  EXPECT_NE(error_of(R"({"climate": {"ground_min_c": 30, "ground_max_c": 10}})").find("ground_min_c"),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"climate": {"cruise_load": 2}})").find("loads"), std::string::npos);
   EXPECT_EQ(error_of(R"({"thermal": {"mass": 1}})"), "exposure.thermal.mass: unknown key");
   EXPECT_NE(error_of(R"({"thermal": {"conductance_w_per_k": 0}})").find("conductance_w_per_k"), std::string::npos);
   EXPECT_NE(error_of(R"({"future_paths": 0})").find("future_paths"), std::string::npos);
   EXPECT_NE(error_of(R"({"min_fit_points": 80, "window_size": 50})").find("min_fit_points"), std::string::npos);
-  EXPECT_NE(error_of(R"({"climate_file": "/nonexistent/climate.json"})").find("exposure.climate_file: cannot read"), std::string::npos);
+  EXPECT_NE(error_of(R"({"climate_file": "/nonexistent/climate.json"})").find("exposure.climate_file: cannot read"),
+            std::string::npos);
 }
 
 TEST(ExposureConfig, AClimateFileIsAnotherClimate) {
   const std::string file = ::testing::TempDir() + "phm_exposure_climate.json";
-  {
-    std::ofstream(file) << R"({"description": "a hot base", "ground_min_c": 25, "ground_max_c": 45})";
-  }
-  const auto hot = parse_exposure_config(nlohmann::json{{"climate_file", file}, {"future_paths", 8}, {"future_missions", 64}});
+  { std::ofstream(file) << R"({"description": "a hot base", "ground_min_c": 25, "ground_max_c": 45})"; }
+  const auto hot = parse_exposure_config(
+      nlohmann::json{{"climate_file", file}, {"future_paths", 8}, {"future_missions", 64}});
   ASSERT_TRUE(hot.value) << hot.error;
   EXPECT_EQ(hot.value->climate.ground_min_c, 25.0);
   EXPECT_EQ(hot.value->climate.ground_max_c, 45.0);
@@ -215,9 +218,7 @@ TEST(ExposureConfig, AClimateFileIsAnotherClimate) {
   temperate.future_missions = 64;
   // The same fault needs fewer flight hours in the hot climate.
   EXPECT_LT(FutureExposure(*hot.value).hours_to(0, 100.0), FutureExposure(temperate).hours_to(0, 100.0));
-  {
-    std::ofstream(file) << R"({"ground_min_c": 25, "snow": true})";
-  }
+  { std::ofstream(file) << R"({"ground_min_c": 25, "snow": true})"; }
   const auto bad = parse_exposure_config(nlohmann::json{{"climate_file", file}});
   EXPECT_NE(bad.error.find("snow: unknown key"), std::string::npos) << bad.error;
   std::remove(file.c_str());
@@ -237,7 +238,10 @@ TEST(ExposureSegments, ImpossibleSegmentsAreNamed) {
   using S = plant::ReportedSegment;
   const std::vector<S> good = {{0.1, 10, 0, 0.3, 1}, {1.1, -54, -54, 0.1, 1}};
   EXPECT_FALSE(check_segments(good));
-  auto reason = [](S s) { const std::vector<S> v = {{0.1, 10, 0, 0.3, 1}, s}; return check_segments(v).value_or(""); };
+  auto reason = [](S s) {
+    const std::vector<S> v = {{0.1, 10, 0, 0.3, 1}, s};
+    return check_segments(v).value_or("");
+  };
   EXPECT_EQ(reason({-0.1, 0, 0, 0.2, 2}), "segment 1: duration not finite or negative");
   EXPECT_EQ(reason({NAN, 0, 0, 0.2, 2}), "segment 1: duration not finite or negative");
   EXPECT_EQ(reason({25.0, 0, 0, 0.2, 2}), "segment 1: duration over 24 h");
@@ -266,7 +270,8 @@ TEST(ExposurePrognoser, AtOneConstantTemperatureItIsTheSameFilterOnFlightHours) 
   m.ground_min_c = m.ground_max_c = m.cruise_c = 5.0;
   a.future_paths = 8;
   a.future_missions = 128;
-  a.initial_winding_temp_c = plant::segment_winding_temperature(a.params, 1e7, 5.0, plant::phase_current_rms_for_load(a.params, 0.3), 5.0)
+  a.initial_winding_temp_c = plant::segment_winding_temperature(a.params, 1e7, 5.0,
+                                                                plant::phase_current_rms_for_load(a.params, 0.3), 5.0)
                                  .final_winding_temp_c;
   const double c = std::exp(a.law.alpha_per_c * (a.initial_winding_temp_c - a.law.reference_temp_c));
   ExposureConfig b = a;

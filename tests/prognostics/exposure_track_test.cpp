@@ -64,7 +64,8 @@ Series series() {
   for (std::uint64_t k = 1; k <= kTests; ++k) {
     clock.apply_missions(e.params, e.law, flown);
     s.commands.push_back(Event{Kind::kCommand, k, clock.operated_h, 0.0, false, flown});
-    s.features.push_back(Event{Kind::kFeature, k, clock.operated_h, std::exp(std::log(0.003) + 0.03 * clock.exposure_h + g(rng)), false, {}});
+    s.features.push_back(Event{
+        Kind::kFeature, k, clock.operated_h, std::exp(std::log(0.003) + 0.03 * clock.exposure_h + g(rng)), false, {}});
     s.statuses.push_back(Event{Kind::kStatus, k, 0.0, 0.0, k >= kDetection, {}});
     flown.clear();
     for (const sequencer::Segment& seg : planner.next().flight)
@@ -87,12 +88,18 @@ std::vector<Event> interleave(std::uint64_t seed, std::size_t feature_lead) {
     const unsigned pick = static_cast<unsigned>(rng() % 3);
     // The drawn stream if it can go, else the first that can: the fallbacks repeat the drawn branches.
     // NOLINTBEGIN(bugprone-branch-clone)
-    if (pick == 0 && can_c) out.push_back(s.commands[c++]);
-    else if (pick == 1 && can_f) out.push_back(s.features[f++]);
-    else if (pick == 2 && can_a) out.push_back(s.statuses[a++]);
-    else if (can_c) out.push_back(s.commands[c++]);
-    else if (f < s.features.size()) out.push_back(s.features[f++]);
-    else out.push_back(s.statuses[a++]);
+    if (pick == 0 && can_c)
+      out.push_back(s.commands[c++]);
+    else if (pick == 1 && can_f)
+      out.push_back(s.features[f++]);
+    else if (pick == 2 && can_a)
+      out.push_back(s.statuses[a++]);
+    else if (can_c)
+      out.push_back(s.commands[c++]);
+    else if (f < s.features.size())
+      out.push_back(s.features[f++]);
+    else
+      out.push_back(s.statuses[a++]);
     // NOLINTEND(bugprone-branch-clone)
   }
   return out;
@@ -109,13 +116,13 @@ std::string key(const TrackOutput& o) {
 }
 
 RunResult run(const std::vector<Event>& events, std::size_t restart_every = 0, std::size_t history = 100,
-        std::size_t max_waiting = 1024) {
+              std::size_t max_waiting = 1024) {
   const TrackConfig cfg = config(history, max_waiting);
   ActuatorTrack t(cfg);
   RunResult out;
   for (std::size_t k = 0; k < events.size(); ++k) {
     const Event& e = events[k];
-    const TrackResult r = e.kind == Kind::kCommand ? t.on_test_command(e.test_id, e.segments)
+    const TrackResult r = e.kind == Kind::kCommand   ? t.on_test_command(e.test_id, e.segments)
                           : e.kind == Kind::kFeature ? t.on_feature(e.test_id, e.flight_hours, e.value)
                                                      : t.on_anomaly(e.test_id, e.detected);
     EXPECT_EQ(r.reject, TrackReject::kNone) << "event " << k << ": " << r.detail;

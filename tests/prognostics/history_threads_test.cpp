@@ -3,8 +3,8 @@
 #include "phm/prognostics/prognoser.hpp"
 #include "phm/prognostics/random.hpp"
 
-#include "synthetic_series.hpp"
 #include "history_helper.hpp"  // services/prognostics/core/src (internal)
+#include "synthetic_series.hpp"
 #include "variate_stream.hpp"  // services/prognostics/core/src (internal)
 
 #include <gtest/gtest.h>
@@ -192,40 +192,40 @@ std::vector<Case> cases() {
 TEST(PrognoserTwoThreads, InitializeIsTheSerialPassBitForBit) {
   std::uint64_t seed = 1000;  // one per run below: the tables are per process and seed
   for (const Case& base : cases()) {
-   for (const int table : {0, 1, 2}) {  // no table; one for a third of the history; one for all of it
-    Case c = base;
-    c.config.filter.seed = ++seed;
-    SCOPED_TRACE(c.name + (table == 0 ? ", no table" : table == 1 ? ", a short table" : ", a full table"));
-    // A Prognoser is only ever made from a configuration validate() accepts (its constructor asserts it).
-    ASSERT_FALSE(c.config.validate().has_value()) << *c.config.validate();
-    if (table == 1) Prognoser::prepare_history_start(c.config, c.history.size() / 3);
-    if (table == 2) Prognoser::prepare_history_start(c.config, c.history.size());
-    HistoryResult hs;
-    const Prognoser serial = serial_pass(c.config, c.history, hs);
-    const std::string expected = serial.serialize();
-    const RulEstimate rs = serial.predict();
-    for (int run = 0; run < 6; ++run) {  // the threads interleave differently from run to run
-      const unsigned threads = run % 2 == 0 ? 2 : 1;  // one thread: the table's reader, when there is one
-      SCOPED_TRACE(testing::Message() << threads << " thread(s)");
-      Prognoser parallel(c.config);
-      parallel.observe(1.0, 2.0);  // discarded by initialize, as in the serial pass
-      const HistoryResult hp = parallel.initialize(c.history, threads);
-      EXPECT_EQ(hp.accepted, hs.accepted);
-      EXPECT_EQ(hp.rejected, hs.rejected);
-      ASSERT_EQ(parallel.serialize(), expected) << "run " << run;
-      const RulEstimate rp = parallel.predict();
-      EXPECT_EQ(rp.rul_p05_h, rs.rul_p05_h);
-      EXPECT_EQ(rp.rul_p50_h, rs.rul_p50_h);
-      EXPECT_EQ(rp.rul_p95_h, rs.rul_p95_h);
-      // And the samples after: the engine carried on is the serial one.
-      Prognoser a = serial;
-      for (std::size_t k = 0; k < 5; ++k) {
-        const double t = 1000.0 + static_cast<double>(k);
-        EXPECT_EQ(a.observe(t, 10.0).feature_estimate, parallel.observe(t, 10.0).feature_estimate);
+    for (const int table : {0, 1, 2}) {  // no table; one for a third of the history; one for all of it
+      Case c = base;
+      c.config.filter.seed = ++seed;
+      SCOPED_TRACE(c.name + (table == 0 ? ", no table" : table == 1 ? ", a short table" : ", a full table"));
+      // A Prognoser is only ever made from a configuration validate() accepts (its constructor asserts it).
+      ASSERT_FALSE(c.config.validate().has_value()) << *c.config.validate();
+      if (table == 1) Prognoser::prepare_history_start(c.config, c.history.size() / 3);
+      if (table == 2) Prognoser::prepare_history_start(c.config, c.history.size());
+      HistoryResult hs;
+      const Prognoser serial = serial_pass(c.config, c.history, hs);
+      const std::string expected = serial.serialize();
+      const RulEstimate rs = serial.predict();
+      for (int run = 0; run < 6; ++run) {               // the threads interleave differently from run to run
+        const unsigned threads = run % 2 == 0 ? 2 : 1;  // one thread: the table's reader, when there is one
+        SCOPED_TRACE(testing::Message() << threads << " thread(s)");
+        Prognoser parallel(c.config);
+        parallel.observe(1.0, 2.0);  // discarded by initialize, as in the serial pass
+        const HistoryResult hp = parallel.initialize(c.history, threads);
+        EXPECT_EQ(hp.accepted, hs.accepted);
+        EXPECT_EQ(hp.rejected, hs.rejected);
+        ASSERT_EQ(parallel.serialize(), expected) << "run " << run;
+        const RulEstimate rp = parallel.predict();
+        EXPECT_EQ(rp.rul_p05_h, rs.rul_p05_h);
+        EXPECT_EQ(rp.rul_p50_h, rs.rul_p50_h);
+        EXPECT_EQ(rp.rul_p95_h, rs.rul_p95_h);
+        // And the samples after: the engine carried on is the serial one.
+        Prognoser a = serial;
+        for (std::size_t k = 0; k < 5; ++k) {
+          const double t = 1000.0 + static_cast<double>(k);
+          EXPECT_EQ(a.observe(t, 10.0).feature_estimate, parallel.observe(t, 10.0).feature_estimate);
+        }
+        EXPECT_EQ(a.serialize(), parallel.serialize());
       }
-      EXPECT_EQ(a.serialize(), parallel.serialize());
     }
-   }
   }
 }
 

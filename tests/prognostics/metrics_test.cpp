@@ -14,18 +14,18 @@ const GroundTruth kTruth{100.0, 300.0};
 // t, p05, p50, p95, valid. True RULs: 200, 150, 100, 80 (invalid), 50.
 std::vector<RulPrediction> predictions() {
   return {
-      {50.0, 200.0, 250.0, 300.0, true},    // before t_D: ignored
-      {100.0, 150.0, 180.0, 210.0, true},   // RA 0.9, λ 0,    interval contains 200
-      {150.0, 100.0, 165.0, 140.0, true},   // RA 0.9, λ 0.25, interval [100, 140] misses 150
-      {200.0, 80.0, 90.0, 120.0, true},     // RA 0.9, λ 0.5,  contains 100
-      {220.0, 0.0, 500.0, 500.0, false},    // invalid: skipped and counted
-      {250.0, 30.0, 40.0, 50.0, true},      // RA 0.8, λ 0.75, contains 50 (closed interval)
-      {300.0, 0.0, 0.0, 0.0, true},         // at t_EOL: RUL* = 0, ignored
+      {50.0, 200.0, 250.0, 300.0, true},   // before t_D: ignored
+      {100.0, 150.0, 180.0, 210.0, true},  // RA 0.9, λ 0,    interval contains 200
+      {150.0, 100.0, 165.0, 140.0, true},  // RA 0.9, λ 0.25, interval [100, 140] misses 150
+      {200.0, 80.0, 90.0, 120.0, true},    // RA 0.9, λ 0.5,  contains 100
+      {220.0, 0.0, 500.0, 500.0, false},   // invalid: skipped and counted
+      {250.0, 30.0, 40.0, 50.0, true},     // RA 0.8, λ 0.75, contains 50 (closed interval)
+      {300.0, 0.0, 0.0, 0.0, true},        // at t_EOL: RUL* = 0, ignored
   };
 }
 
 TEST(Metrics, RelativeAccuracyIsNormalisedByTheTrueRul) {
-  EXPECT_DOUBLE_EQ(relative_accuracy(100.0, 80.0), 0.8);   // Eq. 26
+  EXPECT_DOUBLE_EQ(relative_accuracy(100.0, 80.0), 0.8);  // Eq. 26
   EXPECT_DOUBLE_EQ(relative_accuracy(100.0, 130.0), 0.7);
   EXPECT_DOUBLE_EQ(relative_accuracy(50.0, 150.0), -1.0);  // RA is not clipped at 0
   EXPECT_TRUE(std::isnan(relative_accuracy(0.0, 10.0)));
@@ -59,11 +59,11 @@ TEST(Metrics, AlphaLambdaUsesTheLatestPredictionAtOrBeforeTLambda) {
   EXPECT_TRUE(half.has_prediction);
   EXPECT_DOUBLE_EQ(half.lower_h, 80.0);
   EXPECT_DOUBLE_EQ(half.upper_h, 120.0);
-  EXPECT_TRUE(half.inside);  // 90 in [80, 120]
+  EXPECT_TRUE(half.inside);                                           // 90 in [80, 120]
   const AlphaLambdaPoint at_220 = alpha_lambda(p, kTruth, 0.2, 0.6);  // t_λ = 220: the invalid one is skipped
   EXPECT_DOUBLE_EQ(at_220.prediction_t_h, 200.0);
-  EXPECT_TRUE(alpha_lambda(p, kTruth, 0.2, 0.75).inside);    // 40 in [40, 60]
-  EXPECT_FALSE(alpha_lambda(p, kTruth, 0.1, 0.75).inside);   // 40 not in [45, 55]
+  EXPECT_TRUE(alpha_lambda(p, kTruth, 0.2, 0.75).inside);           // 40 in [40, 60]
+  EXPECT_FALSE(alpha_lambda(p, kTruth, 0.1, 0.75).inside);          // 40 not in [45, 55]
   EXPECT_FALSE(alpha_lambda(p, kTruth, 0.1, -0.1).has_prediction);  // before t_D
 }
 

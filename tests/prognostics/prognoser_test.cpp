@@ -2,8 +2,8 @@
 // synthetic_series.hpp; reference curve a = 5, b = 2e-5 /h², c = 0.2, d = 0.008 /h, threshold 24 → true
 // end of life 526.2 h; one sample every 0.75 h): convergence, calibration of the 5–95 % interval, ordered
 // percentiles, kill-and-restart equivalence, rejection of bad samples, initialisation with a history.
-#include "phm/prognostics/metrics.hpp"
 #include "phm/prognostics/prognoser.hpp"
+#include "phm/prognostics/metrics.hpp"
 
 #include "f64_base64.hpp"  // services/prognostics/core/src (internal)
 #include "prognoser_v1.hpp"
@@ -300,12 +300,11 @@ TEST(Prognoser, BadSamplesAreRejectedWithAReasonAndLeaveTheStateUnchanged) {
     double y;
     RejectReason reason;
   };
-  for (const Bad& b : {Bad{nan, 10.0, RejectReason::kNonFiniteTime}, Bad{inf, 10.0, RejectReason::kNonFiniteTime},
-                       Bad{t + 1.0, nan, RejectReason::kNonFiniteFeature},
-                       Bad{t + 1.0, -inf, RejectReason::kNonFiniteFeature},
-                       Bad{t - 0.75, 10.0, RejectReason::kTimeWentBackwards},
-                       Bad{t, 10.0, RejectReason::kRepeatedTime},
-                       Bad{2e7, 10.0, RejectReason::kTimeOutOfRange}}) {
+  for (const Bad& b :
+       {Bad{nan, 10.0, RejectReason::kNonFiniteTime}, Bad{inf, 10.0, RejectReason::kNonFiniteTime},
+        Bad{t + 1.0, nan, RejectReason::kNonFiniteFeature}, Bad{t + 1.0, -inf, RejectReason::kNonFiniteFeature},
+        Bad{t - 0.75, 10.0, RejectReason::kTimeWentBackwards}, Bad{t, 10.0, RejectReason::kRepeatedTime},
+        Bad{2e7, 10.0, RejectReason::kTimeOutOfRange}}) {
     const StepResult r = p.observe(b.t, b.y);
     EXPECT_FALSE(r.accepted);
     EXPECT_EQ(r.reason, b.reason) << to_string(r.reason);
@@ -394,21 +393,30 @@ TEST(Prognoser, ReadsFormatOne) {
 }
 
 TEST(F64Base64, RoundTripsEveryDoubleExactly) {
-  const double special[] = {0.0, -0.0, 1.0, -2.5, 1e-310, 1.7976931348623157e308, std::numeric_limits<double>::infinity(),
-                            -std::numeric_limits<double>::infinity(), std::nan(""), 0x1.fffffffffffffp-1};
+  const double special[] = {0.0,
+                            -0.0,
+                            1.0,
+                            -2.5,
+                            1e-310,
+                            1.7976931348623157e308,
+                            std::numeric_limits<double>::infinity(),
+                            -std::numeric_limits<double>::infinity(),
+                            std::nan(""),
+                            0x1.fffffffffffffp-1};
   for (std::size_t n = 0; n <= std::size(special); ++n) {
     const std::string text = detail::encode_f64(special, n);
     EXPECT_EQ(text.size(), (8 * n + 2) / 3 * 4);
     const auto back = detail::decode_f64(text);
     ASSERT_TRUE(back.has_value());
     ASSERT_EQ(back->size(), n);
-    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>((*back)[i]), std::bit_cast<std::uint64_t>(special[i]));
+    for (std::size_t i = 0; i < n; ++i)
+      EXPECT_EQ(std::bit_cast<std::uint64_t>((*back)[i]), std::bit_cast<std::uint64_t>(special[i]));
   }
   EXPECT_EQ(detail::encode_f64(special + 2, 1), "AAAAAAAA8D8=");  // 1.0 = 0x3FF0000000000000, little-endian
-  EXPECT_FALSE(detail::decode_f64("AAAAAAAA8D8").has_value());      // not a multiple of 4
-  EXPECT_FALSE(detail::decode_f64("AAAA").has_value());             // 3 bytes: not whole doubles
-  EXPECT_FALSE(detail::decode_f64("AAAAAAAA8D8!").has_value());     // outside the alphabet
-  EXPECT_FALSE(detail::decode_f64("AA=AAAAA8D8=").has_value());     // padding inside
+  EXPECT_FALSE(detail::decode_f64("AAAAAAAA8D8").has_value());    // not a multiple of 4
+  EXPECT_FALSE(detail::decode_f64("AAAA").has_value());           // 3 bytes: not whole doubles
+  EXPECT_FALSE(detail::decode_f64("AAAAAAAA8D8!").has_value());   // outside the alphabet
+  EXPECT_FALSE(detail::decode_f64("AA=AAAAA8D8=").has_value());   // padding inside
 }
 
 }  // namespace

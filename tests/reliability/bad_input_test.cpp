@@ -77,7 +77,8 @@ class BadInput : public ::testing::Test {
       services[exe] = &bus.start(exe, {"--instance", "bad", "--config", config.string(), "--heartbeat", "0.1",
                                        "--state-dir", state.string(), "--log-level", "warn"});
     }
-    ASSERT_EQ(active_services(status, "bad", 3, 20s, bus.participant()).size(), 3u) << "not every service became active";
+    ASSERT_EQ(active_services(status, "bad", 3, 20s, bus.participant()).size(), 3u)
+        << "not every service became active";
   }
 
   // Runs phm-inject to the end; returns its report.
@@ -120,9 +121,8 @@ class BadInput : public ::testing::Test {
       // Nothing lost, nothing counted twice: each service received what reached its readers.
       EXPECT_EQ(obs("phm-feature", "received"), reached("phm_phase_currents"));
       EXPECT_EQ(obs("phm-anomaly", "received"), reached("phm_feature") + obs("phm-feature", "published"));
-      EXPECT_EQ(obs("phm-prognostics", "received"),
-                reached("phm_feature") + obs("phm-feature", "published") + reached("phm_anomaly") +
-                    obs("phm-anomaly", "published"));
+      EXPECT_EQ(obs("phm-prognostics", "received"), reached("phm_feature") + obs("phm-feature", "published") +
+                                                        reached("phm_anomaly") + obs("phm-anomaly", "published"));
       const Expect& e = kExpected.at(name);
       EXPECT_EQ(obs("phm-feature", "rejected"), e.feature_rejected);
       EXPECT_EQ(obs("phm-anomaly", "rejected"), e.anomaly_rejected);
@@ -139,7 +139,9 @@ class BadInput : public ::testing::Test {
       }
       if (name == "unknown_actuators") {
         for (const char* svc : {"phm-feature", "phm-anomaly", "phm-prognostics"}) {
-          EXPECT_EQ(c.at("observed").at(svc).at("last_rejection").get<std::string>().rfind("actuator_id_not_printable", 0), 0u)
+          EXPECT_EQ(
+              c.at("observed").at(svc).at("last_rejection").get<std::string>().rfind("actuator_id_not_printable", 0),
+              0u)
               << svc;
         }
       }
@@ -172,10 +174,9 @@ TEST_F(BadInput, EveryClassIsCountedAndTheServicesStayUpWithBoundedMemory) {
   }
   // The flood: acquisition windows (5000 samples a channel, 180 kB), features and statuses, each topic
   // from its own thread at full rate for 10 s.
-  const nlohmann::json flood =
-      inject({"--classes", "flood,good_after", "--flood-s", "10", "--flood-topics",
-              "phm_phase_currents,phm_feature,phm_anomaly", "--first-test-id", "100"},
-             "flood");
+  const nlohmann::json flood = inject({"--classes", "flood,good_after", "--flood-s", "10", "--flood-topics",
+                                       "phm_phase_currents,phm_feature,phm_anomaly", "--first-test-id", "100"},
+                                      "flood");
   check(flood);
   ASSERT_EQ(flood.at("classes").size(), 2u);
   const auto& fsent = flood.at("classes").at(0).at("sent");
@@ -189,8 +190,9 @@ TEST_F(BadInput, EveryClassIsCountedAndTheServicesStayUpWithBoundedMemory) {
   // of allocator and transport slack. An unbounded reader breaks it: phm-prognostics then held the
   // backlog, 238 MB after such a flood (docs/reliability.md).
   constexpr uint64_t kWriterKb = 16 * 1024, kSlackKb = 64 * 1024;
-  const std::map<std::string, uint64_t> readers_kb{
-      {"phm-feature", 64 * 180}, {"phm-anomaly", 1024}, {"phm-prognostics", 2 * 1024}};
+  const std::map<std::string, uint64_t> readers_kb{{"phm-feature", 64 * 180},
+                                                   {"phm-anomaly", 1024},
+                                                   {"phm-prognostics", 2 * 1024}};
   const auto& fobs = flood.at("classes").at(0).at("observed");
   for (const auto& [name, p] : services) {
     ASSERT_TRUE(p->running()) << name << " died in the flood";
@@ -198,8 +200,8 @@ TEST_F(BadInput, EveryClassIsCountedAndTheServicesStayUpWithBoundedMemory) {
     const uint64_t received = fobs.at(name).at("received").get<uint64_t>();
     const uint64_t bound = before[name].hwm_kb + readers_kb.at(name) + kWriterKb + kSlackKb;
     std::cout << name << ": VmHWM " << before[name].hwm_kb << " kB before the flood, " << after.hwm_kb
-              << " kB after (bound " << bound << " kB, " << received << " samples received); VmRSS "
-              << after.rss_kb << " kB\n";
+              << " kB after (bound " << bound << " kB, " << received << " samples received); VmRSS " << after.rss_kb
+              << " kB\n";
     EXPECT_LE(after.hwm_kb, bound) << name;
   }
 }

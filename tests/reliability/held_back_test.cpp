@@ -41,8 +41,9 @@ class HeldBack : public ::testing::Test {
     std::ofstream(config) << R"({"min_samples": 16, "max_queued_windows": 16})";
     std::filesystem::create_directories(bus.dir() / "f");
     std::filesystem::create_directories(bus.dir() / "a");
-    std::vector<std::string> fa{"--instance", "hb", "--config", config.string(), "--heartbeat", "0.2",
-                                "--state-dir", (bus.dir() / "f").string(), "--log-level", "warn"};
+    std::vector<std::string> fa{"--instance",  "hb",  "--config",    config.string(),
+                                "--heartbeat", "0.2", "--state-dir", (bus.dir() / "f").string(),
+                                "--log-level", "warn"};
     fa.insert(fa.end(), feature_args.begin(), feature_args.end());
     feature = &bus.start("phm-feature", fa);
     anomaly = &bus.start("phm-anomaly", {"--instance", "hb", "--heartbeat", "0.2", "--state-dir",
@@ -128,13 +129,16 @@ TEST_F(HeldBack, WithASmallWriterHistoryTheStallEndsInExit75) {
   // Wait until the features stop: phm-feature's write waits for phm-anomaly.
   std::size_t seen = 0;
   auto last_new = std::chrono::steady_clock::now();
-  collect<phm_FeatureSample>(features, 30s, [&](const std::vector<nlohmann::json>& got) {
-    if (got.size() != seen) {
-      seen = got.size();
-      last_new = std::chrono::steady_clock::now();
-    }
-    return std::chrono::steady_clock::now() - last_new > 3s;
-  }, bus.participant());
+  collect<phm_FeatureSample>(
+      features, 30s,
+      [&](const std::vector<nlohmann::json>& got) {
+        if (got.size() != seen) {
+          seen = got.size();
+          last_new = std::chrono::steady_clock::now();
+        }
+        return std::chrono::steady_clock::now() - last_new > 3s;
+      },
+      bus.participant());
   EXPECT_LT(seen, kWindows) << "phm-feature's writer never waited";
   // Continued a few seconds after phm-feature's first wait: from here phm-feature would get through the
   // remaining windows in seconds if the acknowledgements were processed.
@@ -143,7 +147,9 @@ TEST_F(HeldBack, WithASmallWriterHistoryTheStallEndsInExit75) {
   stop = true;
   writer.join();
   EXPECT_EQ(rc, std::optional<int>(75)) << "phm-feature did not exit 75 for a restart";
-  seen += collect<phm_FeatureSample>(features, 1s, [](const auto&) { return false; }, bus.participant()).size();
+  seen += collect<phm_FeatureSample>(
+              features, 1s, [](const auto&) { return false; }, bus.participant())
+              .size();
   EXPECT_LT(seen, kWindows) << "phm-feature got through the backlog once phm-anomaly was continued";
 }
 

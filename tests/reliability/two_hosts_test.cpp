@@ -38,7 +38,8 @@ std::string ip_tool() {
 struct Namespaces {
   std::string ip, a, b;
   bool ok = false;
-  Namespaces(std::string ip_path, const std::string& tag) : ip(std::move(ip_path)), a("phm9a-" + tag), b("phm9b-" + tag) {
+  Namespaces(std::string ip_path, const std::string& tag)
+      : ip(std::move(ip_path)), a("phm9a-" + tag), b("phm9b-" + tag) {
     const std::string cmds[] = {
         ip + " netns add " + a,
         ip + " netns add " + b,
@@ -109,8 +110,15 @@ TEST(TwoHosts, NoWindowIsLostWhenTheLinkGoesDownAndComesBack) {
   std::deque<ChildProcess> procs;
   auto start = [&](const std::string& netns, const std::filesystem::path& conf, const std::string& exe,
                    std::vector<std::string> args) -> ChildProcess& {
-    std::vector<std::string> argv{ip, "netns", "exec", netns, (bin_dir() / exe).string(), "--domain", domain,
-                                  "--dds-config", "file://" + conf.string()};
+    std::vector<std::string> argv{ip,
+                                  "netns",
+                                  "exec",
+                                  netns,
+                                  (bin_dir() / exe).string(),
+                                  "--domain",
+                                  domain,
+                                  "--dds-config",
+                                  "file://" + conf.string()};
     argv.insert(argv.end(), args.begin(), args.end());
     procs.emplace_back(exe, std::move(argv), dir);
     return procs.back();
@@ -143,16 +151,19 @@ TEST(TwoHosts, NoWindowIsLostWhenTheLinkGoesDownAndComesBack) {
       start(ns.b, conf_b, exe, {"--state-dir", state_b.string(), "--log-level", "warn"});
     }
     // Ground truth on the simulators' side: every command and every test's outcome.
-    ChildProcess& cmd_probe = start(ns.a, conf_a, "phm-probe", {"--log-level", "warn", "expect", "--topic",
-                                                               "phm_test_command", "--count", "100000", "--timeout", "80"});
-    ChildProcess& truth_probe = start(ns.a, conf_a, "phm-probe", {"--log-level", "warn", "expect", "--topic",
-                                                                 "phm_sim_truth", "--count", "100000", "--timeout", "80"});
+    ChildProcess& cmd_probe = start(ns.a, conf_a, "phm-probe",
+                                    {"--log-level", "warn", "expect", "--topic", "phm_test_command", "--count",
+                                     "100000", "--timeout", "80"});
+    ChildProcess& truth_probe = start(ns.a, conf_a, "phm-probe",
+                                      {"--log-level", "warn", "expect", "--topic", "phm_sim_truth", "--count", "100000",
+                                       "--timeout", "80"});
     const auto scenario = dir / "pair.scn";
     std::ofstream(scenario) << "seed = 9\nsurface = srf\n[actuator ema_a]\nfault_phase = a\ndegradation_speed = 1\n"
                             << "[actuator ema_b]\nfault_phase = none\n";
     for (const char* id : {"ema_a", "ema_b"}) {
-      start(ns.a, conf_a, "phm-ema-sim", {"--actuator", id, "--surface", "srf", "--scenario", scenario.string(),
-                                          "--state-dir", state_a.string(), "--partner-timeout", "2", "--log-level", "warn"});
+      start(ns.a, conf_a, "phm-ema-sim",
+            {"--actuator", id, "--surface", "srf", "--scenario", scenario.string(), "--state-dir", state_a.string(),
+             "--partner-timeout", "2", "--log-level", "warn"});
     }
     std::this_thread::sleep_for(2s);  // the probes' readers match before the first command
     ChildProcess& seq = start(ns.a, conf_a, "phm-sequencer",
@@ -215,14 +226,16 @@ TEST(TwoHosts, NoWindowIsLostWhenTheLinkGoesDownAndComesBack) {
     }
     std::this_thread::sleep_for(1s);
     take();
-    std::cout << windows.size() << " windows produced (" << aborted.size() << " tests aborted), " << feature_count.size()
-              << " features, " << anomaly_count.size() << " anomaly statuses\n";
+    std::cout << windows.size() << " windows produced (" << aborted.size() << " tests aborted), "
+              << feature_count.size() << " features, " << anomaly_count.size() << " anomaly statuses\n";
     for (const auto& w : windows) {
       EXPECT_EQ(feature_count[w], 1) << "feature of " << w.first << " test " << w.second;
       EXPECT_EQ(anomaly_count[w], 1) << "anomaly status of " << w.first << " test " << w.second;
     }
-    for (const auto& [k, n] : feature_count) EXPECT_TRUE(windows.count(k)) << "a feature without a window: " << k.first << " " << k.second;
-    for (const auto& [k, n] : anomaly_count) EXPECT_TRUE(windows.count(k)) << "a status without a window: " << k.first << " " << k.second;
+    for (const auto& [k, n] : feature_count)
+      EXPECT_TRUE(windows.count(k)) << "a feature without a window: " << k.first << " " << k.second;
+    for (const auto& [k, n] : anomaly_count)
+      EXPECT_TRUE(windows.count(k)) << "a status without a window: " << k.first << " " << k.second;
     for (ChildProcess& c : procs) c.stop(SIGTERM);
   }
   ASSERT_EQ(setns(self_ns, CLONE_NEWNET), 0);

@@ -64,23 +64,32 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     const ema_sim::Scenario& sc = d.scenario;
     const std::string a0 = sc.actuators[0].id, a1 = sc.actuators[1].id;
     std::vector<std::unique_ptr<ChildProcess>> services;
-    services.push_back(std::make_unique<ChildProcess>("feature", cmd("phm-feature", {"--config", (dir / "feature.json").string()}), dir));
-    services.push_back(std::make_unique<ChildProcess>("anomaly", cmd("phm-anomaly", {"--config", (dir / "anomaly.json").string()}), dir));
+    services.push_back(std::make_unique<ChildProcess>("feature",
+                                                      cmd("phm-feature", {"--config", (dir / "feature.json").string()}),
+                                                      dir));
+    services.push_back(std::make_unique<ChildProcess>("anomaly",
+                                                      cmd("phm-anomaly", {"--config", (dir / "anomaly.json").string()}),
+                                                      dir));
     services.push_back(
-        std::make_unique<ChildProcess>("prognostics", cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir));
+        std::make_unique<ChildProcess>("prognostics",
+                                       cmd("phm-prognostics", {"--config", (dir / "prognostics.json").string()}), dir));
     for (const std::string& a : {a0, a1}) {
-      services.push_back(std::make_unique<ChildProcess>(a, cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario", (dir / "scenario.scn").string(),
-                                                                      "--plant", bus.plant}),
-          dir));
+      services.push_back(
+          std::make_unique<ChildProcess>(a,
+                                         cmd("phm-ema-sim", {"--actuator", a, "--surface", sc.surface, "--scenario",
+                                                             (dir / "scenario.scn").string(), "--plant", bus.plant}),
+                                         dir));
     }
     std::ostringstream hours;
     hours.precision(17);
     hours << hours_limit(d, bus.max_hours);
     // Let the services' readers match before the first command (transient-local covers the rest).
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    ChildProcess sequencer("sequencer", cmd("phm-sequencer", {"--surface", sc.surface, "--actuators", a0, a1, "--seed",
-                                          std::to_string(d.sequencer_seed), "--rate", "max", "--hours", hours.str()}),
-                    dir);
+    ChildProcess sequencer("sequencer",
+                           cmd("phm-sequencer",
+                               {"--surface", sc.surface, "--actuators", a0, a1, "--seed",
+                                std::to_string(d.sequencer_seed), "--rate", "max", "--hours", hours.str()}),
+                           dir);
 
     LifeResult life;
     life.dataset = d.name;
@@ -113,7 +122,8 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
       });
       rul_sub.reader().take_each([&](const phm_RulEstimate& r, const dds_sample_info_t&) {
         ActuatorOutputs& o = life.outputs[0][idx(idl::get_string(r.actuator_id))];
-        o.rul.push_back(RulRecord{r.test_id, r.flight_hours, static_cast<bool>(r.valid), r.rul_p05_h, r.rul_p50_h, r.rul_p95_h});
+        o.rul.push_back(
+            RulRecord{r.test_id, r.flight_hours, static_cast<bool>(r.valid), r.rul_p05_h, r.rul_p50_h, r.rul_p95_h});
       });
     };
     const auto deadline = t0 + std::chrono::duration<double>(bus.life_timeout_s);
@@ -125,8 +135,10 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     std::size_t last = static_cast<std::size_t>(-1);
     for (int quiet = 0; quiet < 10 && std::chrono::steady_clock::now() < deadline;) {
       drain();
-      if (statuses == last && statuses >= features) ++quiet;
-      else quiet = 0;
+      if (statuses == last && statuses >= features)
+        ++quiet;
+      else
+        quiet = 0;
       last = statuses;
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -163,14 +175,16 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
     for (std::size_t k = 0; k < std::min(ref.tests.size(), life.tests.size()); ++k) {
       const TestRecord &x = ref.tests[k], &y = life.tests[k];
       ++compared;
-      if (x.test_id != y.test_id || std::abs(x.wf_true[0] - y.wf_true[0]) > 1e-12 || std::abs(x.wf_true[1] - y.wf_true[1]) > 1e-12) {
+      if (x.test_id != y.test_id || std::abs(x.wf_true[0] - y.wf_true[0]) > 1e-12 ||
+          std::abs(x.wf_true[1] - y.wf_true[1]) > 1e-12) {
         note("truth of test " + std::to_string(x.test_id));
       }
     }
     for (int a = 0; a < 2; ++a) {
       const auto &xa = ref.outputs.at(0)[a].anomaly, &ya = life.outputs[0][a].anomaly;
       if (xa.size() != ya.size()) {
-        note(life.actuators[a] + " anomaly statuses: bus " + std::to_string(ya.size()) + ", in-process " + std::to_string(xa.size()));
+        note(life.actuators[a] + " anomaly statuses: bus " + std::to_string(ya.size()) + ", in-process " +
+             std::to_string(xa.size()));
       }
       for (std::size_t k = 0; k < std::min(xa.size(), ya.size()); ++k) {
         ++compared;
@@ -182,23 +196,27 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
       }
       const auto &xr = ref.outputs.at(0)[a].rul, &yr = life.outputs[0][a].rul;
       if (xr.size() != yr.size()) {
-        note(life.actuators[a] + " RUL estimates: bus " + std::to_string(yr.size()) + ", in-process " + std::to_string(xr.size()));
+        note(life.actuators[a] + " RUL estimates: bus " + std::to_string(yr.size()) + ", in-process " +
+             std::to_string(xr.size()));
       }
       for (std::size_t k = 0; k < std::min(xr.size(), yr.size()); ++k) {
         ++compared;
         for (auto [p, q] : {std::pair{xr[k].p05, yr[k].p05}, {xr[k].p50, yr[k].p50}, {xr[k].p95, yr[k].p95}}) {
-          if (std::isfinite(p) && std::isfinite(q)) worst = std::max(worst, std::abs(p - q) / std::max(1.0, std::abs(p)));
-          if (!close_rel(p, q, bus.rel_tolerance)) note(life.actuators[a] + " RUL at test " + std::to_string(xr[k].test_id));
+          if (std::isfinite(p) && std::isfinite(q))
+            worst = std::max(worst, std::abs(p - q) / std::max(1.0, std::abs(p)));
+          if (!close_rel(p, q, bus.rel_tolerance))
+            note(life.actuators[a] + " RUL at test " + std::to_string(xr[k].test_id));
         }
-        if (xr[k].test_id != yr[k].test_id || xr[k].valid != yr[k].valid) note(life.actuators[a] + " RUL test/valid " + std::to_string(xr[k].test_id));
+        if (xr[k].test_id != yr[k].test_id || xr[k].valid != yr[k].valid)
+          note(life.actuators[a] + " RUL test/valid " + std::to_string(xr[k].test_id));
       }
     }
     life.t_eol_h = ref.t_eol_h;  // the continuous truth is not on the bus (phm_sim_truth is per test)
     life.final_hours = life.tests.empty() ? 0.0 : life.tests.back().flight_hours;
     life.wall_s = wall;
     text << "  " << d.name << ": " << life.tests.size() << " tests, " << compared << " samples compared, " << mismatches
-         << " mismatches" << (mismatches ? " (first: " + first_diff.str() + ")" : "") << ", largest difference " << worst
-         << ", " << wall << " s wall\n";
+         << " mismatches" << (mismatches ? " (first: " + first_diff.str() + ")" : "") << ", largest difference "
+         << worst << ", " << wall << " s wall\n";
     if (mismatches) result.ok = false;
     result.lives.push_back(std::move(life));
   }
@@ -217,8 +235,9 @@ BusComparison run_bus_and_compare(const std::vector<Dataset>& datasets, const Pi
   fig("type II rate", si.type2_rate, sb.type2_rate);
   fig("mean RA", si.mean_ra, sb.mean_ra);
   fig("mean CRA at end", si.mean_cra, sb.mean_cra);
-  text << "  tolerance: relative " << bus.rel_tolerance << " on confidences, RUL percentiles and figures; 1e-12 on W_f; "
-       << (result.ok ? "SAME" : "NOT THE SAME") << '\n';
+  text << "  tolerance: relative " << bus.rel_tolerance
+       << " on confidences, RUL percentiles and figures; 1e-12 on W_f; " << (result.ok ? "SAME" : "NOT THE SAME")
+       << '\n';
   result.text = text.str();
   return result;
 }

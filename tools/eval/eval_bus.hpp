@@ -30,7 +30,7 @@ struct BusOptions {
 
 struct BusComparison {
   bool ok = false;
-  std::string text;  // per life: counts compared, mismatches, largest differences
+  std::string text;               // per life: counts compared, mismatches, largest differences
   std::vector<LifeResult> lives;  // what the bus published, in the in-process layout (configuration 0)
 };
 

@@ -34,7 +34,7 @@ Dataset dataset_from_text(const std::string& name, const std::string& source, co
   d.scenario = *std::move(scenario);
   if (d.scenario.actuators.size() != 2) {
     throw DatasetError(source + ": a surface has two actuators, the scenario names " +
-                                 std::to_string(d.scenario.actuators.size()));
+                       std::to_string(d.scenario.actuators.size()));
   }
   d.sequencer_seed = d.scenario.seed;
   return d;
@@ -73,7 +73,8 @@ double hours_limit(const Dataset& d, double run_max_hours) {
   return d.hours_limit > 0.0 ? d.hours_limit : run_max_hours;
 }
 
-std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count, const std::vector<std::string>& kinds) {
+std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count,
+                                   const std::vector<std::string>& kinds) {
   std::vector<std::pair<std::filesystem::path, double>> files;
   if (std::filesystem::is_directory(path)) {
     for (const auto& e : std::filesystem::directory_iterator(path)) {
@@ -140,7 +141,8 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
 }
 
 Configuration make_configuration_from(const nlohmann::json& anomaly_file, const nlohmann::json& prognostics_file,
-                                      const std::string& feature, const std::string& detector, const std::string& model) {
+                                      const std::string& feature, const std::string& detector,
+                                      const std::string& model) {
   Configuration c;
   c.feature = feature;
   c.detector = detector;
@@ -150,10 +152,12 @@ Configuration make_configuration_from(const nlohmann::json& anomaly_file, const 
   c.model = !model.empty() ? model : files_feature ? prognostics_file.value("model", std::string("paper")) : "paper";
   nlohmann::json a = anomaly_file;
   if (a.contains("maps")) {  // the map file: detector.map = the fitted map of this feature
-    if (!a.at("maps").contains(feature)) throw service::ConfigError("no fitted Eq. 19 map for feature '" + feature + "'");
+    if (!a.at("maps").contains(feature))
+      throw service::ConfigError("no fitted Eq. 19 map for feature '" + feature + "'");
     nlohmann::json m = a.at("maps").at(feature);
     if (m.contains("monotone") && !m.at("monotone").get<bool>()) {
-      throw service::ConfigError("the fitted Eq. 19 map of '" + feature + "' is not monotone (the detector refuses it)");
+      throw service::ConfigError("the fitted Eq. 19 map of '" + feature +
+                                 "' is not monotone (the detector refuses it)");
     }
     m.erase("monotone");
     a["detector"]["map"] = m;
@@ -276,7 +280,8 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
       if (!t) throw std::logic_error("check schedule gave no test");
       std::vector<ema_sim::SegmentInput> reported;
       for (const sequencer::Segment& s : t->segments) {
-        reported.push_back(ema_sim::SegmentInput{s.duration_h, s.ambient_start_c, s.ambient_end_c, s.load_fraction, s.mission});
+        reported.push_back(
+            ema_sim::SegmentInput{s.duration_h, s.ambient_start_c, s.ambient_end_c, s.load_fraction, s.mission});
       }
       // phm-ema-sim on_command(), both processes: screen the segments, age the windings, then the test
       // in lockstep (ema_sim/test_command.hpp).
@@ -310,7 +315,8 @@ LifeResult fly_life(const Dataset& dataset, const PipelineOptions& o, Progress* 
         if (!feature::validate_and_track(v, o.feature.limits, tracker)) {
           rec.feature_ok = true;
           const feature::Features f = feature::compute_features(v, o.feature.options);
-          for (std::size_t k = 0; k < kFeatureCount; ++k) rec.features[k] = *feature::feature_value(f, feature::kFeatureNames[k]);
+          for (std::size_t k = 0; k < kFeatureCount; ++k)
+            rec.features[k] = *feature::feature_value(f, feature::kFeatureNames[k]);
         }
       }
       for (int a = 0; a < 2; ++a) max_fault_ratio = std::max(max_fault_ratio, rec.wf_true[a]);
@@ -381,7 +387,8 @@ void score_life(LifeResult& life, const PipelineOptions& o) {
     for (const TestRecord& rec : life.tests) {
       // phm-prognostics reads the test command first (both actuators of the surface fly its segments);
       // the feature of the test follows it on the bus.
-      for (int a = 0; a < 2; ++a) take(prog[a].on_test_command(rec.test_id, rec.segments), life.outputs[c][a], prog_rejected[a]);
+      for (int a = 0; a < 2; ++a)
+        take(prog[a].on_test_command(rec.test_id, rec.segments), life.outputs[c][a], prog_rejected[a]);
       if (!rec.plant_ok || !rec.feature_ok) continue;
       const int mon = rec.monitored;
       const double value = rec.features[k];
@@ -445,8 +452,8 @@ void write_life_record(const std::filesystem::path& path, const LifeResult& life
       segs.push_back({json_number(s.duration_h), json_number(s.ambient_start_c), json_number(s.ambient_end_c),
                       json_number(s.load_fraction), s.mission});
     }
-    tests.push_back({t.test_id, json_number(t.flight_hours), t.monitored, t.post_flight, json_number(t.wf_true[0]), json_number(t.wf_true[1]),
-                     t.plant_ok, t.feature_ok, f, json_number(t.ambient_c), segs});
+    tests.push_back({t.test_id, json_number(t.flight_hours), t.monitored, t.post_flight, json_number(t.wf_true[0]),
+                     json_number(t.wf_true[1]), t.plant_ok, t.feature_ok, f, json_number(t.ambient_c), segs});
   }
   std::vector<std::string> names(feature::kFeatureNames.begin(), feature::kFeatureNames.end());
   const nlohmann::json j = {{"format", kRecordFormat},
@@ -461,10 +468,11 @@ void write_life_record(const std::filesystem::path& path, const LifeResult& life
                             {"wall_s", json_number(life.wall_s)},
                             {"error", life.error},
                             {"features", names},
-                            {"test_columns", {"test_id", "flight_hours", "monitored", "post_flight", "wf_true_0",
-                                              "wf_true_1", "plant_ok", "feature_ok", "features", "ambient_c",
-                                              "segments"}},
-                            {"segment_columns", {"duration_h", "ambient_start_c", "ambient_end_c", "load_fraction", "mission"}},
+                            {"test_columns",
+                             {"test_id", "flight_hours", "monitored", "post_flight", "wf_true_0", "wf_true_1",
+                              "plant_ok", "feature_ok", "features", "ambient_c", "segments"}},
+                            {"segment_columns",
+                             {"duration_h", "ambient_start_c", "ambient_end_c", "load_fraction", "mission"}},
                             {"tests", tests}};
   const std::filesystem::path tmp = path.string() + ".tmp";
   {

@@ -15,18 +15,18 @@
 #pragma once
 
 #include "phm/anomaly/detection_track.hpp"
-#include "phm/feature/feature_config.hpp"
 #include "phm/ema_sim/degradation.hpp"
-#include "phm/ema_sim/test_command.hpp"
 #include "phm/ema_sim/scenario.hpp"
+#include "phm/ema_sim/test_command.hpp"
+#include "phm/feature/feature_config.hpp"
 #include "phm/feature/features.hpp"
 #include "phm/plant_sim/params.hpp"
 #include "phm/prognostics/actuator_track.hpp"
 #include "phm/prognostics/prognostics_config.hpp"
 
 #include <array>
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <filesystem>
@@ -51,9 +51,9 @@ inline constexpr std::size_t kFeatureCount = feature::kFeatureNames.size();
 using FeatureVector = std::array<double, kFeatureCount>;
 
 struct Dataset {
-  std::string name;        // file stem or "life_NN"
-  std::string source;      // scenario file, or "generated"
-  std::string text;        // the scenario text (written to DIR/scenarios/ for --bus and for people)
+  std::string name;    // file stem or "life_NN"
+  std::string source;  // scenario file, or "generated"
+  std::string text;    // the scenario text (written to DIR/scenarios/ for --bus and for people)
   ema_sim::Scenario scenario;
   std::uint64_t sequencer_seed = 1;  // = scenario.seed (tools/demo.sh)
   double hours_limit = 0.0;          // index.tsv hours_limit (0: to end of life)
@@ -70,7 +70,8 @@ std::vector<Dataset> generate_datasets(int count, std::uint64_t seed, double spe
 // folder, '#' comments; or a tab-separated table whose header names the columns `file` and optionally
 // `hours_limit` and `kind` (deploy/scenarios/index.tsv; `kinds` keeps the rows of those kinds, empty: all).
 // At most `count` (0: all). Throws DatasetError naming the file.
-std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count, const std::vector<std::string>& kinds = {});
+std::vector<Dataset> load_datasets(const std::filesystem::path& path, int count,
+                                   const std::vector<std::string>& kinds = {});
 // The flight-hour limit of a life: the smaller positive one of the data set's and the run's (0: none).
 double hours_limit(const Dataset& d, double run_max_hours);
 Dataset dataset_from_text(const std::string& name, const std::string& source, const std::string& text);
@@ -78,7 +79,7 @@ Dataset dataset_from_text(const std::string& name, const std::string& source, co
 // One (feature, detector) configuration as the two services would run it.
 struct Configuration {
   std::string feature;
-  std::string detector;  // "data" | "pf"
+  std::string detector;         // "data" | "pf"
   std::string model = "paper";  // phm-prognostics' "model": "paper" | "exposure"
   anomaly::DetectionConfig anomaly;
   prognostics::PrognosticsConfig prognostics;
@@ -153,7 +154,7 @@ struct ActuatorOutputs {
 struct LifeResult {
   std::string dataset;
   std::array<std::string, 2> actuators;
-  std::array<bool, 2> winding_fault{};       // the scenario grows a short in this actuator
+  std::array<bool, 2> winding_fault{};  // the scenario grows a short in this actuator
   std::array<double, 2> magnet_health{1.0, 1.0};
   std::vector<TestRecord> tests;
   std::vector<std::array<ActuatorOutputs, 2>> outputs;  // [configuration][actuator]

@@ -29,7 +29,6 @@ std::string num(double v, int prec = 6) {
   return s.str();
 }
 
-
 std::string pct(double v, int decimals = 2) {
   if (!std::isfinite(v)) return "—";
   char b[32];
@@ -63,15 +62,17 @@ void write_predictions_csv(const std::filesystem::path& path, const std::vector<
     const prognostics::GroundTruth truth{rul.front().flight_hours, life.t_eol_h};
     for (const RulRecord& r : rul) {
       const bool known = std::isfinite(life.t_eol_h) && life.t_eol_h > truth.t_detect_h;
-      out << life.dataset << ',' << num(r.flight_hours, 10) << ',' << (known ? num(truth.lambda_at(r.flight_hours), 10) : "nan")
-          << ',' << (known ? num(truth.rul_at(r.flight_hours), 10) : "nan") << ',' << num(r.p05, 10) << ','
-          << num(r.p50, 10) << ',' << num(r.p95, 10) << '\n';
+      out << life.dataset << ',' << num(r.flight_hours, 10) << ','
+          << (known ? num(truth.lambda_at(r.flight_hours), 10) : "nan") << ','
+          << (known ? num(truth.rul_at(r.flight_hours), 10) : "nan") << ',' << num(r.p05, 10) << ',' << num(r.p50, 10)
+          << ',' << num(r.p95, 10) << '\n';
     }
   }
   if (!out) throw std::runtime_error(path.string() + ": write failed");
 }
 
-void write_life_csv(const std::filesystem::path& path, const LifeResult& life, const std::vector<Configuration>& configs) {
+void write_life_csv(const std::filesystem::path& path, const LifeResult& life,
+                    const std::vector<Configuration>& configs) {
   std::ofstream out = open_out(path);
   out << "test_id,flight_hours,check,monitored,wf_true_" << life.actuators[0] << ",wf_true_" << life.actuators[1];
   for (auto n : feature::kFeatureNames) out << ',' << n;
@@ -109,8 +110,13 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
   j["definitions"] = "docs/eval.md";
   nlohmann::json ls = nlohmann::json::array();
   for (const LifeResult& l : lives) {
-    ls.push_back({{"dataset", l.dataset}, {"t_eol_h", json_number(l.t_eol_h)}, {"final_hours", l.final_hours},
-                  {"tests", l.tests.size()}, {"plant_failures", l.plant_failures}, {"first_plant_error", l.first_plant_error}, {"wall_s", l.wall_s},
+    ls.push_back({{"dataset", l.dataset},
+                  {"t_eol_h", json_number(l.t_eol_h)},
+                  {"final_hours", l.final_hours},
+                  {"tests", l.tests.size()},
+                  {"plant_failures", l.plant_failures},
+                  {"first_plant_error", l.first_plant_error},
+                  {"wall_s", l.wall_s},
                   {"error", l.error}});
   }
   j["lives"] = ls;
@@ -123,7 +129,10 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
     c["lives"] = s.lives;
     c["faulty_series"] = s.faulty_series;
     c["healthy_series"] = s.healthy_series;
-    c["detections"] = {{"timely", s.timely}, {"late", s.late}, {"missed", s.missed_none}, {"false_early", s.false_early},
+    c["detections"] = {{"timely", s.timely},
+                       {"late", s.late},
+                       {"missed", s.missed_none},
+                       {"false_early", s.false_early},
                        {"healthy_false", s.healthy_false}};
     c["mean_fault_ratio_at_detection"] = json_number(s.mean_wf_at_detection);
     c["mean_flight_hours_at_detection"] = json_number(s.mean_hours_at_detection);
@@ -155,16 +164,28 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
                                      {"coverage_5_95", json_number(s.xref_coverage)}};
     nlohmann::json pl = nlohmann::json::array();
     for (const LifeMetrics& m : s.per_life) {
-      pl.push_back({{"dataset", m.dataset}, {"detection", to_string(m.detection)}, {"wf_at_detection", json_number(m.wf_at_detection)},
-                    {"t_detect_h", json_number(m.t_detect_h)}, {"t_eol_h", json_number(m.t_eol_h)}, {"scored", m.scored},
-                    {"predictions", m.predictions}, {"mean_ra", json_number(m.accuracy.mean_ra)},
-                    {"mean_ra_lambda_grid", json_number(m.accuracy.mean_ra_lambda_grid)}, {"cra", json_number(m.accuracy.cra)},
-                    {"inside_cone", m.accuracy.inside_cone}, {"in_scope", m.accuracy.in_scope}, {"ph_h", m.ph_h}, {"ph_cone_h", m.ph_cone_h},
-                    {"covered", m.covered}, {"covered_total", m.covered_total},
-                    {"reference", {{"mean_ra", json_number(m.reference.mean_ra)},
-                                   {"mean_ra_lambda_grid", json_number(m.reference.mean_ra_lambda_grid)},
-                                   {"cra", json_number(m.reference.cra)}, {"inside_cone", m.reference.inside_cone},
-                                   {"in_scope", m.reference.in_scope}}}});
+      pl.push_back({{"dataset", m.dataset},
+                    {"detection", to_string(m.detection)},
+                    {"wf_at_detection", json_number(m.wf_at_detection)},
+                    {"t_detect_h", json_number(m.t_detect_h)},
+                    {"t_eol_h", json_number(m.t_eol_h)},
+                    {"scored", m.scored},
+                    {"predictions", m.predictions},
+                    {"mean_ra", json_number(m.accuracy.mean_ra)},
+                    {"mean_ra_lambda_grid", json_number(m.accuracy.mean_ra_lambda_grid)},
+                    {"cra", json_number(m.accuracy.cra)},
+                    {"inside_cone", m.accuracy.inside_cone},
+                    {"in_scope", m.accuracy.in_scope},
+                    {"ph_h", m.ph_h},
+                    {"ph_cone_h", m.ph_cone_h},
+                    {"covered", m.covered},
+                    {"covered_total", m.covered_total},
+                    {"reference",
+                     {{"mean_ra", json_number(m.reference.mean_ra)},
+                      {"mean_ra_lambda_grid", json_number(m.reference.mean_ra_lambda_grid)},
+                      {"cra", json_number(m.reference.cra)},
+                      {"inside_cone", m.reference.inside_cone},
+                      {"in_scope", m.reference.in_scope}}}});
     }
     c["per_life"] = pl;
     cs.push_back(c);
@@ -173,8 +194,11 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
   if (study) {
     nlohmann::json fs = nlohmann::json::array();
     for (const auto& r : study->rows) {
-      fs.push_back({{"feature", r.name}, {"computable", r.computable}, {"accuracy", json_number(r.accuracy)},
-                    {"precision", json_number(r.precision)}, {"sensitivity", json_number(r.sensitivity)}});
+      fs.push_back({{"feature", r.name},
+                    {"computable", r.computable},
+                    {"accuracy", json_number(r.accuracy)},
+                    {"precision", json_number(r.precision)},
+                    {"sensitivity", json_number(r.sensitivity)}});
     }
     j["feature_study"] = {{"command", study->command}, {"points", study->wf.size()}, {"features", fs}};
   }
@@ -182,15 +206,15 @@ nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const s
   return j;
 }
 
-void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries, const std::optional<FeatureStudy>& study,
-                 const RunInfo& info) {
+void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
+                 const std::optional<FeatureStudy>& study, const RunInfo& info) {
   struct Paper {
     double wf, t1, t2, ra, cra;
   };
   // §5.4 and §6.2 of the paper; NaN where the paper gives no figure for that configuration.
   const std::map<std::string, Paper> paper{{"f1/data", {0.1271, 0.05, 0.05, 0.8655, 0.8784}},
-                                          {"f1/pf", {0.1048, 0.081, 0.067, kNaN, kNaN}},
-                                          {"fv/data", {0.1175, kNaN, kNaN, 0.8791, 0.931}}};
+                                           {"f1/pf", {0.1048, 0.081, 0.067, kNaN, kNaN}},
+                                           {"fv/data", {0.1175, kNaN, kNaN, 0.8791, 0.931}}};
   out << "\nphm-eval: " << (summaries.empty() ? 0 : summaries.front().lives) << " lives, " << info.tests
       << " plant tests, " << std::fixed << std::setprecision(1) << info.wall_s << " s wall, " << info.jobs << " jobs\n";
   out.unsetf(std::ios::fixed);
@@ -203,8 +227,8 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
     if (it != paper.end()) {
       const Paper& p = it->second;
       std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s %9s %9s\n", s.name.c_str(), "paper",
-                    pct(p.wf).c_str(), pct(p.t1, 1).c_str(), pct(p.t2, 1).c_str(), pct(p.ra).c_str(), pct(p.cra).c_str(),
-                    "—", "—", "—");
+                    pct(p.wf).c_str(), pct(p.t1, 1).c_str(), pct(p.t2, 1).c_str(), pct(p.ra).c_str(),
+                    pct(p.cra).c_str(), "—", "—", "—");
       out << line;
     }
     char ph[32];
@@ -216,20 +240,22 @@ void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
     out << line;
     std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s\n", "", "count",
                   (std::to_string(s.timely + s.late) + "/" + std::to_string(s.faulty_series)).c_str(),
-                  (std::to_string(s.false_early + s.healthy_false) + "/" + std::to_string(s.faulty_series + s.healthy_series)).c_str(),
+                  (std::to_string(s.false_early + s.healthy_false) + "/" +
+                   std::to_string(s.faulty_series + s.healthy_series))
+                      .c_str(),
                   (std::to_string(s.missed_none + s.late) + "/" + std::to_string(s.faulty_series)).c_str(),
                   (std::to_string(s.scored_lives) + " lives").c_str());
     out << line;
-    std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s   (mean RA at t_λ, λ = 0.1 … 0.9)\n", "", "RA(λ)", "", "",
-                  "", pct(s.mean_ra_lambda_grid).c_str());
+    std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s   (mean RA at t_λ, λ = 0.1 … 0.9)\n", "", "RA(λ)", "",
+                  "", "", pct(s.mean_ra_lambda_grid).c_str());
     out << line;
     if (s.scored_lives > 0) {
-      std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s   (exact W_f; RA(λ) %s)\n", "", "exact", "", "",
-                    "", pct(s.reference_mean_ra).c_str(), pct(s.reference_mean_cra).c_str(),
+      std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s   (exact W_f; RA(λ) %s)\n", "", "exact", "",
+                    "", "", pct(s.reference_mean_ra).c_str(), pct(s.reference_mean_cra).c_str(),
                     pct(s.reference_alpha_lambda_fraction, 0).c_str(), pct(s.reference_mean_ra_lambda_grid).c_str());
       out << line;
-      std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s %9s %9s   (exposure ref.; RA(λ) %s)\n", "", "expos.", "", "",
-                    "", pct(s.xref_mean_ra).c_str(), pct(s.xref_mean_cra).c_str(),
+      std::snprintf(line, sizeof line, "%-10s %-6s %12s %9s %9s %9s %9s %9s %9s %9s   (exposure ref.; RA(λ) %s)\n", "",
+                    "expos.", "", "", "", pct(s.xref_mean_ra).c_str(), pct(s.xref_mean_cra).c_str(),
                     pct(s.xref_alpha_lambda_fraction, 0).c_str(), "", pct(s.xref_coverage, 0).c_str(),
                     pct(s.xref_mean_ra_lambda_grid).c_str());
       out << line;
@@ -274,10 +300,14 @@ bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") =
 std::string html_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else
+      o += c;
   }
   return o;
 }
@@ -329,11 +359,14 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     }
     gp << "set output 'fig05_features.png'\nset title 'Fig. 5: feature candidates against W_f (value / healthy mean)'\n"
           "set xlabel 'fault ratio W_f'\nset ylabel 'feature / healthy mean'\nset logscale y\n"
-          "plot for [k=2:" << kFeatureCount + 1 << "] 'fig05_features.dat' using 1:k with points pt 7 ps 0.4 title columnheader(k)\n"
+          "plot for [k=2:"
+       << kFeatureCount + 1
+       << "] 'fig05_features.dat' using 1:k with points pt 7 ps 0.4 title columnheader(k)\n"
           "unset logscale y\n";
-    figs.push_back({"fig05_features.png", "Fig. 5: feature candidates against W_f",
-                    "Every feature of phm_feature_core on the §4.1 grid (" + study->command +
-                        "), divided by its mean at W_f = 0 (log scale). Each point is one plant test with its own §4.1 variations."});
+    figs.push_back(
+        {"fig05_features.png", "Fig. 5: feature candidates against W_f",
+         "Every feature of phm_feature_core on the §4.1 grid (" + study->command +
+             "), divided by its mean at W_f = 0 (log scale). Each point is one plant test with its own §4.1 variations."});
   }
 
   // Choose the lives shown: the first scored one, and the slowest and fastest scored ones.
@@ -367,15 +400,17 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     int idx = 0;
     for (std::size_t c = 0; c < configs.size(); ++c) {
       for (int a = 0; a < 2; ++a) {
-        gp << "'fig07_confidence.dat' index " << idx++ << " using 1:2 with lines lw 1.5 title '" << configs[c].name() << ' '
-           << l.actuators[a] << "', ";
+        gp << "'fig07_confidence.dat' index " << idx++ << " using 1:2 with lines lw 1.5 title '" << configs[c].name()
+           << ' ' << l.actuators[a] << "', ";
       }
     }
-    gp << "'fig07_wf.dat' using 1:2 axes x1y2 with lines dt 2 lc rgb 'black' title 'true W_f " << l.actuators[0] << "'\n"
+    gp << "'fig07_wf.dat' using 1:2 axes x1y2 with lines dt 2 lc rgb 'black' title 'true W_f " << l.actuators[0]
+       << "'\n"
        << "unset y2tics\nunset y2label\nset autoscale y\nset autoscale y2\n";
-    figs.push_back({"fig07_confidence.png", "Fig. 7: detection confidence over time",
-                    "Confidence of every configuration's detector on both actuators of " + l.dataset +
-                        " (the healthy one should stay low), with the true W_f of the faulty actuator (dashed, right axis)."});
+    figs.push_back(
+        {"fig07_confidence.png", "Fig. 7: detection confidence over time",
+         "Confidence of every configuration's detector on both actuators of " + l.dataset +
+             " (the healthy one should stay low), with the true W_f of the faulty actuator (dashed, right axis)."});
   }
 
   // Fig. 10: prognosis fan (RUL 5/50/95 % against prediction time) and the true RUL.
@@ -388,8 +423,8 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     const prognostics::GroundTruth truth{m.t_detect_h, m.t_eol_h};
     for (const auto& p : m.rul) {
       if (!p.valid) continue;
-      d << p.t_h << ' ' << truth.lambda_at(p.t_h) << ' ' << truth.rul_at(p.t_h) << ' ' << p.rul_p05_h << ' ' << p.rul_p50_h
-        << ' ' << p.rul_p95_h << '\n';
+      d << p.t_h << ' ' << truth.lambda_at(p.t_h) << ' ' << truth.rul_at(p.t_h) << ' ' << p.rul_p05_h << ' '
+        << p.rul_p50_h << ' ' << p.rul_p95_h << '\n';
       ymax = std::max(ymax, truth.rul_at(p.t_h));
     }
     return ymax;
@@ -398,25 +433,33 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     const double ymax = write_fan(first, "fig10_fan");
     const LifeMetrics& m = s0->per_life[first];
     gp << "set output 'fig10_fan.png'\nset title 'Fig. 10: prognosis, " << m.dataset << " (" << configs[c0].name()
-       << ")'\nset xlabel 'flight hours'\nset ylabel 'RUL (h)'\nset yrange [0:" << 3.0 * ymax << "]\n"
+       << ")'\nset xlabel 'flight hours'\nset ylabel 'RUL (h)'\nset yrange [0:" << 3.0 * ymax
+       << "]\n"
           "plot 'fig10_fan.dat' using 1:4:6 with filledcurves fs transparent solid 0.25 lc rgb '#4070c0' title '5–95 %',"
           " '' using 1:5 with lines lw 2 lc rgb '#203a80' title '50 %', '' using 1:3 with lines lw 2 dt 2 lc rgb 'black' title 'true RUL'\n"
           "set autoscale y\n";
-    figs.push_back({"fig10_fan.png", "Fig. 10: prognosis fan",
-                    "RUL percentiles 5/50/95 % published by the prognostics service from detection (t = " +
-                        num(m.t_detect_h, 4) + " h) to the true end of life (" + num(m.t_eol_h, 4) + " h, W_f = 0.6)."});
+    figs.push_back(
+        {"fig10_fan.png", "Fig. 10: prognosis fan",
+         "RUL percentiles 5/50/95 % published by the prognostics service from detection (t = " + num(m.t_detect_h, 4) +
+             " h) to the true end of life (" + num(m.t_eol_h, 4) + " h, W_f = 0.6)."});
   }
   // Fig. 11, 12: α-λ, slow and fast life.
   auto alpha_lambda_fig = [&](int i, const std::string& stem, const std::string& title) {
     const double ymax = write_fan(i, stem);
-    gp << "set output '" << stem << ".png'\nset title '" << title << ", " << s0->per_life[i].dataset
-       << " (t_EOL " << num(s0->per_life[i].t_eol_h, 4) << " h, y axis cut at 2.5 x the largest true RUL)'\nset xlabel 'λ'\nset ylabel 'RUL (h)'\nset xrange [0:1]\nset yrange [0:" << 2.5 * ymax << "]\n"
-          "plot '" << stem << ".dat' using 2:(0.8*$3):(1.2*$3) with filledcurves fs transparent solid 0.15 lc rgb '#30a030' title 'α = 0.2 cone',"
+    gp << "set output '" << stem << ".png'\nset title '" << title << ", " << s0->per_life[i].dataset << " (t_EOL "
+       << num(s0->per_life[i].t_eol_h, 4)
+       << " h, y axis cut at 2.5 x the largest true RUL)'\nset xlabel 'λ'\nset ylabel 'RUL (h)'\nset xrange [0:1]\nset yrange [0:"
+       << 2.5 * ymax
+       << "]\n"
+          "plot '"
+       << stem
+       << ".dat' using 2:(0.8*$3):(1.2*$3) with filledcurves fs transparent solid 0.15 lc rgb '#30a030' title 'α = 0.2 cone',"
           " '' using 2:3 with lines lw 2 dt 2 lc rgb 'black' title 'true RUL',"
           " '' using 2:5:4:6 with yerrorbars pt 7 ps 0.5 lc rgb '#203a80' title 'RUL 50 % (5–95 %)'\nset autoscale x\nset autoscale y\n";
-    figs.push_back({stem + ".png", title, "α-λ accuracy of " + s0->per_life[i].dataset + ": " +
-                                              std::to_string(s0->per_life[i].accuracy.inside_cone) + " of " +
-                                              std::to_string(s0->per_life[i].accuracy.in_scope) + " predictions inside the cone."});
+    figs.push_back({stem + ".png", title,
+                    "α-λ accuracy of " + s0->per_life[i].dataset + ": " +
+                        std::to_string(s0->per_life[i].accuracy.inside_cone) + " of " +
+                        std::to_string(s0->per_life[i].accuracy.in_scope) + " predictions inside the cone."});
   };
   if (slow >= 0) alpha_lambda_fig(slow, "fig11_alpha_lambda_slow", "Fig. 11: α-λ, slow degradation");
   if (fast >= 0 && fast != slow) alpha_lambda_fig(fast, "fig12_alpha_lambda_fast", "Fig. 12: α-λ, fast degradation");
@@ -426,10 +469,11 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     std::ofstream d = open_out(pd / "fig13_ra_cra.dat");
     d << "dataset RA CRA RA_lambda exact_RA_lambda\n";
     for (const auto& m : s0->per_life) {
-      d << m.dataset << ' ' << num(100 * m.accuracy.mean_ra) << ' ' << num(100 * m.accuracy.cra) << ' ' << num(100 * m.accuracy.mean_ra_lambda_grid)
-        << ' ' << num(100 * m.reference.mean_ra_lambda_grid) << '\n';
+      d << m.dataset << ' ' << num(100 * m.accuracy.mean_ra) << ' ' << num(100 * m.accuracy.cra) << ' '
+        << num(100 * m.accuracy.mean_ra_lambda_grid) << ' ' << num(100 * m.reference.mean_ra_lambda_grid) << '\n';
     }
-    gp << "set output 'fig13_ra_cra.png'\nset title 'Fig. 13: mean RA and CRA at end per data set (" << configs[c0].name()
+    gp << "set output 'fig13_ra_cra.png'\nset title 'Fig. 13: mean RA and CRA at end per data set ("
+       << configs[c0].name()
        << ")'\nset style data histogram\nset style histogram cluster gap 1\nset style fill solid 0.8 border -1\n"
           "set xtics rotate by -45\nset xlabel ''\nset ylabel '% (clipped to [-100, 100])'\nset yrange [-100:100]\nset key below\n"
           "plot 'fig13_ra_cra.dat' using 2:xtic(1) title 'mean RA', '' using 3 title 'CRA', '' using 4 title 'RA at t_λ',"
@@ -453,8 +497,10 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     }
     gp << "set output 'fig14_cra_lambda.png'\nset title 'Fig. 14: CRA against λ (" << configs[c0].name()
        << ")'\nset xlabel 'λ'\nset ylabel 'CRA (%)'\nset yrange [*:100]\nunset key\n"
-          "plot for [i=0:" << blocks - 1 << "] 'fig14_cra_lambda.dat' index i using 1:2 with lines lw 1.2\nset key\nset autoscale y\n";
-    figs.push_back({"fig14_cra_lambda.png", "Fig. 14: CRA against λ", "CRA (Eq. 27) of the predictions made up to λ, one line per data set."});
+          "plot for [i=0:"
+       << blocks - 1 << "] 'fig14_cra_lambda.dat' index i using 1:2 with lines lw 1.2\nset key\nset autoscale y\n";
+    figs.push_back({"fig14_cra_lambda.png", "Fig. 14: CRA against λ",
+                    "CRA (Eq. 27) of the predictions made up to λ, one line per data set."});
   }
 
   // §7 multi-fault cases: detection confidence on the actuator with degraded magnets, per configuration.
@@ -477,10 +523,12 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     }
     if (idx > 0) {
       gp << "set output 'fig15_multifault.png'\nset title '§7: 30 % magnet degradation, sound windings'\n"
-            "set xlabel 'flight hours'\nset ylabel 'confidence'\nset yrange [0:1.05]\nplot " << plot.str() << "\nset autoscale y\n";
-      figs.push_back({"fig15_multifault.png", "§7 multi-fault: magnet degradation",
-                      "Detection confidence on an actuator whose magnets are 30 % degraded and whose windings are sound: "
-                      "any detection is a false positive for the turn-to-turn short."});
+            "set xlabel 'flight hours'\nset ylabel 'confidence'\nset yrange [0:1.05]\nplot "
+         << plot.str() << "\nset autoscale y\n";
+      figs.push_back(
+          {"fig15_multifault.png", "§7 multi-fault: magnet degradation",
+           "Detection confidence on an actuator whose magnets are 30 % degraded and whose windings are sound: "
+           "any detection is a false positive for the turn-to-turn short."});
     }
   }
 
@@ -489,7 +537,8 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
     g << gp.str();
   }
   if (!have_gnuplot()) {
-    notes.push_back("gnuplot is not installed (Debian package gnuplot-nox): figures skipped; data and script in plots/");
+    notes.push_back(
+        "gnuplot is not installed (Debian package gnuplot-nox): figures skipped; data and script in plots/");
   } else {
     const std::string cmd = "cd '" + pd.string() + "' && gnuplot figures.gp > gnuplot.log 2>&1";
     if (std::system(cmd.c_str()) != 0) notes.push_back("gnuplot failed: see plots/gnuplot.log");
@@ -512,12 +561,12 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
        "<th>RA at t_λ</th><th>CRA at end</th><th>in α-λ cone</th><th>PH (cone, h)</th><th>5–95 % coverage</th>"
        "<th>scored lives</th><th>exact-state reference: mean RA / RA at t_λ / CRA</th></tr>\n";
   for (const auto& s : summaries) {
-    h << "<tr><td>" << s.name << "</td><td>" << pct(s.mean_wf_at_detection) << "</td><td>" << pct(s.type1_rate, 1) << "</td><td>"
-      << pct(s.type2_rate, 1) << "</td><td>" << pct(s.mean_ra) << "</td><td>" << pct(s.mean_ra_lambda_grid) << "</td><td>"
-      << pct(s.mean_cra) << "</td><td>" << pct(s.alpha_lambda_fraction, 0) << "</td><td>" << num(s.mean_ph_cone_h, 4)
-      << "</td><td>" << pct(s.coverage, 0) << "</td><td>" << s.scored_lives << "/" << s.lives << "</td><td>"
-      << pct(s.reference_mean_ra) << " / " << pct(s.reference_mean_ra_lambda_grid) << " / " << pct(s.reference_mean_cra)
-      << "</td></tr>\n";
+    h << "<tr><td>" << s.name << "</td><td>" << pct(s.mean_wf_at_detection) << "</td><td>" << pct(s.type1_rate, 1)
+      << "</td><td>" << pct(s.type2_rate, 1) << "</td><td>" << pct(s.mean_ra) << "</td><td>"
+      << pct(s.mean_ra_lambda_grid) << "</td><td>" << pct(s.mean_cra) << "</td><td>" << pct(s.alpha_lambda_fraction, 0)
+      << "</td><td>" << num(s.mean_ph_cone_h, 4) << "</td><td>" << pct(s.coverage, 0) << "</td><td>" << s.scored_lives
+      << "/" << s.lives << "</td><td>" << pct(s.reference_mean_ra) << " / " << pct(s.reference_mean_ra_lambda_grid)
+      << " / " << pct(s.reference_mean_cra) << "</td></tr>\n";
   }
   h << "</table>\n";
   if (!info.bus_note.empty()) h << "<h2>Bus run</h2>\n<pre>" << html_escape(info.bus_note) << "</pre>\n";
@@ -532,7 +581,8 @@ std::vector<std::string> write_report(const std::filesystem::path& dir, const st
   }
   if (figs.empty()) notes.push_back("no figure: no life was scored (end of life not reached or no detection)");
   if (!study) notes.push_back("Fig. 5 and the §4.1 accuracy/precision: not run (use --feature-study)");
-  if (multi_fault_lives.empty()) notes.push_back("§7 multi-fault cases: not run (use --multi-fault deploy/scenarios/index.tsv)");
+  if (multi_fault_lives.empty())
+    notes.push_back("§7 multi-fault cases: not run (use --multi-fault deploy/scenarios/index.tsv)");
   if (!notes.empty()) {
     h << "<h2>Notes</h2><ul>\n";
     for (const auto& n : notes) h << "<li>" << html_escape(n) << "</li>\n";

@@ -22,9 +22,9 @@ struct FeatureStudy {
     double accuracy = kNaN, precision = kNaN, sensitivity = kNaN;
   };
   std::vector<Row> rows;
-  std::vector<double> wf;                 // per grid point
-  std::vector<FeatureVector> values;      // per grid point
-  std::string command;                    // how it was produced
+  std::vector<double> wf;             // per grid point
+  std::vector<FeatureVector> values;  // per grid point
+  std::string command;                // how it was produced
 };
 
 struct RunInfo {
@@ -35,7 +35,7 @@ struct RunInfo {
   double max_hours = 0.0;
   std::string scenarios;  // source
   std::size_t tests = 0;
-  std::string bus_note;   // --bus comparison, when run
+  std::string bus_note;  // --bus comparison, when run
 };
 
 // The paper's published figures (De Martin et al. 2017, §4.1, §5.4, §6.2, §7).
@@ -49,13 +49,14 @@ struct PaperFigure {
 // prediction the prognostics service published for the faulty actuator; lambda and rul_true_h are
 // "nan" when the life's end was not reached (--hours).
 void write_predictions_csv(const std::filesystem::path& path, const std::vector<LifeResult>& lives, std::size_t c);
-void write_life_csv(const std::filesystem::path& path, const LifeResult& life, const std::vector<Configuration>& configs);
+void write_life_csv(const std::filesystem::path& path, const LifeResult& life,
+                    const std::vector<Configuration>& configs);
 nlohmann::json summary_json(const std::vector<ConfigSummary>& summaries, const std::vector<LifeResult>& lives,
                             const std::optional<FeatureStudy>& study, const RunInfo& info);
 // Our figures beside the paper's; `primary` is the configuration of the §4.1 selection (the default
 // feature of the services), `paper_feature` f1 (the paper's choice).
-void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries, const std::optional<FeatureStudy>& study,
-                 const RunInfo& info);
+void print_table(std::ostream& out, const std::vector<ConfigSummary>& summaries,
+                 const std::optional<FeatureStudy>& study, const RunInfo& info);
 // Writes DIR/plots/*.dat and figures.gp, runs gnuplot (if installed) and DIR/report.html. Returns a note
 // per figure that could not be drawn.
 std::vector<std::string> write_report(const std::filesystem::path& dir, const std::vector<LifeResult>& lives,

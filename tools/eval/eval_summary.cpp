@@ -135,8 +135,8 @@ std::vector<prognostics::RulPrediction> exposure_state_reference(const LifeResul
   return out;
 }
 
-AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul, const prognostics::GroundTruth& truth,
-                                 double alpha) {
+AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul,
+                                 const prognostics::GroundTruth& truth, double alpha) {
   AccuracyFigures f;
   const prognostics::AccuracySeries acc = prognostics::accuracy_series(rul, truth);
   f.skipped_invalid = acc.skipped_invalid;
@@ -156,7 +156,8 @@ AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& 
   return f;
 }
 
-LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o, const ExposureReferenceModel* xref) {
+LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOptions& o,
+                         const ExposureReferenceModel* xref) {
   LifeMetrics m;
   m.dataset = life.dataset;
   m.t_eol_h = life.t_eol_h;
@@ -171,7 +172,8 @@ LifeMetrics life_metrics(const LifeResult& life, std::size_t c, const SummaryOpt
   const ActuatorOutputs& out = life.outputs[c][faulty];
   m.wf_at_detection = out.wf_at_detection;
   m.detection = classify_detection(true, out.detection_test.has_value(), out.wf_at_detection, o);
-  for (const RulRecord& r : out.rul) m.rul.push_back(prognostics::RulPrediction{r.flight_hours, r.p05, r.p50, r.p95, r.valid});
+  for (const RulRecord& r : out.rul)
+    m.rul.push_back(prognostics::RulPrediction{r.flight_hours, r.p05, r.p50, r.p95, r.valid});
   m.predictions = m.rul.size();
   if (m.rul.empty()) return m;
   m.t_detect_h = m.rul.front().t_h;
@@ -282,9 +284,11 @@ ConfigSummary summarize(const std::vector<LifeResult>& lives, std::size_t c, con
   }
   const std::size_t series = s.faulty_series + s.healthy_series;
   if (series > 0) s.type1_rate = static_cast<double>(s.false_early + s.healthy_false) / static_cast<double>(series);
-  if (s.faulty_series > 0) s.type2_rate = static_cast<double>(s.missed_none + s.late) / static_cast<double>(s.faulty_series);
+  if (s.faulty_series > 0)
+    s.type2_rate = static_cast<double>(s.missed_none + s.late) / static_cast<double>(s.faulty_series);
   if (s.healthy_decisions > 0) {
-    s.healthy_per_decision_type1 = static_cast<double>(s.healthy_decisions_alarm) / static_cast<double>(s.healthy_decisions);
+    s.healthy_per_decision_type1 = static_cast<double>(s.healthy_decisions_alarm) /
+                                   static_cast<double>(s.healthy_decisions);
   }
   s.mean_wf_at_detection = finite_mean(wf_det);
   s.mean_hours_at_detection = finite_mean(h_det);

@@ -67,8 +67,8 @@ struct AccuracyFigures {
   std::size_t inside_cone = 0, in_scope = 0;  // α-λ cone at every valid prediction's own λ
   std::size_t skipped_invalid = 0;            // invalid predictions with t_D ≤ t < t_EOL, not scored
 };
-AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul, const prognostics::GroundTruth& truth,
-                                 double alpha);
+AccuracyFigures accuracy_figures(const std::vector<prognostics::RulPrediction>& rul,
+                                 const prognostics::GroundTruth& truth, double alpha);
 
 enum class DetectionClass { kNone, kFalseEarly, kTimely, kLate, kHealthyFalse };
 // Classification of one series' first detection (wf: true W_f at it; NaN when none).
@@ -88,8 +88,8 @@ struct LifeMetrics {
   bool ph_reached = false, ph_cone_reached = false;
   std::size_t covered = 0, covered_total = 0;
   std::vector<prognostics::RulPrediction> rul;  // the faulty actuator's predictions
-  AccuracyFigures reference;                     // exact_state_reference at the valid times of `rul`
-  AccuracyFigures exposure_reference;            // exposure_state_reference at the same times
+  AccuracyFigures reference;                    // exact_state_reference at the valid times of `rul`
+  AccuracyFigures exposure_reference;           // exposure_state_reference at the same times
   std::size_t exposure_reference_covered = 0, exposure_reference_total = 0;
 };
 
@@ -110,9 +110,9 @@ struct ConfigSummary {
   double healthy_per_decision_type1 = kNaN;
   std::size_t scored_lives = 0, predictions = 0, invalid_predictions = 0;
   double mean_ra = kNaN, mean_cra = kNaN;
-  double mean_ra_lambda_grid = kNaN;         // mean over scored lives of LifeMetrics::mean_ra_lambda_grid
-  double alpha_lambda_fraction = kNaN;       // pooled over valid predictions in scope
-  double alpha_lambda_05_fraction = kNaN;    // lives inside the cone at λ = 0.5
+  double mean_ra_lambda_grid = kNaN;               // mean over scored lives of LifeMetrics::mean_ra_lambda_grid
+  double alpha_lambda_fraction = kNaN;             // pooled over valid predictions in scope
+  double alpha_lambda_05_fraction = kNaN;          // lives inside the cone at λ = 0.5
   double mean_ph_h = kNaN, mean_ph_cone_h = kNaN;  // over scored lives, 0 where not reached
   double mean_ph_relative = kNaN;                  // PH / (t_EOL − t_D)
   double coverage = kNaN;                          // pooled 5–95 % coverage

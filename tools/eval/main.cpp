@@ -149,7 +149,8 @@ int run(const Options& o, const std::string& command_line) {
     throw service::ConfigError("--replay scores the recorded §7 lives of its directory: do not give --multi-fault");
   }
   if (replay && !std::filesystem::is_directory(std::filesystem::path(o.replay) / "records")) {
-    throw service::ConfigError("--replay: " + o.replay + "/records is not a directory (a run of this version writes it)");
+    throw service::ConfigError("--replay: " + o.replay +
+                               "/records is not a directory (a run of this version writes it)");
   }
   if (replay && std::filesystem::equivalent(std::filesystem::absolute(o.replay), std::filesystem::absolute(out))) {
     throw service::ConfigError("--replay DIR must not be the --out directory");
@@ -158,8 +159,9 @@ int run(const Options& o, const std::string& command_line) {
   // Data sets.
   std::vector<eval::Dataset> datasets;
   try {
-    if (!replay) datasets = o.scenarios.empty() ? eval::generate_datasets(o.datasets, o.seed)
-                                   : eval::load_datasets(o.scenarios, o.datasets, o.kinds);
+    if (!replay)
+      datasets = o.scenarios.empty() ? eval::generate_datasets(o.datasets, o.seed)
+                                     : eval::load_datasets(o.scenarios, o.datasets, o.kinds);
   } catch (const eval::DatasetError& e) {
     throw service::ConfigError(e.what());
   }
@@ -170,10 +172,14 @@ int run(const Options& o, const std::string& command_line) {
 
   // Configurations, primary first: the services' feature (deploy/config/anomaly.json) with the data-driven detector.
   const std::filesystem::path cd(o.config_dir);
-  const nlohmann::json feature_file = eval::read_json_file(o.feature_config.empty() ? cd / "feature.json" : std::filesystem::path(o.feature_config));
-  const nlohmann::json anomaly_file = eval::read_json_file(o.anomaly_config.empty() ? cd / "anomaly.json" : std::filesystem::path(o.anomaly_config));
-  const nlohmann::json pf_file = eval::read_json_file(o.pf_config.empty() ? cd / "anomaly_pf_map.json" : std::filesystem::path(o.pf_config));
-  const nlohmann::json prog_file = eval::read_json_file(o.prognostics_config.empty() ? cd / "prognostics.json" : std::filesystem::path(o.prognostics_config));
+  const nlohmann::json feature_file = eval::read_json_file(
+      o.feature_config.empty() ? cd / "feature.json" : std::filesystem::path(o.feature_config));
+  const nlohmann::json anomaly_file = eval::read_json_file(
+      o.anomaly_config.empty() ? cd / "anomaly.json" : std::filesystem::path(o.anomaly_config));
+  const nlohmann::json pf_file = eval::read_json_file(o.pf_config.empty() ? cd / "anomaly_pf_map.json"
+                                                                          : std::filesystem::path(o.pf_config));
+  const nlohmann::json prog_file = eval::read_json_file(
+      o.prognostics_config.empty() ? cd / "prognostics.json" : std::filesystem::path(o.prognostics_config));
   std::vector<std::string> features = o.features;
   if (features.empty()) {
     features.push_back(anomaly_file.value("feature", std::string("fv")));
@@ -195,10 +201,12 @@ int run(const Options& o, const std::string& command_line) {
     for (const auto& d : detectors) {
       for (const auto& f : features) {
         try {
-          po.configurations.push_back(eval::make_configuration_from(d == "pf" ? pf_file : anomaly_file, prog_file, f, d, m));
+          po.configurations.push_back(
+              eval::make_configuration_from(d == "pf" ? pf_file : anomaly_file, prog_file, f, d, m));
         } catch (const service::ConfigError& e) {
           if (!o.features.empty() && !o.detectors.empty() && !o.models.empty()) throw;  // the one asked for
-          std::fprintf(stderr, "phm-eval: configuration %s/%s/%s skipped: %s\n", f.c_str(), d.c_str(), m.c_str(), e.what());
+          std::fprintf(stderr, "phm-eval: configuration %s/%s/%s skipped: %s\n", f.c_str(), d.c_str(), m.c_str(),
+                       e.what());
           skipped.push_back({{"configuration", f + "/" + d + "/" + m}, {"reason", e.what()}});
         }
       }
@@ -215,10 +223,11 @@ int run(const Options& o, const std::string& command_line) {
   const std::optional<eval::FeatureStudy> study = feature_study(o);
 
   if (replay) {
-    std::fprintf(stderr, "phm-eval: replaying the lives recorded in %s, %zu configurations, %d jobs\n", o.replay.c_str(),
-                 po.configurations.size(), o.jobs);
+    std::fprintf(stderr, "phm-eval: replaying the lives recorded in %s, %zu configurations, %d jobs\n",
+                 o.replay.c_str(), po.configurations.size(), o.jobs);
   } else {
-    std::fprintf(stderr, "phm-eval: %zu lives, %zu configurations, %d jobs\n", datasets.size(), po.configurations.size(), o.jobs);
+    std::fprintf(stderr, "phm-eval: %zu lives, %zu configurations, %d jobs\n", datasets.size(),
+                 po.configurations.size(), o.jobs);
   }
   eval::Progress progress;
   std::vector<std::atomic<double>> fractions(datasets.size());
@@ -272,19 +281,24 @@ int run(const Options& o, const std::string& command_line) {
       for (std::size_t c = 0; c < po.configurations.size(); ++c) {
         for (int a = 0; a < 2; ++a) {
           const auto& x = l.outputs[c][a];
-          mf_json.push_back({{"dataset", l.dataset}, {"configuration", po.configurations[c].name()}, {"actuator", l.actuators[a]},
-                             {"winding_fault", l.winding_fault[a]}, {"magnet_health", l.magnet_health[a]},
-                             {"detected", x.detection_test.has_value()},
-                             {"detection_h", x.detection_test ? nlohmann::json(x.detection_h) : nlohmann::json(nullptr)},
-                             {"wf_at_detection", x.detection_test ? nlohmann::json(x.wf_at_detection) : nlohmann::json(nullptr)},
-                             {"t_eol_h", std::isfinite(l.t_eol_h) ? nlohmann::json(l.t_eol_h) : nlohmann::json(nullptr)},
-                             {"error", l.error}});
+          mf_json.push_back(
+              {{"dataset", l.dataset},
+               {"configuration", po.configurations[c].name()},
+               {"actuator", l.actuators[a]},
+               {"winding_fault", l.winding_fault[a]},
+               {"magnet_health", l.magnet_health[a]},
+               {"detected", x.detection_test.has_value()},
+               {"detection_h", x.detection_test ? nlohmann::json(x.detection_h) : nlohmann::json(nullptr)},
+               {"wf_at_detection", x.detection_test ? nlohmann::json(x.wf_at_detection) : nlohmann::json(nullptr)},
+               {"t_eol_h", std::isfinite(l.t_eol_h) ? nlohmann::json(l.t_eol_h) : nlohmann::json(nullptr)},
+               {"error", l.error}});
           char line[256];
           std::snprintf(line, sizeof line, "  %-6s %-9s %-7s windings %-6s magnets %.2f: %s\n", l.dataset.c_str(),
-                        po.configurations[c].name().c_str(), l.actuators[a].c_str(), l.winding_fault[a] ? "fault" : "sound",
-                        l.magnet_health[a],
+                        po.configurations[c].name().c_str(), l.actuators[a].c_str(),
+                        l.winding_fault[a] ? "fault" : "sound", l.magnet_health[a],
                         x.detection_test ? ("detected at " + std::to_string(x.detection_h).substr(0, 6) + " h, W_f " +
-                                            std::to_string(x.wf_at_detection).substr(0, 6)).c_str()
+                                            std::to_string(x.wf_at_detection).substr(0, 6))
+                                               .c_str()
                                          : "no detection");
           std::cout << line;
         }
@@ -297,8 +311,9 @@ int run(const Options& o, const std::string& command_line) {
   info.seed = o.seed;
   info.jobs = o.jobs;
   info.max_hours = o.hours;
-  info.scenarios = replay ? "replay of the lives recorded in " + o.replay
-                  : o.scenarios.empty() ? "generated from --seed " + std::to_string(o.seed) : o.scenarios;
+  info.scenarios = replay                ? "replay of the lives recorded in " + o.replay
+                   : o.scenarios.empty() ? "generated from --seed " + std::to_string(o.seed)
+                                         : o.scenarios;
   for (const auto& l : lives) info.tests += l.tests.size();
   eval::SummaryOptions so;
   so.eol_fault_ratio = po.eol_fault_ratio;
@@ -349,15 +364,18 @@ int main(int argc, char** argv) {
   app.add_option("--feature", o.features, "feature(s) of detection and prognosis (default: the services' and f1)");
   app.add_option("--model", o.models, "prognostics model(s): paper, exposure (default: the file's, then the other)")
       ->check(CLI::IsMember({"paper", "exposure"}));
-  app.add_option("--detector", o.detectors, "detector(s): data, pf (default: both)")->check(CLI::IsMember({"data", "pf"}));
+  app.add_option("--detector", o.detectors, "detector(s): data, pf (default: both)")
+      ->check(CLI::IsMember({"data", "pf"}));
   app.add_option("--scenarios", o.scenarios, "scenario list file or directory of *.scn (default: generated)");
   app.add_option("--kind", o.kinds, "with a table of scenarios (index.tsv): only rows of this kind (single, multi)");
   app.add_option("--multi-fault", o.multi_fault, "§7: also run the 'multi' rows of this scenario table (index.tsv)");
   app.add_option("--jobs", o.jobs, "worker threads (results do not depend on it)")->check(CLI::PositiveNumber);
-  app.add_option("--plant", o.plant, "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
+  app.add_option("--plant", o.plant,
+                 "plant path: reference (SUNDIALS, Box-Muller noise), fast (exponential RK, ziggurat) or "
                  "fast-reference-noise (exponential RK, Box-Muller)")
       ->check(CLI::IsMember({"reference", "fast", "fast-reference-noise"}));
-  app.add_option("--hours", o.hours, "stop every life after this many flight hours (0: at end of life)")->check(CLI::NonNegativeNumber);
+  app.add_option("--hours", o.hours, "stop every life after this many flight hours (0: at end of life)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--progress", o.progress, "progress bar on stderr even when it is not a terminal");
   app.add_option("--feature-study", o.feature_study, "§4.1 grid study with this many tests per W_f level (0: off)")
       ->check(CLI::NonNegativeNumber);
@@ -372,7 +390,8 @@ int main(int argc, char** argv) {
                  "instead of flying them: for studying other detector and prognoser settings");
   app.add_flag("--bus", o.bus, "also run the data sets through the live processes on loopback and compare");
   app.add_option("--bin-dir", o.bin_dir, "where the service executables are (--bus)");
-  app.add_option("--bus-domain", o.bus_domain, "first DDS domain id of --bus (one per life)")->check(CLI::Range(0, 200));
+  app.add_option("--bus-domain", o.bus_domain, "first DDS domain id of --bus (one per life)")
+      ->check(CLI::Range(0, 200));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -253,8 +253,8 @@ struct Trajectory {
 };
 
 constexpr double kAlphaPerC = std::numbers::ln2 / 10.0;  // Eq. 7 alpha: the rate doubles every 10 °C
-constexpr double kCruiseAmbientC = -54.0;                 // §5.1
-constexpr double kMeanLoadFraction = 0.2;                 // mean actuator load in flight, of nominal
+constexpr double kCruiseAmbientC = -54.0;                // §5.1
+constexpr double kMeanLoadFraction = 0.2;                // mean actuator load in flight, of nominal
 
 double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -273,7 +273,8 @@ Trajectory make_trajectory(const plant::PlantParams& p, const DetectorStudyOptio
   // on the ground, a 1.5 h flight); each flight then grows W_f by exp(gamma dt) at its own temperature.
   const double life = o.life_checks_min + (o.life_checks_max - o.life_checks_min) * uniform(rng);
   const double nominal_tw = flight_winding_temp_c(p, 0.0, 1.5);
-  const double beta_per_h = std::log(o.wf_missed / o.wf_initial) / (0.5 * life * 1.5 * std::exp(kAlphaPerC * nominal_tw));
+  const double beta_per_h = std::log(o.wf_missed / o.wf_initial) /
+                            (0.5 * life * 1.5 * std::exp(kAlphaPerC * nominal_tw));
   Trajectory t;
   double wf = degrading ? o.wf_initial : 0.0, hours = 0.0;
   const std::size_t cap = degrading ? static_cast<std::size_t>(4 * o.life_checks_max)

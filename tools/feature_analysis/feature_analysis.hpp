@@ -59,11 +59,11 @@ FeatureVector run_one_test(const PlantSetup& setup, double fault_ratio, std::uin
 // ---- grid study ---------------------------------------------------------------------------------
 
 struct GridOptions {
-  int levels = 15;        // W_f = 0, wf_max/(levels-1), ..., wf_max
+  int levels = 15;  // W_f = 0, wf_max/(levels-1), ..., wf_max
   double wf_max = 0.7;
-  int replicates = 20;    // tests per level, each with its own seed
-  std::uint64_t seed = 1; // test seed of (level l, replicate k) = derive_seed(seed, l * replicates + k)
-  int jobs = 2;           // worker threads
+  int replicates = 20;     // tests per level, each with its own seed
+  std::uint64_t seed = 1;  // test seed of (level l, replicate k) = derive_seed(seed, l * replicates + k)
+  int jobs = 2;            // worker threads
 };
 
 struct GridPoint {
@@ -122,18 +122,18 @@ anomaly::Result<anomaly::CubicMap> fit_eq19_map(const std::vector<GridPoint>& po
 struct DetectorStudyOptions {
   int degrading_series = 6;
   int healthy_series = 4;
-  int healthy_length = 250;     // checks per healthy series
-  double wf_initial = 1e-4;     // W_f,0 (§5.1)
-  double wf_missed = 0.2;       // type II: not detected before W_f reaches this; the series stops there
-  double wf_early = 0.01;       // detections below this W_f are counted as early (false in substance)
-  int life_checks_min = 200;    // checks from W_f,0 to wf_missed at the nominal winding temperature,
-  int life_checks_max = 260;    //   drawn per series (accelerated life, see the doc)
-  std::uint64_t seed = 1;       // study seed: test seeds, lives and flight draws derive from it
+  int healthy_length = 250;   // checks per healthy series
+  double wf_initial = 1e-4;   // W_f,0 (§5.1)
+  double wf_missed = 0.2;     // type II: not detected before W_f reaches this; the series stops there
+  double wf_early = 0.01;     // detections below this W_f are counted as early (false in substance)
+  int life_checks_min = 200;  // checks from W_f,0 to wf_missed at the nominal winding temperature,
+  int life_checks_max = 260;  //   drawn per series (accelerated life, see the doc)
+  std::uint64_t seed = 1;     // study seed: test seeds, lives and flight draws derive from it
   int jobs = 2;
 };
 
 struct DetectorSpec {
-  std::string feature;          // a kFeatureNames entry
+  std::string feature;  // a kFeatureNames entry
   anomaly::DetectorConfig config;
 };
 
@@ -143,8 +143,8 @@ struct DetectorRates {
   std::size_t decisions = 0;
   double per_decision_type1 = 0.0;
   double per_series_false_alarm = 0.0;
-  double early = 0.0;        // fraction of degrading series detected while W_f < wf_early
-  double type2 = 0.0;        // fraction not detected before W_f reaches wf_missed
+  double early = 0.0;                 // fraction of degrading series detected while W_f < wf_early
+  double type2 = 0.0;                 // fraction not detected before W_f reaches wf_missed
   double mean_wf_at_detection = 0.0;  // over the timely detections
   std::size_t timely = 0;
   double mean_flight_hours_at_detection = 0.0;

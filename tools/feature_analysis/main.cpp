@@ -52,7 +52,8 @@ nlohmann::json map_json(const phm::anomaly::CubicMap& m) { return {{"a", m.a}, {
 
 std::string setup_text(const Options& o) {
   std::ostringstream s;
-  s << "fault model " << o.fault_model << ", inverter " << o.inverter << ", faulted phase " << "abc"[o.phase];
+  s << "fault model " << o.fault_model << ", inverter " << o.inverter << ", faulted phase "
+    << "abc"[o.phase];
   return s.str();
 }
 
@@ -87,7 +88,8 @@ std::vector<fa::GridPoint> read_points_csv(const std::string& path) {
 
 int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<fa::GridPoint> points = o.from_csv.empty() ? fa::run_grid(setup, o.grid) : read_points_csv(o.from_csv);
+  const std::vector<fa::GridPoint> points = o.from_csv.empty() ? fa::run_grid(setup, o.grid)
+                                                               : read_points_csv(o.from_csv);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::size_t failed = 0;
   for (const fa::GridPoint& p : points) {
@@ -101,10 +103,11 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
   const fa::Selection sel = fa::select_feature(metrics, o.min_accuracy, false);
   const fa::Selection sel_current = fa::select_feature(metrics, o.min_accuracy, true);
 
-  std::printf("# phm-feature-analysis: %d levels W_f 0..%.2f x %d tests (seed %llu), %s; %zu runs, %zu failed, "
-              "%.1f s wall on %d thread(s)\n",
-              o.grid.levels, o.grid.wf_max, o.grid.replicates, static_cast<unsigned long long>(o.grid.seed),
-              setup_text(o).c_str(), points.size(), failed, wall_s, o.grid.jobs);
+  std::printf(
+      "# phm-feature-analysis: %d levels W_f 0..%.2f x %d tests (seed %llu), %s; %zu runs, %zu failed, "
+      "%.1f s wall on %d thread(s)\n",
+      o.grid.levels, o.grid.wf_max, o.grid.replicates, static_cast<unsigned long long>(o.grid.seed),
+      setup_text(o).c_str(), points.size(), failed, wall_s, o.grid.jobs);
   std::printf("%-14s %9s %11s %12s %12s %12s %12s %9s %5s\n", "feature", "accuracy", "precision%", "sensitivity",
               "healthy", "healthy_std", "at_0.6", "ratio", "NaN");
   for (const fa::FeatureMetrics& m : metrics) {
@@ -143,12 +146,12 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
     nlohmann::json j;
     j["command"] = "grid";
     j["grid"] = {{"levels", o.grid.levels}, {"wf_max", o.grid.wf_max}, {"replicates", o.grid.replicates},
-                 {"seed", o.grid.seed}, {"jobs", o.grid.jobs}, {"runs", points.size()}, {"failed", failed},
-                 {"wall_s", wall_s}};
+                 {"seed", o.grid.seed},     {"jobs", o.grid.jobs},     {"runs", points.size()},
+                 {"failed", failed},        {"wall_s", wall_s}};
     j["plant"] = {{"fault_model", o.fault_model}, {"inverter", o.inverter}, {"faulted_phase", o.phase}};
-    j["selection_rule"] =
-        "among the features finite in at least 95 % of the runs with |accuracy| >= " + std::to_string(o.min_accuracy) +
-        ", the largest |sensitivity|; if none qualifies, the largest |accuracy|";
+    j["selection_rule"] = "among the features finite in at least 95 % of the runs with |accuracy| >= " +
+                          std::to_string(o.min_accuracy) +
+                          ", the largest |sensitivity|; if none qualifies, the largest |accuracy|";
     j["selected"] = {{"feature", sel.feature}, {"reason", sel.reason}};
     j["selected_current_only"] = {{"feature", sel_current.feature}, {"reason", sel_current.reason}};
     for (const fa::FeatureMetrics& m : metrics) {
@@ -178,9 +181,10 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
       if (!fit) throw std::runtime_error("Eq. 19 fit of " + f + ": " + fit.error);
       const phm::anomaly::CubicMap& m = *fit.value;
       const bool monotone = phm::anomaly::is_strictly_monotone(m, 1.0 - o.grid.wf_max, 1.0);
-      std::printf("# Eq. 19 map of %s (w_f = 1 - W_f): a %.9g  b %.9g  c %.9g  d %.9g; map(1) %.6g, map(0.4) %.6g; "
-                  "strictly monotone on [%.2f, 1]: %s\n",
-                  f.c_str(), m.a, m.b, m.c, m.d, m(1.0), m(0.4), 1.0 - o.grid.wf_max, monotone ? "yes" : "NO");
+      std::printf(
+          "# Eq. 19 map of %s (w_f = 1 - W_f): a %.9g  b %.9g  c %.9g  d %.9g; map(1) %.6g, map(0.4) %.6g; "
+          "strictly monotone on [%.2f, 1]: %s\n",
+          f.c_str(), m.a, m.b, m.c, m.d, m(1.0), m(0.4), 1.0 - o.grid.wf_max, monotone ? "yes" : "NO");
       maps[f] = map_json(m);
       maps[f]["monotone"] = monotone;
     }
@@ -198,11 +202,11 @@ int run_grid_study(const Options& o, const fa::PlantSetup& setup) {
       nlohmann::json det = {{"kind", "pf"}, {"map", map_json(*fa::fit_eq19_map(points, first).value)}};
       j["detector"] = det;
       j["maps"] = maps;
-      j["fit"] = {{"tool", "phm-feature-analysis"},
-                  {"variable", "w_f = 1 - W_f (CubicMap::operator())"},
-                  {"levels", o.grid.levels}, {"wf_max", o.grid.wf_max}, {"replicates", o.grid.replicates},
-                  {"seed", o.grid.seed}, {"fault_model", o.fault_model}, {"inverter", o.inverter},
-                  {"faulted_phase", o.phase}, {"runs", points.size() - failed}};
+      j["fit"] = {{"tool", "phm-feature-analysis"},  {"variable", "w_f = 1 - W_f (CubicMap::operator())"},
+                  {"levels", o.grid.levels},         {"wf_max", o.grid.wf_max},
+                  {"replicates", o.grid.replicates}, {"seed", o.grid.seed},
+                  {"fault_model", o.fault_model},    {"inverter", o.inverter},
+                  {"faulted_phase", o.phase},        {"runs", points.size() - failed}};
       std::ofstream out(o.map_out);
       if (!out) throw std::runtime_error(o.map_out + ": cannot open");
       out << j.dump(2) << '\n';
@@ -259,37 +263,49 @@ int run_detector_study(const Options& o, const fa::PlantSetup& setup) {
   }
   const std::vector<fa::DetectorRates> rates = fa::score_detectors(series, o.study, specs);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("# detector study (seed %llu): %d degrading series (W_f from %.0e by Eq. 7, %zu checks, life %d..%d "
-              "checks to W_f %.2f), %d healthy series x %d checks; %zu plant tests, %zu failed; %s; %.1f s wall "
-              "(%.1f s plant) on %d thread(s)\n",
-              static_cast<unsigned long long>(o.study.seed), o.study.degrading_series, o.study.wf_initial, deg_checks,
-              o.study.life_checks_min, o.study.life_checks_max, o.study.wf_missed, o.study.healthy_series,
-              o.study.healthy_length, tests, failed, setup_text(o).c_str(), wall_s, sim_s, o.study.jobs);
-  std::printf("%-14s %-5s %9s %10s %11s %8s %8s %10s %10s\n", "feature", "det", "decisions", "type1/dec",
-              "series_FA", "early", "type2", "mean_Wf", "mean_h");
+  std::printf(
+      "# detector study (seed %llu): %d degrading series (W_f from %.0e by Eq. 7, %zu checks, life %d..%d "
+      "checks to W_f %.2f), %d healthy series x %d checks; %zu plant tests, %zu failed; %s; %.1f s wall "
+      "(%.1f s plant) on %d thread(s)\n",
+      static_cast<unsigned long long>(o.study.seed), o.study.degrading_series, o.study.wf_initial, deg_checks,
+      o.study.life_checks_min, o.study.life_checks_max, o.study.wf_missed, o.study.healthy_series,
+      o.study.healthy_length, tests, failed, setup_text(o).c_str(), wall_s, sim_s, o.study.jobs);
+  std::printf("%-14s %-5s %9s %10s %11s %8s %8s %10s %10s\n", "feature", "det", "decisions", "type1/dec", "series_FA",
+              "early", "type2", "mean_Wf", "mean_h");
   for (const std::string& f : skipped) {
     std::printf("# pf on %s not run: its Eq. 19 map is not strictly monotone on w_f [%.2f, 1]\n", f.c_str(),
                 1.0 - phm::anomaly::DetectorConfig{}.max_fault_ratio);
   }
   for (const fa::DetectorRates& r : rates) {
     std::printf("%-14s %-5s %9zu %10.4f %11.3f %8.3f %8.3f %10.4f %10.1f\n", r.feature.c_str(), r.detector.c_str(),
-                r.decisions, r.per_decision_type1, r.per_series_false_alarm, r.early, r.type2,
-                r.mean_wf_at_detection, r.mean_flight_hours_at_detection);
+                r.decisions, r.per_decision_type1, r.per_series_false_alarm, r.early, r.type2, r.mean_wf_at_detection,
+                r.mean_flight_hours_at_detection);
   }
   if (!o.json.empty()) {
     nlohmann::json j;
     j["command"] = "detector-study";
-    j["study"] = {{"seed", o.study.seed}, {"degrading_series", o.study.degrading_series},
-                  {"healthy_series", o.study.healthy_series}, {"healthy_length", o.study.healthy_length},
-                  {"wf_initial", o.study.wf_initial}, {"wf_missed", o.study.wf_missed}, {"wf_early", o.study.wf_early},
-                  {"life_checks", {o.study.life_checks_min, o.study.life_checks_max}}, {"plant_tests", tests},
-                  {"failed", failed}, {"wall_s", wall_s}, {"map_in", o.map_in}};
+    j["study"] = {{"seed", o.study.seed},
+                  {"degrading_series", o.study.degrading_series},
+                  {"healthy_series", o.study.healthy_series},
+                  {"healthy_length", o.study.healthy_length},
+                  {"wf_initial", o.study.wf_initial},
+                  {"wf_missed", o.study.wf_missed},
+                  {"wf_early", o.study.wf_early},
+                  {"life_checks", {o.study.life_checks_min, o.study.life_checks_max}},
+                  {"plant_tests", tests},
+                  {"failed", failed},
+                  {"wall_s", wall_s},
+                  {"map_in", o.map_in}};
     j["pf_not_run_non_monotone_map"] = skipped;
     for (const fa::DetectorRates& r : rates) {
-      j["rates"].push_back({{"feature", r.feature}, {"detector", r.detector}, {"decisions", r.decisions},
+      j["rates"].push_back({{"feature", r.feature},
+                            {"detector", r.detector},
+                            {"decisions", r.decisions},
                             {"per_decision_type1", num(r.per_decision_type1)},
-                            {"per_series_false_alarm", num(r.per_series_false_alarm)}, {"early", num(r.early)},
-                            {"type2", num(r.type2)}, {"mean_wf_at_detection", num(r.mean_wf_at_detection)},
+                            {"per_series_false_alarm", num(r.per_series_false_alarm)},
+                            {"early", num(r.early)},
+                            {"type2", num(r.type2)},
+                            {"mean_wf_at_detection", num(r.mean_wf_at_detection)},
                             {"mean_flight_hours_at_detection", num(r.mean_flight_hours_at_detection)},
                             {"timely", r.timely}});
     }
@@ -304,11 +320,13 @@ int run_detector_study(const Options& o, const fa::PlantSetup& setup) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"phm-feature-analysis: per-feature accuracy, precision and sensitivity over W_f 0..0.7 on the "
-               "plant model (§4.1), the Eq. 19 map fit, and the detectors' error rates on plant series (§5)"};
+  CLI::App app{
+      "phm-feature-analysis: per-feature accuracy, precision and sensitivity over W_f 0..0.7 on the "
+      "plant model (§4.1), the Eq. 19 map fit, and the detectors' error rates on plant series (§5)"};
   app.add_option("--levels", o.grid.levels, "number of W_f levels from 0 to --wf-max")->check(CLI::Range(2, 1000));
   app.add_option("--wf-max", o.grid.wf_max, "largest fault ratio")->check(CLI::Range(0.01, 0.95));
-  app.add_option("--seeds", o.grid.replicates, "tests per level (each with its own seed)")->check(CLI::Range(2, 100000));
+  app.add_option("--seeds", o.grid.replicates, "tests per level (each with its own seed)")
+      ->check(CLI::Range(2, 100000));
   app.add_option("--seed", o.grid.seed, "grid seed: test seeds derive from it");
   app.add_option("--jobs", o.grid.jobs, "worker threads")->check(CLI::Range(1, 256));
   app.add_option("--fault-model", o.fault_model, "inter-turn | eq5")->check(CLI::IsMember({"inter-turn", "eq5"}));
@@ -317,8 +335,9 @@ int main(int argc, char** argv) {
   app.add_option("--params", o.params_file, "plant parameter file (default: the documented aileron EMA)");
   app.add_option("--csv", o.csv, "write every grid point: wf,seed,<features>");
   app.add_option("--json", o.json, "write the summary as JSON");
-  app.add_option("--from-csv", o.from_csv, "analyse the points of an earlier --csv file instead of simulating "
-                                           "(the grid options then only label the output)");
+  app.add_option("--from-csv", o.from_csv,
+                 "analyse the points of an earlier --csv file instead of simulating "
+                 "(the grid options then only label the output)");
   app.add_option("--min-accuracy", o.min_accuracy, "selection rule: minimum |accuracy|")->check(CLI::Range(0.0, 1.0));
   app.add_option("--fit-map", o.fit_features, "fit Eq. 19 for these features (the first one is the detector's)");
   app.add_option("--map-out", o.map_out, "write the fitted maps as a phm-anomaly configuration");
@@ -327,8 +346,10 @@ int main(int argc, char** argv) {
   app.add_option("--study-seed", o.study.seed, "detector study seed");
   app.add_option("--degrading", o.study.degrading_series, "degrading series")->check(CLI::Range(0, 100000));
   app.add_option("--healthy", o.study.healthy_series, "healthy series")->check(CLI::Range(0, 100000));
-  app.add_option("--healthy-length", o.study.healthy_length, "checks per healthy series")->check(CLI::Range(1, 1000000));
-  app.add_option("--life-min", o.study.life_checks_min, "shortest life (checks from W_f,0 to 0.2)")->check(CLI::Range(10, 100000));
+  app.add_option("--healthy-length", o.study.healthy_length, "checks per healthy series")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--life-min", o.study.life_checks_min, "shortest life (checks from W_f,0 to 0.2)")
+      ->check(CLI::Range(10, 100000));
   app.add_option("--life-max", o.study.life_checks_max, "longest life")->check(CLI::Range(10, 100000));
   app.add_option("--study-features", o.study_features, "features of the study (default f1 and the map file's)")
       ->delimiter(',');
@@ -357,7 +378,8 @@ int main(int argc, char** argv) {
       setup.params = *loaded;
     }
     setup.fault_model = o.fault_model == "eq5" ? phm::plant::FaultModel::kPaperEq5 : phm::plant::FaultModel::kInterTurn;
-    setup.inverter = o.inverter == "switching" ? phm::plant::InverterLevel::kSwitching : phm::plant::InverterLevel::kAveraged;
+    setup.inverter = o.inverter == "switching" ? phm::plant::InverterLevel::kSwitching
+                                               : phm::plant::InverterLevel::kAveraged;
     setup.faulted_phase = o.phase;
     o.study.jobs = o.grid.jobs;
     return o.detector_study ? run_detector_study(o, setup) : run_grid_study(o, setup);

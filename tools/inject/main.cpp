@@ -52,9 +52,9 @@ constexpr const char* kAnomaly = "phm_anomaly";
 const std::vector<std::string> kServices{"phm-feature", "phm-anomaly", "phm-prognostics"};
 
 const std::vector<std::string> kAllClasses{
-    "nan_inf",   "empty_sequences",       "mismatched_sequences", "oversized_sequences",
-    "long_strings", "unknown_actuators", "repeated_test_ids",    "out_of_order_test_ids",
-    "time_backwards", "flood",           "good_after"};
+    "nan_inf",           "empty_sequences",   "mismatched_sequences",  "oversized_sequences", "long_strings",
+    "unknown_actuators", "repeated_test_ids", "out_of_order_test_ids", "time_backwards",      "flood",
+    "good_after"};
 
 struct Options {
   service::CommonOptions common;
@@ -194,9 +194,17 @@ struct Cursor {
 
 // The wide types of wide.idl, published under phm.idl's type names without XTypes metadata (see wide.idl).
 dds_topic_descriptor_t renamed(const dds_topic_descriptor_t& d, const char* type_name) {
-  return dds_topic_descriptor_t{d.m_size, d.m_align, d.m_flagset & ~static_cast<uint32_t>(DDS_TOPIC_XTYPES_METADATA),
-                                d.m_nkeys, type_name, d.m_keys, d.m_nops, d.m_ops, d.m_meta,
-                                dds_type_meta_ser{nullptr, 0}, dds_type_meta_ser{nullptr, 0},
+  return dds_topic_descriptor_t{d.m_size,
+                                d.m_align,
+                                d.m_flagset & ~static_cast<uint32_t>(DDS_TOPIC_XTYPES_METADATA),
+                                d.m_nkeys,
+                                type_name,
+                                d.m_keys,
+                                d.m_nops,
+                                d.m_ops,
+                                d.m_meta,
+                                dds_type_meta_ser{nullptr, 0},
+                                dds_type_meta_ser{nullptr, 0},
                                 d.restrict_data_representation};
 }
 
@@ -204,8 +212,10 @@ class WideWriter {
  public:
   WideWriter(const dds::Participant& p, const dds_topic_descriptor_t& desc, const char* topic, const dds::Qos& qos)
       : desc_(desc) {
-    topic_ = dds::Entity(dds::check(dds_create_topic(p.handle(), &desc_, topic, qos.get(), nullptr), "dds_create_topic (wide)"));
-    writer_ = dds::Entity(dds::check(dds_create_writer(p.handle(), topic_.handle(), qos.get(), nullptr), "dds_create_writer (wide)"));
+    topic_ = dds::Entity(
+        dds::check(dds_create_topic(p.handle(), &desc_, topic, qos.get(), nullptr), "dds_create_topic (wide)"));
+    writer_ = dds::Entity(
+        dds::check(dds_create_writer(p.handle(), topic_.handle(), qos.get(), nullptr), "dds_create_writer (wide)"));
   }
   void write(const void* sample) { dds::check(dds_write(writer_.handle(), sample), "dds_write (wide)"); }
   uint32_t matched() const {
@@ -334,7 +344,9 @@ class Injector {
       const auto it = r.topics.find(topic);
       return it == r.topics.end() ? 0 : it->second.bad + it->second.good - it->second.transport_dropped;
     };
-    auto d = [&](const std::string& svc, uint64_t Counts::*field) { return now.at(svc).*field - before.at(svc).*field; };
+    auto d = [&](const std::string& svc, uint64_t Counts::*field) {
+      return now.at(svc).*field - before.at(svc).*field;
+    };
     const uint64_t feature_in = reached(kWindows);
     const uint64_t anomaly_in = reached(kFeatures) + d("phm-feature", &Counts::published);
     const uint64_t prognostics_in = anomaly_in + reached(kAnomaly) + d("phm-anomaly", &Counts::published);
@@ -537,7 +549,7 @@ class Injector {
       std::vector<std::string> ids;
       for (int k = 0; k < 5; ++k) ids.push_back("inj_unknown_" + std::to_string(k));
       ids.push_back("");
-      ids.push_back("inj w0");        // a space
+      ids.push_back("inj w0");          // a space
       ids.push_back("inj_w0\x01\x7f");  // control characters
       for (const std::string& id : ids) {
         Window w = valid_window(id, 1, 10.0, o_.window_samples, rng_);
@@ -628,8 +640,8 @@ class Injector {
     }
     r.note += "wide writers matched readers: windows " + std::to_string(ww.matched()) + ", features " +
               std::to_string(fw.matched()) + ", anomaly " + std::to_string(aw.matched()) + "; ";
-    std::string mega(1u << 20, 'x');   // 1 MiB id
-    std::string big(100'000, 'y');     // 100 kB surface id / detector name
+    std::string mega(1u << 20, 'x');  // 1 MiB id
+    std::string big(100'000, 'y');    // 100 kB surface id / detector name
     std::string ok = w_actuators_[0];
     Window base = malformed_base(ok, 256);
     std::vector<float>* ch = base.ch;
@@ -765,7 +777,9 @@ class Injector {
       c["seconds"] = r.seconds;
       c["note"] = r.note;
       for (const auto& [topic, s] : r.topics) {
-        c["sent"][topic] = {{"bad", s.bad}, {"good", s.good}, {"transport_dropped", s.transport_dropped},
+        c["sent"][topic] = {{"bad", s.bad},
+                            {"good", s.good},
+                            {"transport_dropped", s.transport_dropped},
                             {"write_timeouts", s.write_timeouts}};
         auto& t = totals[topic];
         if (t.is_null()) t = {{"bad", 0}, {"good", 0}, {"transport_dropped", 0}, {"write_timeouts", 0}};
@@ -775,8 +789,12 @@ class Injector {
         t["write_timeouts"] = t["write_timeouts"].get<uint64_t>() + s.write_timeouts;
       }
       for (const auto& [svc, d] : r.delta) {
-        c["observed"][svc] = {{"received", d.received}, {"rejected", d.rejected}, {"published", d.published},
-                              {"last_rejection", d.last_rejection}, {"pid", d.pid}, {"state", d.state}};
+        c["observed"][svc] = {{"received", d.received},
+                              {"rejected", d.rejected},
+                              {"published", d.published},
+                              {"last_rejection", d.last_rejection},
+                              {"pid", d.pid},
+                              {"state", d.state}};
       }
       if (!r.settled) j["settled"] = false;
       j["classes"].push_back(c);
@@ -820,23 +838,28 @@ std::vector<std::string> parse_classes(const std::string& text) {
 int main(int argc, char** argv) {
   service::ShutdownSignals signals;
   Options o;
-  CLI::App app{"phm-inject: every class of malformed sample on the input topics of phm-feature, phm-anomaly and "
-               "phm-prognostics"};
+  CLI::App app{
+      "phm-inject: every class of malformed sample on the input topics of phm-feature, phm-anomaly and "
+      "phm-prognostics"};
   service::Parameters params("phm-inject");
   service::add_common_options(app, params, o.common);
   params.add_to(app);
   app.add_option("--classes", o.classes, "'all' or a comma-separated list of classes");
-  app.add_option("--actuators", o.actuators, "valid actuators per topic (inj_w0.., inj_f0..)")->check(CLI::Range(2, 64));
+  app.add_option("--actuators", o.actuators, "valid actuators per topic (inj_w0.., inj_f0..)")
+      ->check(CLI::Range(2, 64));
   app.add_option("--flood-s", o.flood_s, "duration of the flood, s")->check(CLI::NonNegativeNumber);
   app.add_option("--flood-topics", o.flood_topics, "topics the flood writes on, comma-separated");
   app.add_option("--oversize", o.oversize, "samples per sequence of an oversized window")->check(CLI::PositiveNumber);
-  app.add_option("--window-samples", o.window_samples, "samples per channel of a valid window")->check(CLI::Range(16, 1 << 20));
-  app.add_flag("--settle", o.settle, "after each class, wait for the services' counters to stop moving and report them");
+  app.add_option("--window-samples", o.window_samples, "samples per channel of a valid window")
+      ->check(CLI::Range(16, 1 << 20));
+  app.add_flag("--settle", o.settle,
+               "after each class, wait for the services' counters to stop moving and report them");
   app.add_option("--settle-quiet", o.settle_quiet_s, "seconds without a counter change that count as settled");
   app.add_option("--settle-timeout", o.settle_timeout_s, "seconds a class may take to settle");
   app.add_option("--json", o.json_file, "write the report as JSON to this file");
   app.add_option("--seed", o.seed, "seed of the generated samples");
-  app.add_option("--first-test-id", o.first_test_id, "first test id of every valid actuator (a later run: above the last)")
+  app.add_option("--first-test-id", o.first_test_id,
+                 "first test id of every valid actuator (a later run: above the last)")
       ->check(CLI::PositiveNumber);
   PHM_CLI_PARSE(app, argc, argv);
   return service::guarded_main("phm-inject", [&] {

@@ -2,12 +2,10 @@
 # tools/lint/check.sh: the code habits CI checks after `./phm test` (docs/architecture.md, "Code habits").
 #
 #   tools/lint/check.sh [format|tidy|all]   (default all)
-#   tools/lint/check.sh unformatted         print the C++ files clang-format would change (for the list below)
+#   tools/lint/check.sh unformatted         print the C++ files clang-format would change
 #
 #   format  clang-format --dry-run --Werror (.clang-format) on every tracked C++ file under common/,
-#           services/, plant_sim/, tools/, bench/ and tests/. The files of tools/lint/format-pending.txt
-#           (temporary: those not reformatted yet) must still differ instead; one that is formatted, or
-#           gone, fails the check until it leaves the list, so the list stays exact and only shrinks.
+#           services/, plant_sim/, tools/, bench/ and tests/.
 #   tidy    clang-tidy (.clang-tidy, every finding an error) over the same files' translation units in the
 #           compile database of $PHM_BUILD_DIR (default build/; `./phm build` makes it and the IDL
 #           headers it needs), their headers included.
@@ -18,7 +16,6 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD="${PHM_BUILD_DIR:-$ROOT/build}"
 JOBS="${PHM_JOBS:-$(nproc)}"
-PENDING="$ROOT/tools/lint/format-pending.txt"
 DIRS="common|services|plant_sim|tools|bench|tests"
 
 log() { printf '\033[1m[lint]\033[0m %s\n' "$*" >&2; }
@@ -38,38 +35,17 @@ cxx_files() {
 
 check_format() {
   need clang-format
-  local -A pending=()
-  local p
-  if [ -f "$PENDING" ]; then
-    while IFS= read -r p; do
-      p="${p%%#*}"; p="${p//[[:space:]]/}"
-      [ -n "$p" ] && pending["$p"]=1
-    done < "$PENDING"
-  fi
-  local f bad=0 checked=0
-  local -A seen=()
+  local f bad=0 checked=0 out
   while IFS= read -r f; do
     [ -f "$ROOT/$f" ] || continue  # deleted in the work tree, not yet in the index
-    seen["$f"]=1
-    if [ -n "${pending[$f]:-}" ]; then
-      if clang-format --dry-run --Werror "$ROOT/$f" >/dev/null 2>&1; then
-        log "$f is formatted now: remove it from tools/lint/format-pending.txt"
-        bad=1
-      fi
-    else
-      checked=$((checked + 1))
-      local out
-      if ! out="$(clang-format --dry-run --Werror "$ROOT/$f" 2>&1)"; then
-        printf '%s\n' "$out" | head -n 12 >&2
-        log "$f: not formatted (clang-format -i $f)"
-        bad=1
-      fi
+    checked=$((checked + 1))
+    if ! out="$(clang-format --dry-run --Werror "$ROOT/$f" 2>&1)"; then
+      printf '%s\n' "$out" | head -n 12 >&2
+      log "$f: not formatted (clang-format -i $f)"
+      bad=1
     fi
   done < <(cxx_files)
-  for p in "${!pending[@]}"; do
-    [ -n "${seen[$p]:-}" ] || { log "$p is in tools/lint/format-pending.txt but is no tracked C++ file: remove it"; bad=1; }
-  done
-  log "format: $checked files checked, ${#pending[@]} pending"
+  log "format: $checked files checked"
   return "$bad"
 }
 

@@ -18,14 +18,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <cstring>
+#include <ctime>
 #include <exception>
 #include <string>
 #include <vector>
 
-#include "phm/plant_sim/plant_sim.hpp"
 #include "phm/feature/features.hpp"
+#include "phm/plant_sim/plant_sim.hpp"
 
 namespace {
 
@@ -45,8 +45,8 @@ Features features(const AcquisitionWindow& w) {
 // --validate: the figures quoted in docs/plant-model.md for seeds first..first+n-1.
 int validate(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf, FaultModel fm) {
   std::printf("# validation, W_f %.2f on phase a, %s model\n", wf, fm == FaultModel::kPaperEq5 ? "eq5" : "interturn");
-  std::printf("%5s %9s %9s %11s %11s %11s %11s %9s %9s\n", "seed", "f1_mono", "f1_cosim", "cosim_dRMS%",
-              "tol_dRMS%", "energy_res%", "sw_dRMS%", "wall_av", "wall_co");
+  std::printf("%5s %9s %9s %11s %11s %11s %11s %9s %9s\n", "seed", "f1_mono", "f1_cosim", "cosim_dRMS%", "tol_dRMS%",
+              "energy_res%", "sw_dRMS%", "wall_av", "wall_co");
   for (int s = 0; s < seeds; ++s) {
     HealthState mon;
     mon.fault_ratio[0] = wf;
@@ -74,11 +74,16 @@ int validate(const PlantParams& params, std::uint64_t first_seed, int seeds, dou
     double d_co = 0, d_tol = 0, d_sw = 0;
     for (std::size_t j = 0; j < 3; ++j) {
       for (const auto* pr : {&mono.monitored_truth, &mono.opposing_truth}) (void)pr;
-      d_co = std::max({d_co, std::abs(co.monitored_truth.phase_current_rms_a[j] / mono.monitored_truth.phase_current_rms_a[j] - 1),
-                       std::abs(co.opposing_truth.phase_current_rms_a[j] / mono.opposing_truth.phase_current_rms_a[j] - 1)});
-      d_tol = std::max({d_tol, std::abs(fine.monitored_truth.phase_current_rms_a[j] / mono.monitored_truth.phase_current_rms_a[j] - 1),
-                        std::abs(fine.opposing_truth.phase_current_rms_a[j] / mono.opposing_truth.phase_current_rms_a[j] - 1)});
-      d_sw = std::max(d_sw, std::abs(sw.monitored_truth.phase_current_rms_a[j] / av.monitored_truth.phase_current_rms_a[j] - 1));
+      d_co = std::max(
+          {d_co, std::abs(co.monitored_truth.phase_current_rms_a[j] / mono.monitored_truth.phase_current_rms_a[j] - 1),
+           std::abs(co.opposing_truth.phase_current_rms_a[j] / mono.opposing_truth.phase_current_rms_a[j] - 1)});
+      d_tol = std::max(
+          {d_tol,
+           std::abs(fine.monitored_truth.phase_current_rms_a[j] / mono.monitored_truth.phase_current_rms_a[j] - 1),
+           std::abs(fine.opposing_truth.phase_current_rms_a[j] / mono.opposing_truth.phase_current_rms_a[j] - 1)});
+      d_sw = std::max(d_sw,
+                      std::abs(sw.monitored_truth.phase_current_rms_a[j] / av.monitored_truth.phase_current_rms_a[j] -
+                               1));
     }
     std::printf("%5llu %9.4f %9.4f %11.5f %11.5f %11.5f %11.4f %9.3f %9.3f\n", static_cast<unsigned long long>(o.seed),
                 features(mono.monitored).f1, features(co.monitored).f1, 100 * d_co, 100 * d_tol,
@@ -108,11 +113,14 @@ int qss_check(const PlantParams& params, std::uint64_t first_seed, int seeds, In
       const PairTestResult f = run_pair_test(params, mon, HealthState{}, o);
       double d_ph = 0;
       for (std::size_t j = 0; j < 3; ++j)
-        d_ph = std::max(d_ph, std::abs(q.monitored_truth.phase_current_rms_a[j] / f.monitored_truth.phase_current_rms_a[j] - 1));
+        d_ph = std::max(d_ph,
+                        std::abs(q.monitored_truth.phase_current_rms_a[j] / f.monitored_truth.phase_current_rms_a[j] -
+                                 1));
       const Features fq = features(q.monitored), ff = features(f.monitored);
       const PlantParams& p = params;
       const double lm = -2.0 * p.motor.mutual_inductance_h, lls = p.motor.self_inductance_h - lm;
-      const double tau = (wf * wf * lm + wf * lls) / (wf * p.motor.phase_resistance_ohm + p.fault.inter_turn_resistance_ohm);
+      const double tau = (wf * wf * lm + wf * lls) /
+                         (wf * p.motor.phase_resistance_ohm + p.fault.inter_turn_resistance_ohm);
       std::printf("%8.0e %5llu %10.3f %10.5f %10.4f %10.5f %10.4f %10.4f %10.3f %9.3f %9.3f\n", wf,
                   static_cast<unsigned long long>(o.seed), 1e6 * tau, 100 * d_ph,
                   100 * (q.monitored_truth.fault_current_rms_a / f.monitored_truth.fault_current_rms_a - 1),
@@ -137,8 +145,8 @@ double acquired_rms(const std::vector<float>& v) {
 int compare(const PlantParams& params, std::uint64_t first_seed, int seeds, double wf_max, double wf_step,
             const std::vector<FaultModel>& models, const SolverOptions& variant, bool ziggurat) {
   std::printf("# variant vs default kAuto; max over phases of |relative change|\n");
-  std::printf("%9s %5s %5s %10s %10s %10s %9s %9s %10s %10s %9s %9s\n", "model", "W_f", "seed", "dRMSacq%",
-              "dRMStrue%", "df1%", "df2[mA]", "df3[mA]", "df23/f1%", "dfv%", "cpu_def", "cpu_var");
+  std::printf("%9s %5s %5s %10s %10s %10s %9s %9s %10s %10s %9s %9s\n", "model", "W_f", "seed", "dRMSacq%", "dRMStrue%",
+              "df1%", "df2[mA]", "df3[mA]", "df23/f1%", "dfv%", "cpu_def", "cpu_var");
   double worst_acq = 0, worst_true = 0, worst_f1 = 0, worst_f23 = 0, worst_fv = 0, cpu_d = 0, cpu_v = 0;
   const int n_wf = static_cast<int>(std::floor(wf_max / wf_step + 1e-9)) + 1;
   for (FaultModel fm : models) {
@@ -165,9 +173,10 @@ int compare(const PlantParams& params, std::uint64_t first_seed, int seeds, doub
         const std::vector<float>* pv[3] = {&v.monitored.i_a, &v.monitored.i_b, &v.monitored.i_c};
         for (std::size_t j = 0; j < 3; ++j) {
           d_acq = std::max(d_acq, std::abs(acquired_rms(*pv[j]) / acquired_rms(*pd[j]) - 1));
-          d_true = std::max({d_true,
-                             std::abs(v.monitored_truth.phase_current_rms_a[j] / d.monitored_truth.phase_current_rms_a[j] - 1),
-                             std::abs(v.opposing_truth.phase_current_rms_a[j] / d.opposing_truth.phase_current_rms_a[j] - 1)});
+          d_true = std::max(
+              {d_true,
+               std::abs(v.monitored_truth.phase_current_rms_a[j] / d.monitored_truth.phase_current_rms_a[j] - 1),
+               std::abs(v.opposing_truth.phase_current_rms_a[j] / d.opposing_truth.phase_current_rms_a[j] - 1)});
         }
         const Features fd = features(d.monitored), fv = features(v.monitored);
         const double df1 = fv.f1 / fd.f1 - 1;
@@ -186,9 +195,10 @@ int compare(const PlantParams& params, std::uint64_t first_seed, int seeds, doub
       }
     }
   }
-  std::printf("# worst: acquired RMS %.5f %%, true RMS %.5f %%, f1 %.5f %%, f2/f3 %.5f %% of f1, fv %.3f %%; "
-              "CPU variant / default %.2f\n",
-              100 * worst_acq, 100 * worst_true, 100 * worst_f1, 100 * worst_f23, 100 * worst_fv, cpu_v / cpu_d);
+  std::printf(
+      "# worst: acquired RMS %.5f %%, true RMS %.5f %%, f1 %.5f %%, f2/f3 %.5f %% of f1, fv %.3f %%; "
+      "CPU variant / default %.2f\n",
+      100 * worst_acq, 100 * worst_true, 100 * worst_f1, 100 * worst_f23, 100 * worst_fv, cpu_v / cpu_d);
   return 0;
 }
 
@@ -215,45 +225,78 @@ int main(int argc, char** argv) {
         if (i + 1 >= argc) throw std::invalid_argument("missing value after " + a);
         return argv[++i];
       };
-      if (a == "--params") params_path = next();
-      else if (a == "--seeds") seeds = std::stoi(next());
-      else if (a == "--first-seed") first_seed = std::stoull(next());
-      else if (a == "--model") model = next();
-      else if (a == "--max") wf_max = std::stod(next());
-      else if (a == "--step") wf_step = std::stod(next());
-      else if (a == "--phase") phase = std::stoi(next());
-      else if (a == "--csv") csv = next();
-      else if (a == "--cosim") cosim = true;
-      else if (a == "--verbose") verbose = true;
-      else if (a == "--validate") do_validate = true;
-      else if (a == "--qss-check") do_qss = true;
-      else if (a == "--reinit") reinit = true;
-      else if (a == "--cvode") use_cvode = true;
-      else if (a == "--rtol") rtol = std::stod(next());
-      else if (a == "--imex-order") imex_order = std::stoi(next());
-      else if (a == "--fixed-erk") fixed_erk = std::stoi(next());
-      else if (a == "--exp-order") exp_order = std::stoi(next());
-      else if (a == "--exp-steps") exp_steps = std::stoi(next());
-      else if (a == "--exp-window-steps") exp_window_steps = std::stoi(next());
-      else if (a == "--ziggurat") ziggurat = true;
-      else if (a == "--imex-full-jacobian") imex_full = true;
-      else if (a == "--compare") do_compare = true;
+      if (a == "--params")
+        params_path = next();
+      else if (a == "--seeds")
+        seeds = std::stoi(next());
+      else if (a == "--first-seed")
+        first_seed = std::stoull(next());
+      else if (a == "--model")
+        model = next();
+      else if (a == "--max")
+        wf_max = std::stod(next());
+      else if (a == "--step")
+        wf_step = std::stod(next());
+      else if (a == "--phase")
+        phase = std::stoi(next());
+      else if (a == "--csv")
+        csv = next();
+      else if (a == "--cosim")
+        cosim = true;
+      else if (a == "--verbose")
+        verbose = true;
+      else if (a == "--validate")
+        do_validate = true;
+      else if (a == "--qss-check")
+        do_qss = true;
+      else if (a == "--reinit")
+        reinit = true;
+      else if (a == "--cvode")
+        use_cvode = true;
+      else if (a == "--rtol")
+        rtol = std::stod(next());
+      else if (a == "--imex-order")
+        imex_order = std::stoi(next());
+      else if (a == "--fixed-erk")
+        fixed_erk = std::stoi(next());
+      else if (a == "--exp-order")
+        exp_order = std::stoi(next());
+      else if (a == "--exp-steps")
+        exp_steps = std::stoi(next());
+      else if (a == "--exp-window-steps")
+        exp_window_steps = std::stoi(next());
+      else if (a == "--ziggurat")
+        ziggurat = true;
+      else if (a == "--imex-full-jacobian")
+        imex_full = true;
+      else if (a == "--compare")
+        do_compare = true;
       else if (a == "--integrator") {
         const std::string v = next();
-        if (v == "auto") integrator = AveragedIntegrator::kAuto;
-        else if (v == "erk") integrator = AveragedIntegrator::kArkodeErk;
-        else if (v == "cvode") integrator = AveragedIntegrator::kCvodeBdf;
-        else if (v == "mri") integrator = AveragedIntegrator::kExponentialMri;
-        else if (v == "imex") integrator = AveragedIntegrator::kArkImex;
-        else if (v == "exprk") integrator = AveragedIntegrator::kExponentialRk;
-        else throw std::invalid_argument("--integrator auto|erk|cvode|mri|imex|exprk");
-      }
-      else if (a == "--inverter") {
+        if (v == "auto")
+          integrator = AveragedIntegrator::kAuto;
+        else if (v == "erk")
+          integrator = AveragedIntegrator::kArkodeErk;
+        else if (v == "cvode")
+          integrator = AveragedIntegrator::kCvodeBdf;
+        else if (v == "mri")
+          integrator = AveragedIntegrator::kExponentialMri;
+        else if (v == "imex")
+          integrator = AveragedIntegrator::kArkImex;
+        else if (v == "exprk")
+          integrator = AveragedIntegrator::kExponentialRk;
+        else
+          throw std::invalid_argument("--integrator auto|erk|cvode|mri|imex|exprk");
+      } else if (a == "--inverter") {
         const std::string v = next();
-        if (v == "averaged") inverter = InverterLevel::kAveraged;
-        else if (v == "switching") inverter = InverterLevel::kSwitching;
-        else throw std::invalid_argument("--inverter averaged|switching");
-      } else throw std::invalid_argument("unknown option " + a);
+        if (v == "averaged")
+          inverter = InverterLevel::kAveraged;
+        else if (v == "switching")
+          inverter = InverterLevel::kSwitching;
+        else
+          throw std::invalid_argument("--inverter averaged|switching");
+      } else
+        throw std::invalid_argument("unknown option " + a);
     }
     if (phase < 0 || phase > 2) throw std::invalid_argument("--phase 0|1|2");
     PlantParams params = default_params();
@@ -318,14 +361,15 @@ int main(int argc, char** argv) {
           const PairTestResult r = run_pair_test(params, mon, HealthState{}, o);
           const Features f = features(r.monitored);
           if (verbose)
-            std::printf("#  seed %llu: ambient %.1f C, load %.0f N at %.4f s; mon force %.0f N speed %.1f rad/s "
-                        "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld err-fails %ld jac %ld "
-                        "lsetups %ld; wall %.3f s\n",
-                        static_cast<unsigned long long>(o.seed), r.ambient_temp_c, r.load.force_n, r.load.time_s,
-                        r.monitored_truth.mean_rod_force_n, r.monitored_truth.mean_motor_speed_rad_s,
-                        r.monitored_truth.rms_position_error_m, r.opposing_truth.mean_rod_force_n, r.stats.steps,
-                        r.stats.rhs_evals, r.stats.restarts, r.stats.error_test_failures, r.stats.jacobian_evals,
-                        r.stats.linear_setups, r.wall_time_s);
+            std::printf(
+                "#  seed %llu: ambient %.1f C, load %.0f N at %.4f s; mon force %.0f N speed %.1f rad/s "
+                "pos err %.2e m; opp force %.0f N; steps %ld rhs %ld restarts %ld err-fails %ld jac %ld "
+                "lsetups %ld; wall %.3f s\n",
+                static_cast<unsigned long long>(o.seed), r.ambient_temp_c, r.load.force_n, r.load.time_s,
+                r.monitored_truth.mean_rod_force_n, r.monitored_truth.mean_motor_speed_rad_s,
+                r.monitored_truth.rms_position_error_m, r.opposing_truth.mean_rod_force_n, r.stats.steps,
+                r.stats.rhs_evals, r.stats.restarts, r.stats.error_test_failures, r.stats.jacobian_evals,
+                r.stats.linear_setups, r.wall_time_s);
           acc.f1 += f.f1 / seeds;
           acc.f2 += f.f2 / seeds;
           acc.f3 += f.f3 / seeds;

@@ -80,8 +80,8 @@ int publish(const Options& o, service::ServiceRuntime& rt) {
       rt.count_published();
     }
   }
-  if (!pub.writer().wait_for_acks(std::chrono::duration_cast<std::chrono::milliseconds>(
-          std::chrono::duration<double>(o.timeout_s)))) {
+  if (!pub.writer().wait_for_acks(
+          std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::duration<double>(o.timeout_s)))) {
     spdlog::error("samples on {} not acknowledged within {} s", dds::TopicTraits<T>::kName, o.timeout_s);
     return service::kExitFailure;
   }
@@ -90,8 +90,7 @@ int publish(const Options& o, service::ServiceRuntime& rt) {
 
 template <typename T>
 int expect(const Options& o, service::ServiceRuntime& rt) {
-  dds::Subscription<T> sub(rt.participant(),
-                           o.latest ? dds::qos::latest_reader() : dds::TopicTraits<T>::reader_qos());
+  dds::Subscription<T> sub(rt.participant(), o.latest ? dds::qos::latest_reader() : dds::TopicTraits<T>::reader_qos());
   nlohmann::json match = nlohmann::json::object();
   if (!o.match_text.empty()) {
     try {
@@ -112,7 +111,8 @@ int expect(const Options& o, service::ServiceRuntime& rt) {
       if (++got >= o.count) rt.request_stop(service::kExitOk);
     });
   });
-  const auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::duration<double>(o.timeout_s));
+  const auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::duration<double>(o.timeout_s));
   rt.every(timeout, [&] {
     spdlog::error("received {} of {} samples on {} within {} s", got, o.count, dds::TopicTraits<T>::kName, o.timeout_s);
     rt.request_stop(service::kExitFailure);

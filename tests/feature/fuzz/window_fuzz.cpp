@@ -58,16 +58,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   // The tracker's JSON reader sees the raw bytes too.
-  (void)phm::feature::TestIdTracker::from_json(
-      std::string_view(reinterpret_cast<const char*>(data), size));
+  (void)phm::feature::TestIdTracker::from_json(std::string_view(reinterpret_cast<const char*>(data), size));
 
   // The bytes as a received window read in place (window_cdr.hpp): as they are, and after an XCDR1 or
   // XCDR2 header so that the reader's body is reached at once. Whatever is accepted lies inside the
   // buffer (exact-size, so ASan sees a read beyond it) and goes through validation and the features.
   for (int variant = 0; variant < 3; ++variant) {
     std::vector<std::byte> cdr;
-    if (variant > 0) cdr = {std::byte{0x00}, std::byte{variant == 1 ? std::uint8_t{0x01} : std::uint8_t{0x07}},
-                            std::byte{0x00}, std::byte{0x00}};
+    if (variant > 0)
+      cdr = {std::byte{0x00}, std::byte{variant == 1 ? std::uint8_t{0x01} : std::uint8_t{0x07}}, std::byte{0x00},
+             std::byte{0x00}};
     cdr.insert(cdr.end(), reinterpret_cast<const std::byte*>(data), reinterpret_cast<const std::byte*>(data) + size);
     const auto* lo = cdr.data();
     const auto* hi = cdr.data() + cdr.size();
@@ -109,7 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto tweak = in.take<std::uint8_t>();
     std::size_t len = n;
     if ((tweak & 0xe0) == 0xe0) len = (tweak & 0x10) ? n + 1 + (tweak & 0x3) : (n > 0 ? n - 1 : 0);
-    if (c >= 3 && !(flags & (c < 6 ? 0x8 : 0x10))) len = 0;   // voltages / î absent
+    if (c >= 3 && !(flags & (c < 6 ? 0x8 : 0x10))) len = 0;  // voltages / î absent
     ch[c].resize(len);
   }
   // Contents: a synthetic three-phase set (so the phasor path is exercised) or raw float bits.
@@ -135,9 +135,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   w.test_id = test_id;
   w.flight_hours = flight_hours;
   w.sample_rate_hz = fs;
-  w.i_a = ch[0]; w.i_b = ch[1]; w.i_c = ch[2];
-  w.v_a = ch[3]; w.v_b = ch[4]; w.v_c = ch[5];
-  w.ihat_a = ch[6]; w.ihat_b = ch[7]; w.ihat_c = ch[8];
+  w.i_a = ch[0];
+  w.i_b = ch[1];
+  w.i_c = ch[2];
+  w.v_a = ch[3];
+  w.v_b = ch[4];
+  w.v_c = ch[5];
+  w.ihat_a = ch[6];
+  w.ihat_b = ch[7];
+  w.ihat_c = ch[8];
 
   phm::feature::ValidationLimits limits;
   limits.max_samples = 4096;
@@ -164,8 +170,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check(std::isfinite(f.f1) && f.f1 >= 0.0);
   check(std::isfinite(f.f2) && f.f2 >= 0.0);
   check(std::isfinite(f.f3) && f.f3 >= 0.0);
-  check(w.has_voltages() && w.has_theoretical_currents() ? std::isfinite(f.fv) && f.fv >= 0.0
-                                                         : std::isnan(f.fv));
+  check(w.has_voltages() && w.has_theoretical_currents() ? std::isfinite(f.fv) && f.fv >= 0.0 : std::isnan(f.fv));
   for (double x : {f.i_pos_a, f.i_neg_a, f.neg_seq_ratio, f.z_neg_ohm}) check(nan_or_nonnegative_finite(x));
   check(std::isnan(f.fundamental_hz) || std::isfinite(f.fundamental_hz));
   for (std::string_view name : phm::feature::kFeatureNames) {

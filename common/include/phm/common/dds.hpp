@@ -25,8 +25,7 @@ namespace phm::dds {
 class DdsError : public std::runtime_error {
  public:
   DdsError(dds_return_t code, const std::string& what)
-      : std::runtime_error(what + ": " + dds_strretcode(code) + " (" + std::to_string(code) + ")"),
-        code_(code) {}
+      : std::runtime_error(what + ": " + dds_strretcode(code) + " (" + std::to_string(code) + ")"), code_(code) {}
   dds_return_t code() const noexcept { return code_; }
 
  private:
@@ -39,9 +38,7 @@ inline dds_return_t check(dds_return_t rc, const char* what) {
   return rc;
 }
 
-inline dds_duration_t to_duration(std::chrono::nanoseconds d) {
-  return static_cast<dds_duration_t>(d.count());
-}
+inline dds_duration_t to_duration(std::chrono::nanoseconds d) { return static_cast<dds_duration_t>(d.count()); }
 
 // Owns one dds_entity_t. Move-only; the destructor deletes the entity (and with it its children).
 class Entity {
@@ -115,8 +112,8 @@ class Qos {
   }
   // What a transient-local writer replays to a late joiner, per instance (see docs/topics.md).
   Qos& durability_service_keep_last(int32_t depth) {
-    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
-                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED);
     return *this;
   }
   Qos& resource_limits(int32_t max_samples, int32_t max_instances, int32_t max_per_instance) {
@@ -177,8 +174,8 @@ template <typename T>
 class Topic {
  public:
   explicit Topic(const Participant& participant)
-      : entity_(check(dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(),
-                                       TopicTraits<T>::kName, TopicTraits<T>::qos().get(), nullptr),
+      : entity_(check(dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(), TopicTraits<T>::kName,
+                                       TopicTraits<T>::qos().get(), nullptr),
                       "dds_create_topic")) {}
   dds_entity_t handle() const noexcept { return entity_.handle(); }
 
@@ -190,8 +187,8 @@ template <typename T>
 class Writer {
  public:
   Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos = TopicTraits<T>::writer_qos())
-      : entity_(check(dds_create_writer(participant.handle(), topic.handle(), qos.get(), nullptr),
-                      "dds_create_writer")) {}
+      : entity_(
+            check(dds_create_writer(participant.handle(), topic.handle(), qos.get(), nullptr), "dds_create_writer")) {}
   // Writes and sends. With Cyclone's Internal/WriteBatch on (service_dds_config, CommonOptions::
   // write_batch) a write only queues its message, so write() sends what is queued at once.
   void write(const T& sample) {
@@ -236,7 +233,10 @@ class LoanedSamples {
   LoanedSamples(const LoanedSamples&) = delete;
   LoanedSamples& operator=(const LoanedSamples&) = delete;
   LoanedSamples(LoanedSamples&& o) noexcept
-      : reader_(o.reader_), ptrs_(std::move(o.ptrs_)), infos_(std::move(o.infos_)), count_(std::exchange(o.count_, 0)) {}
+      : reader_(o.reader_),
+        ptrs_(std::move(o.ptrs_)),
+        infos_(std::move(o.infos_)),
+        count_(std::exchange(o.count_, 0)) {}
   ~LoanedSamples() {
     if (count_ > 0) (void)dds_return_loan(reader_, ptrs_.data(), static_cast<int32_t>(count_));
   }
@@ -296,8 +296,8 @@ template <typename T>
 class Reader {
  public:
   Reader(const Participant& participant, const Topic<T>& topic, const Qos& qos = TopicTraits<T>::reader_qos())
-      : entity_(check(dds_create_reader(participant.handle(), topic.handle(), qos.get(), nullptr),
-                      "dds_create_reader")) {}
+      : entity_(
+            check(dds_create_reader(participant.handle(), topic.handle(), qos.get(), nullptr), "dds_create_reader")) {}
 
   // Takes up to `max` samples (data and instance-state changes) on loan.
   LoanedSamples<T> take(std::size_t max = 64) {
@@ -348,7 +348,9 @@ class GuardCondition {
  public:
   explicit GuardCondition(const Participant& participant)
       : entity_(check(dds_create_guardcondition(participant.handle()), "dds_create_guardcondition")) {}
-  void set(bool triggered = true) { check(dds_set_guardcondition(entity_.handle(), triggered), "dds_set_guardcondition"); }
+  void set(bool triggered = true) {
+    check(dds_set_guardcondition(entity_.handle(), triggered), "dds_set_guardcondition");
+  }
   bool triggered() const {
     bool t = false;
     check(dds_read_guardcondition(entity_.handle(), &t), "dds_read_guardcondition");

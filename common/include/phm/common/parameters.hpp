@@ -16,12 +16,12 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
-#include <limits>
-#include <stdexcept>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -144,7 +144,7 @@ class Parameters {
 
 struct Parameters::Entry {
   ParameterInfo info;
-  int cli_values = 1;  // values the flag takes: 0 a boolean flag, -1 one or more
+  int cli_values = 1;            // values the flag takes: 0 a boolean flag, -1 one or more
   std::vector<std::string> cli;  // the flag's values, after parsing
   CLI::Option* option = nullptr;
   std::vector<std::string> members;  // an object's keys (add_object)
@@ -159,18 +159,23 @@ struct Parameters::Entry {
 
 namespace detail {
 template <typename T>
-inline constexpr bool kSupported =
-    std::is_same_v<T, std::string> || std::is_same_v<T, bool> || std::is_same_v<T, int32_t> ||
-    std::is_same_v<T, uint32_t> || std::is_same_v<T, uint64_t> || std::is_same_v<T, std::size_t> ||
-    std::is_same_v<T, double> || std::is_same_v<T, std::vector<std::string>>;
+inline constexpr bool kSupported = std::is_same_v<T, std::string> || std::is_same_v<T, bool> ||
+                                   std::is_same_v<T, int32_t> || std::is_same_v<T, uint32_t> ||
+                                   std::is_same_v<T, uint64_t> || std::is_same_v<T, std::size_t> ||
+                                   std::is_same_v<T, double> || std::is_same_v<T, std::vector<std::string>>;
 
 template <typename T>
 const char* type_name() {
-  if constexpr (std::is_same_v<T, std::string>) return "string";
-  else if constexpr (std::is_same_v<T, bool>) return "boolean";
-  else if constexpr (std::is_same_v<T, double>) return "number";
-  else if constexpr (std::is_same_v<T, std::vector<std::string>>) return "strings";
-  else return "integer";
+  if constexpr (std::is_same_v<T, std::string>)
+    return "string";
+  else if constexpr (std::is_same_v<T, bool>)
+    return "boolean";
+  else if constexpr (std::is_same_v<T, double>)
+    return "number";
+  else if constexpr (std::is_same_v<T, std::vector<std::string>>)
+    return "strings";
+  else
+    return "integer";
 }
 
 // The JSON value's T, or a message why it is not one (types are strict: 1.5 is not an integer, "1" not a number).
@@ -266,10 +271,12 @@ template <typename T>
 Parameters::Declaration<T>& Parameters::Declaration<T>::range(T lo, T hi) {
   static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>, "range() is for numbers");
   auto text = detail::json_text(lo) + " … " + detail::json_text(hi);
-  return check([lo, hi, text](const T& v) -> std::optional<std::string> {
-    if (!(v >= lo && v <= hi)) return "must be in " + text + ", not " + detail::json_text(v);
-    return std::nullopt;
-  }, text);
+  return check(
+      [lo, hi, text](const T& v) -> std::optional<std::string> {
+        if (!(v >= lo && v <= hi)) return "must be in " + text + ", not " + detail::json_text(v);
+        return std::nullopt;
+      },
+      text);
 }
 
 template <typename T>
@@ -277,12 +284,14 @@ Parameters::Declaration<T>& Parameters::Declaration<T>::choices(std::vector<std:
   static_assert(std::is_same_v<T, std::string>, "choices() is for strings");
   std::string text;
   for (const auto& a : allowed) text += (text.empty() ? "" : ", ") + ("`" + a + "`");
-  return check([allowed, text](const T& v) -> std::optional<std::string> {
-    for (const auto& a : allowed) {
-      if (v == a) return std::nullopt;
-    }
-    return "must be one of " + text + ", not \"" + v + "\"";
-  }, text);
+  return check(
+      [allowed, text](const T& v) -> std::optional<std::string> {
+        for (const auto& a : allowed) {
+          if (v == a) return std::nullopt;
+        }
+        return "must be one of " + text + ", not \"" + v + "\"";
+      },
+      text);
 }
 
 template <typename T>

@@ -68,7 +68,7 @@ class ProcessingNode {
   bool replayed(dds_time_t source_timestamp) const noexcept { return source_timestamp < started_; }
 
   // The batch's record, made by flush():
-  void mark_dirty(const std::string& actuator);                   // its state row is rewritten
+  void mark_dirty(const std::string& actuator);                        // its state row is rewritten
   void mark_processed(const std::string& actuator, uint64_t test_id);  // its test id is recorded
   // After the batch's publications: the dirty actuators' rows and the processed marks in one transaction,
   // on the writer's thread. `snapshot(actuator)` runs on the loop and returns what serialises the row
@@ -81,8 +81,8 @@ class ProcessingNode {
   ServiceRuntime& rt_;
   ProcessingOptions options_;
   std::string ns_, marks_ns_;
-  std::unique_ptr<state::StateStore> store_;     // the loop's connection: restore, processed lookups
-  std::unique_ptr<state::StateWriter> writer_;   // records on its own thread and connection
+  std::unique_ptr<state::StateStore> store_;    // the loop's connection: restore, processed lookups
+  std::unique_ptr<state::StateWriter> writer_;  // records on its own thread and connection
   std::set<std::string> dirty_;
   std::set<std::pair<std::string, uint64_t>> processed_in_batch_;
   dds_time_t started_;

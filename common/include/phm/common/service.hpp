@@ -14,9 +14,9 @@
 #include "phm/common/state_store.hpp"
 #include "phm/common/topics.hpp"
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include <atomic>
 #include <chrono>
@@ -37,16 +37,16 @@ namespace phm::service {
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
-inline constexpr int kExitConfig = 78;  // EX_CONFIG; systemd units set RestartPreventExitStatus=78
+inline constexpr int kExitConfig = 78;    // EX_CONFIG; systemd units set RestartPreventExitStatus=78
 inline constexpr int kExitHeldBack = 75;  // EX_TEMPFAIL: an output held back too long; restart (publish_output)
 
 // Options every executable takes.
 struct CommonOptions {
   uint32_t domain = 0;
-  std::string config_file;     // JSON service configuration (keys per docs/services/<name>.md)
-  std::string dds_config;      // Cyclone XML; empty: CYCLONEDDS_URI or Cyclone's defaults
+  std::string config_file;  // JSON service configuration (keys per docs/services/<name>.md)
+  std::string dds_config;   // Cyclone XML; empty: CYCLONEDDS_URI or Cyclone's defaults
   std::string log_level = "info";
-  std::string instance;        // instance name on the bus; default: hostname
+  std::string instance;  // instance name on the bus; default: hostname
   double heartbeat_period_s = 1.0;
   // How long an output may stay held back by a reader before the service exits kExitHeldBack so that
   // its supervisor restarts it (publish_output); 0: wait for ever.
@@ -68,12 +68,12 @@ void add_common_options(CLI::App& app, Parameters& p, CommonOptions& options);
 
 // Parses the command line: --help exits 0, a command-line error is a configuration error (78, so
 // systemd does not restart a unit with a typo in its arguments).
-#define PHM_CLI_PARSE(app, argc, argv)                                   \
-  try {                                                                  \
-    (app).parse((argc), (argv));                                         \
-  } catch (const CLI::ParseError& e) {                                   \
-    const int cli_rc = (app).exit(e);                                    \
-    return cli_rc == 0 ? 0 : ::phm::service::kExitConfig;                \
+#define PHM_CLI_PARSE(app, argc, argv)                    \
+  try {                                                   \
+    (app).parse((argc), (argv));                          \
+  } catch (const CLI::ParseError& e) {                    \
+    const int cli_rc = (app).exit(e);                     \
+    return cli_rc == 0 ? 0 : ::phm::service::kExitConfig; \
   }
 
 // The Cyclone configuration the process's domain is created with: --dds-config (or CYCLONEDDS_URI)
@@ -137,7 +137,7 @@ class ShutdownSignals {
   int wake_fd_ = -1;
   std::mutex mutex_;  // guards the three below and every call of the callback
   std::function<void(int)> callback_;
-  int signal_ = 0;         // the first stop signal, 0 before it
+  int signal_ = 0;          // the first stop signal, 0 before it
   bool delivered_ = false;  // the callback has been called for it
   std::atomic<bool> received_{false};
   std::thread thread_;
@@ -324,7 +324,8 @@ int run_node(const std::string& service, ShutdownSignals& signals, Parameters& p
     load_config(params, common);
     setup_logging(service, common.log_level);
     finish_config(config, params, common);
-    if constexpr (requires { Node::adjust_common(common); }) Node::adjust_common(common);  // what the node needs of the bus
+    if constexpr (requires { Node::adjust_common(common); })
+      Node::adjust_common(common);  // what the node needs of the bus
     ServiceRuntime rt(service, common, signals);
     Node node(rt, std::move(config));
     rt.ready();

@@ -65,7 +65,19 @@ class StateStore {
 
  private:
   // The statements used more than once, prepared on first use and kept until the store is closed.
-  enum Statement : std::size_t { kGet, kPut, kErase, kList, kProcessed, kMarkProcessed, kPruneProcessed, kBegin, kCommit, kRollback, kCount };
+  enum Statement : std::size_t {
+    kGet,
+    kPut,
+    kErase,
+    kList,
+    kProcessed,
+    kMarkProcessed,
+    kPruneProcessed,
+    kBegin,
+    kCommit,
+    kRollback,
+    kCount
+  };
   sqlite3_stmt* statement(Statement which) const;
   void run(Statement which) const;
   void close() noexcept;

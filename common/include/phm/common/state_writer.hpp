@@ -63,7 +63,7 @@ class StateWriter {
 
   // One loop batch's consequences.
   struct Batch {
-    std::map<std::pair<std::string, std::string>, Value> puts;  // (namespace, key) -> value
+    std::map<std::pair<std::string, std::string>, Value> puts;          // (namespace, key) -> value
     std::vector<std::tuple<std::string, std::string, uint64_t>> marks;  // (namespace, actuator, test id)
     void put(std::string ns, std::string key, Value v) { puts[{std::move(ns), std::move(key)}] = std::move(v); }
     void mark_processed(std::string ns, std::string actuator, uint64_t test_id) {
@@ -143,9 +143,8 @@ class StateWriter {
         continue;
       }
       // Group commit (above): more batches may join until commit_interval after the last began.
-      wake_.wait_until(lock, last_begin_ + commit_interval_, [this] {
-        return stop_ || flushing_ > 0 || 2 * in_flight_.size() >= max_pending_marks_;
-      });
+      wake_.wait_until(lock, last_begin_ + commit_interval_,
+                       [this] { return stop_ || flushing_ > 0 || 2 * in_flight_.size() >= max_pending_marks_; });
       last_begin_ = std::chrono::steady_clock::now();
       Batch work = std::move(pending_);
       pending_ = Batch{};
@@ -182,7 +181,7 @@ class StateWriter {
     }
   }
 
-  StateStore store_;  // used by the writer thread only
+  StateStore store_;                                                              // used by the writer thread only
   std::map<std::pair<std::string, std::string>, std::size_t> marks_since_prune_;  // writer thread only
   const std::size_t max_pending_marks_;
   const std::chrono::milliseconds commit_interval_;
@@ -194,8 +193,8 @@ class StateWriter {
   uint64_t handed_ = 0;
   uint64_t committed_ = 0;
   uint64_t transactions_ = 0;
-  int flushing_ = 0;                                     // flush() calls waiting
-  std::chrono::steady_clock::time_point last_begin_{};   // of the last transaction
+  int flushing_ = 0;                                    // flush() calls waiting
+  std::chrono::steady_clock::time_point last_begin_{};  // of the last transaction
   std::exception_ptr failure_;
   bool stop_ = false;
   std::thread thread_;  // last: started after every other member exists

@@ -9,9 +9,9 @@
 
 namespace phm::dds {
 
-inline constexpr std::array<std::string_view, 8> kAllTopics = {
-    "phm_test_command", "phm_phase_currents", "phm_force", "phm_feature",
-    "phm_anomaly",      "phm_rul",            "phm_service_status", "phm_sim_truth"};
+inline constexpr std::array<std::string_view, 8> kAllTopics = {"phm_test_command",   "phm_phase_currents", "phm_force",
+                                                               "phm_feature",        "phm_anomaly",        "phm_rul",
+                                                               "phm_service_status", "phm_sim_truth"};
 
 // Calls fn.template operator()<T>() for the type of `topic`; returns false for an unknown name.
 template <typename Fn>

@@ -74,14 +74,14 @@ inline Qos status_reader() {
 
 }  // namespace qos
 
-#define PHM_TOPIC(CType, TopicName, TopicQos, WriterQos, ReaderQos)          \
-  template <>                                                                \
-  struct TopicTraits<CType> {                                                \
-    static constexpr const char* kName = TopicName;                          \
+#define PHM_TOPIC(CType, TopicName, TopicQos, WriterQos, ReaderQos)             \
+  template <>                                                                   \
+  struct TopicTraits<CType> {                                                   \
+    static constexpr const char* kName = TopicName;                             \
     static const dds_topic_descriptor_t* descriptor() { return &CType##_desc; } \
-    static Qos qos() { return TopicQos(); }                                  \
-    static Qos writer_qos() { return WriterQos(); }                          \
-    static Qos reader_qos() { return ReaderQos(); }                          \
+    static Qos qos() { return TopicQos(); }                                     \
+    static Qos writer_qos() { return WriterQos(); }                             \
+    static Qos reader_qos() { return ReaderQos(); }                             \
   };
 
 // The topic QoS is the writer's (Cyclone uses it as the default for both ends).

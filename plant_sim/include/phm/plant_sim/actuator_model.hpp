@@ -21,20 +21,20 @@ namespace phm::plant {
 
 // Continuous state of one actuator.
 enum ActuatorStateIndex : Eigen::Index {
-  kIa,          // phase a current (A); i_c = -i_a - i_b (isolated neutral)
-  kIb,          // phase b current (A)
-  kIf,          // shorted-turn loop current through R_f (A), inter-turn model only
-  kDefl,        // backlash deflection theta_m / tau - theta_s (rad), Eq. 10 argument
-  kOmegaM,      // motor speed (rad/s)
-  kThetaS,      // screw angle (rad); rod position x = theta_s p / 2 pi
-  kOmegaS,      // screw speed (rad/s)
-  kDeltaTemp,   // winding temperature above ambient, theta_th of Eq. 4 (K)
-  kSensIa,      // current-sensor analog filter outputs (A)
+  kIa,         // phase a current (A); i_c = -i_a - i_b (isolated neutral)
+  kIb,         // phase b current (A)
+  kIf,         // shorted-turn loop current through R_f (A), inter-turn model only
+  kDefl,       // backlash deflection theta_m / tau - theta_s (rad), Eq. 10 argument
+  kOmegaM,     // motor speed (rad/s)
+  kThetaS,     // screw angle (rad); rod position x = theta_s p / 2 pi
+  kOmegaS,     // screw speed (rad/s)
+  kDeltaTemp,  // winding temperature above ambient, theta_th of Eq. 4 (K)
+  kSensIa,     // current-sensor analog filter outputs (A)
   kSensIb,
   kSensIc,
-  kXiD,         // d/q current PI integrators (V), averaged level only
+  kXiD,  // d/q current PI integrators (V), averaged level only
   kXiQ,
-  kSensVa,      // phase-voltage sensor filter outputs (V)
+  kSensVa,  // phase-voltage sensor filter outputs (V)
   kSensVb,
   kSensVc,
   kActuatorStates
@@ -117,8 +117,8 @@ class ActuatorModel {
  private:
   struct Electrical;  // evaluated electrical quantities shared by derivatives and power_flows
   void evaluate_electrical(const double* x, Electrical& e) const noexcept;
-  Vec3 pole_duty_averaged(const double* x, const Vec3& sn, const Vec3& cs, double& vd_unsat,
-                          double& vq_unsat, double& vd, double& vq, double& ed, double& eq) const noexcept;
+  Vec3 pole_duty_averaged(const double* x, const Vec3& sn, const Vec3& cs, double& vd_unsat, double& vq_unsat,
+                          double& vd, double& vq, double& ed, double& eq) const noexcept;
   double quantize(double v, double range, int bits) const;
 
   ActuatorTestSpec spec_;
@@ -178,8 +178,7 @@ class ActuatorModel {
 };
 
 // Eq. 13: the surface equivalent mass driven by the attachments' forces and the load F_A.
-inline double surface_acceleration(const SurfaceParams& s, double total_attachment_force_n,
-                                   double aero_load_n) {
+inline double surface_acceleration(const SurfaceParams& s, double total_attachment_force_n, double aero_load_n) {
   return (total_attachment_force_n - aero_load_n) / s.mass_kg;
 }
 // Force of one attachment, k_s (x - y) + c_s (x' - y') (Eq. 13), = that actuator's load cell.

@@ -17,7 +17,9 @@
 namespace phm::plant {
 
 class ActuatorModel;
-namespace detail { class PlantSystem; }
+namespace detail {
+class PlantSystem;
+}
 
 class CoSimActuator {
  public:

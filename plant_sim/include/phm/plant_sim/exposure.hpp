@@ -69,9 +69,9 @@ struct ReportedSegment {
 }
 
 struct SegmentExposure {
-  double exposure_h = 0.0;              // Σ ΔE_k
-  double mean_winding_temp_c = 0.0;     // mean of the sub-segments' mean temperatures
-  double final_winding_temp_c = 0.0;    // the next segment's initial temperature
+  double exposure_h = 0.0;            // Σ ΔE_k
+  double mean_winding_temp_c = 0.0;   // mean of the sub-segments' mean temperatures
+  double final_winding_temp_c = 0.0;  // the next segment's initial temperature
 };
 
 // Phase RMS current that holds `load_fraction` of the nominal force (thermal.hpp).
@@ -108,9 +108,9 @@ SegmentExposure walk_segment(const PlantParams& params, const ArrheniusLaw& law,
 // The exposure of one actuator as the segments of its checks arrive: each mission's segments once (a
 // retried test, or the second test of a check, carries them again).
 struct ExposureClock {
-  double winding_temp_c = 20.0;   // Eq. 4 state
-  double exposure_h = 0.0;        // E
-  double operated_h = 0.0;        // flight hours of the segments applied
+  double winding_temp_c = 20.0;  // Eq. 4 state
+  double exposure_h = 0.0;       // E
+  double operated_h = 0.0;       // flight hours of the segments applied
   std::optional<std::uint32_t> applied_through_mission;
 
   // Applies one segment.
@@ -122,7 +122,8 @@ struct ExposureClock {
   }
   // Applies the segments of every mission not applied yet, each mission once (the rule of
   // ema_sim::apply_missions). Returns the segments applied.
-  std::size_t apply_missions(const PlantParams& params, const ArrheniusLaw& law, std::span<const ReportedSegment> segments) {
+  std::size_t apply_missions(const PlantParams& params, const ArrheniusLaw& law,
+                             std::span<const ReportedSegment> segments) {
     std::size_t applied = 0;
     std::optional<std::uint32_t> newest = applied_through_mission;
     for (const ReportedSegment& s : segments) {

@@ -13,8 +13,8 @@ namespace phm::plant {
 // force-controlled; both windows are acquired over the last 0.5 s. Invert the roles by calling
 // it again with the health states swapped. options.execution selects monolithic or in-process
 // co-simulation. Throws std::invalid_argument for inconsistent inputs.
-PairTestResult run_pair_test(const PlantParams& params, const HealthState& monitored,
-                             const HealthState& opposing, const TestOptions& options);
+PairTestResult run_pair_test(const PlantParams& params, const HealthState& monitored, const HealthState& opposing,
+                             const TestOptions& options);
 
 // Monolithic run of an already drawn plan (both actuators and the surface in one ODE system).
 PairTestResult run_pair_test_monolithic(const PairTestPlan& plan, bool energy_audit = false);

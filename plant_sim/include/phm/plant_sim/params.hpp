@@ -11,21 +11,21 @@
 namespace phm::plant {
 
 struct EpuParams {
-  double dc_link_voltage_v = 270.0;    // Eq. 1 V_dc
-  double efficiency = 0.97;            // Eq. 1 eta_EPU
-  double pwm_frequency_hz = 20000.0;   // triangular bipolar carrier
+  double dc_link_voltage_v = 270.0;   // Eq. 1 V_dc
+  double efficiency = 0.97;           // Eq. 1 eta_EPU
+  double pwm_frequency_hz = 20000.0;  // triangular bipolar carrier
 };
 
 struct MotorParams {
-  int pole_pairs = 4;                          // Z_p (Eq. 3)
-  double phase_resistance_ohm = 0.35;          // R at reference_temp_c (Eq. 2)
-  double self_inductance_h = 1.3e-3;           // L_aa = L_bb = L_cc (Eq. 2)
-  double mutual_inductance_h = -0.5e-3;        // L_ab = L_bc = L_ac (Eq. 2)
-  double pm_flux_linkage_wb = 0.0427;          // peak PM flux linkage per phase
-  double flux_5th_harmonic = 0.01;             // position-dependent flux shape
+  int pole_pairs = 4;                    // Z_p (Eq. 3)
+  double phase_resistance_ohm = 0.35;    // R at reference_temp_c (Eq. 2)
+  double self_inductance_h = 1.3e-3;     // L_aa = L_bb = L_cc (Eq. 2)
+  double mutual_inductance_h = -0.5e-3;  // L_ab = L_bc = L_ac (Eq. 2)
+  double pm_flux_linkage_wb = 0.0427;    // peak PM flux linkage per phase
+  double flux_5th_harmonic = 0.01;       // position-dependent flux shape
   double rotor_inertia_kgm2 = 1.2e-4;
-  double max_speed_rad_s = 500.0;              // no-load speed limit used by the test (§4)
-  double max_current_a = 30.0;                 // q-axis current limit (peak)
+  double max_speed_rad_s = 500.0;                // no-load speed limit used by the test (§4)
+  double max_current_a = 30.0;                   // q-axis current limit (peak)
   double resistance_temp_coeff_per_k = 0.00393;  // copper
   double reference_temp_c = 20.0;
 };
@@ -36,20 +36,20 @@ struct ThermalParams {
 };
 
 struct GearboxParams {
-  double ratio = 4.0;                          // tau (Eq. 8)
-  double inertia_kgm2 = 3.0e-5;                // gearbox, referred to the motor shaft
-  double efficiency = 0.95;                    // eta_gb at reference temperature (Eq. 8)
+  double ratio = 4.0;            // tau (Eq. 8)
+  double inertia_kgm2 = 3.0e-5;  // gearbox, referred to the motor shaft
+  double efficiency = 0.95;      // eta_gb at reference temperature (Eq. 8)
   double efficiency_temp_coeff_per_k = 3.0e-4;
-  double static_friction_nm = 0.06;            // T_fr,gbS (Eq. 9)
-  double dynamic_friction_nm = 0.04;           // T_fr,gbD (Eq. 9)
-  double stribeck_scale = 10.0;                // X_F (Eq. 9), 1/(N m rad/s)
-  double quadratic_friction_nm_s2 = 2.0e-7;    // c_gb (Eq. 9), N m/(rad/s)^2
-  double friction_temp_coeff_per_k = 0.006;    // friction growth per kelvin below reference
-  double sign_regularization_rad_s = 0.05;     // stick-slip regularisation width
+  double static_friction_nm = 0.06;          // T_fr,gbS (Eq. 9)
+  double dynamic_friction_nm = 0.04;         // T_fr,gbD (Eq. 9)
+  double stribeck_scale = 10.0;              // X_F (Eq. 9), 1/(N m rad/s)
+  double quadratic_friction_nm_s2 = 2.0e-7;  // c_gb (Eq. 9), N m/(rad/s)^2
+  double friction_temp_coeff_per_k = 0.006;  // friction growth per kelvin below reference
+  double sign_regularization_rad_s = 0.05;   // stick-slip regularisation width
 };
 
 struct BacklashParams {
-  double b_min_rad = -7.3e-4;           // Eq. 10, at the gearbox output
+  double b_min_rad = -7.3e-4;  // Eq. 10, at the gearbox output
   double b_max_rad = 7.3e-4;
   double stiffness_nm_per_rad = 3.0e4;  // k (Eq. 10)
   double damping_nms_per_rad = 0.3;     // c (Eq. 10)
@@ -57,24 +57,24 @@ struct BacklashParams {
 };
 
 struct ScrewParams {
-  double lead_m = 0.01;                        // p (Eq. 11)
-  double inertia_kgm2 = 6.6e-5;                // J_rs (Eq. 11)
-  double rod_mass_kg = 1.5;                    // added to J_rs through (p/2pi)^2
-  double efficiency = 0.90;                    // eta_rs (Eq. 11)
-  double static_friction_nm = 0.35;            // T_fr,rsS (Eq. 12)
-  double dynamic_friction_nm = 0.25;           // T_fr,rsD (Eq. 12)
-  double stribeck_scale = 2.0;                 // X_F (Eq. 12)
-  double viscous_friction_nms = 1.0e-3;        // c_rs (Eq. 12)
+  double lead_m = 0.01;                  // p (Eq. 11)
+  double inertia_kgm2 = 6.6e-5;          // J_rs (Eq. 11)
+  double rod_mass_kg = 1.5;              // added to J_rs through (p/2pi)^2
+  double efficiency = 0.90;              // eta_rs (Eq. 11)
+  double static_friction_nm = 0.35;      // T_fr,rsS (Eq. 12)
+  double dynamic_friction_nm = 0.25;     // T_fr,rsD (Eq. 12)
+  double stribeck_scale = 2.0;           // X_F (Eq. 12)
+  double viscous_friction_nms = 1.0e-3;  // c_rs (Eq. 12)
   double friction_temp_coeff_per_k = 0.006;
   double sign_regularization_rad_s = 0.02;
-  double nominal_force_n = 10000.0;            // rated (stall) force of one actuator
+  double nominal_force_n = 10000.0;  // rated (stall) force of one actuator
 };
 
 struct SurfaceParams {
-  double mass_kg = 50.0;                 // m_s (Eq. 13)
-  double stiffness_n_per_m = 5.0e6;      // k_s per attachment (Eq. 13)
-  double damping_ns_per_m = 1118.0;      // c_s per attachment (Eq. 13)
-  double max_aero_load_n = 10000.0;      // maximum F_A (Eq. 13), sets the §4.1 step-load sigma
+  double mass_kg = 50.0;             // m_s (Eq. 13)
+  double stiffness_n_per_m = 5.0e6;  // k_s per attachment (Eq. 13)
+  double damping_ns_per_m = 1118.0;  // c_s per attachment (Eq. 13)
+  double max_aero_load_n = 10000.0;  // maximum F_A (Eq. 13), sets the §4.1 step-load sigma
 };
 
 struct SensorParams {
@@ -90,7 +90,7 @@ struct SensorParams {
   double resolver_noise_rad = 5.0e-5;
   double speed_filter_hz = 300.0;
   double lvdt_noise_m = 5.0e-6;
-  double lvdt_offset_m = 0.0;          // calibration offset (rigging error) of this unit's LVDT
+  double lvdt_offset_m = 0.0;  // calibration offset (rigging error) of this unit's LVDT
   double lvdt_range_m = 0.075;
   int lvdt_bits = 16;
   double lvdt_filter_hz = 200.0;
@@ -104,16 +104,16 @@ struct SensorParams {
 struct ControlParams {
   double current_bandwidth_hz = 600.0;
   double speed_bandwidth_hz = 30.0;
-  double speed_integral_ratio = 0.25;     // Ki/Kp of the speed PI as a fraction of its bandwidth
+  double speed_integral_ratio = 0.25;  // Ki/Kp of the speed PI as a fraction of its bandwidth
   double position_bandwidth_hz = 5.0;
   double force_bandwidth_hz = 10.0;
   double force_integral_ratio = 0.2;
-  double force_fighting_gain = 0.3;       // fraction of the force-loop gain used for equalisation
-  double outer_loop_rate_hz = 2000.0;     // speed/position/force loops = co-simulation exchange rate
+  double force_fighting_gain = 0.3;    // fraction of the force-loop gain used for equalisation
+  double outer_loop_rate_hz = 2000.0;  // speed/position/force loops = co-simulation exchange rate
 };
 
 struct FaultParams {
-  double inter_turn_resistance_ohm = 0.05;   // R_f of the shorted-turn loop
+  double inter_turn_resistance_ohm = 0.05;  // R_f of the shorted-turn loop
 };
 
 struct TestProfileParams {
@@ -155,7 +155,7 @@ void validate_params(const PlantParams& p);
 bool same_values(const PlantParams& a, const PlantParams& b);
 
 // Derived quantities used across the model.
-double transmission_ratio_rad_per_m(const PlantParams& p);   // tau * 2 pi / lead (= 2.51 rad/mm)
-double torque_constant_nm_per_a(const PlantParams& p);        // 3/2 Z_p Lambda (peak-current basis)
+double transmission_ratio_rad_per_m(const PlantParams& p);  // tau * 2 pi / lead (= 2.51 rad/mm)
+double torque_constant_nm_per_a(const PlantParams& p);      // 3/2 Z_p Lambda (peak-current basis)
 
 }  // namespace phm::plant

@@ -13,13 +13,13 @@ namespace phm::plant {
 // §4.1 variations; fixed by the paper, deliberately not part of the parameter file.
 inline constexpr double kAmbientMinC = -40.0;
 inline constexpr double kAmbientMaxC = 40.0;
-inline constexpr double kFrictionSigmaRel = 0.40;  // every friction coefficient incl. temperature law
-inline constexpr double kMotorSigmaRel = 0.01;     // R, L_s, M, Lambda
-inline constexpr double kLoadSigmaRelOfMax = 0.20; // step-load amplitude, N(0, 0.2 F_A,max)
+inline constexpr double kFrictionSigmaRel = 0.40;   // every friction coefficient incl. temperature law
+inline constexpr double kMotorSigmaRel = 0.01;      // R, L_s, M, Lambda
+inline constexpr double kLoadSigmaRelOfMax = 0.20;  // step-load amplitude, N(0, 0.2 F_A,max)
 
 struct ActuatorTestSpec {
-  PlantParams nominal;       // what the controller is designed on
-  PlantParams actual;        // nominal with this test's draws applied
+  PlantParams nominal;  // what the controller is designed on
+  PlantParams actual;   // nominal with this test's draws applied
   HealthState health;
   ActuatorRole role = ActuatorRole::kMonitored;
   InverterLevel inverter = InverterLevel::kAveraged;
@@ -41,8 +41,8 @@ struct PairTestPlan {
 };
 
 // Deterministic in (params, healths, options): same seed, same plan, bit for bit.
-PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& monitored,
-                                 const HealthState& opposing, const TestOptions& options);
+PairTestPlan make_pair_test_plan(const PlantParams& params, const HealthState& monitored, const HealthState& opposing,
+                                 const TestOptions& options);
 
 // Macro step h of the outer loops and of the co-simulation exchange.
 double macro_step_s(const PlantParams& p);

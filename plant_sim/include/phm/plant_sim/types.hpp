@@ -26,8 +26,8 @@ enum class ExecutionMode { kMonolithic, kCoSimulation };
 
 struct HealthState {
   std::array<double, 3> fault_ratio{0.0, 0.0, 0.0};  // W_f = 1 - w_f per phase (Eq. 5)
-  double magnet_health = 1.0;                         // §7: uniform magnet degradation (1 = new)
-  double efficiency_factor = 1.0;                     // §7: screw efficiency loss (1 = new)
+  double magnet_health = 1.0;                        // §7: uniform magnet degradation (1 = new)
+  double efficiency_factor = 1.0;                    // §7: screw efficiency loss (1 = new)
 };
 
 // Integrator of the averaged level (the switching level always uses ARKODE ERK, edge to edge).
@@ -68,9 +68,9 @@ enum class AveragedIntegrator { kAuto, kArkodeErk, kCvodeBdf, kExponentialMri, k
 
 struct SolverOptions {
   AveragedIntegrator averaged = AveragedIntegrator::kAuto;
-  double rtol = 1.0e-4;  // halving it changes the currents' RMS by far less than 0.1 % (tested)
-  double atol_scale = 1.0;             // multiplies the per-state absolute tolerances
-  bool reinit_each_macro_step = false; // restart CVODE at every outer-loop sample
+  double rtol = 1.0e-4;                 // halving it changes the currents' RMS by far less than 0.1 % (tested)
+  double atol_scale = 1.0;              // multiplies the per-state absolute tolerances
+  bool reinit_each_macro_step = false;  // restart CVODE at every outer-loop sample
   // kAuto and kExponentialMri: fault-loop time constants below this are treated as quasi-steady
   // (see above); the measured error bound is asserted by test QuasiSteadyFaultLoopMatchesTheFullModel.
   double quasi_steady_fault_loop_below_s = 1.0e-5;
@@ -110,7 +110,7 @@ struct TestOptions {
   std::uint64_t seed = 1;
   InverterLevel inverter = InverterLevel::kAveraged;
   FaultModel fault_model = FaultModel::kInterTurn;
-  double ambient_temp_c = std::numeric_limits<double>::quiet_NaN();  // NaN: drawn U[-40, 40]
+  double ambient_temp_c = std::numeric_limits<double>::quiet_NaN();          // NaN: drawn U[-40, 40]
   double initial_winding_temp_c = std::numeric_limits<double>::quiet_NaN();  // NaN: ambient
   bool voltage_sensors = true;
   ExecutionMode execution = ExecutionMode::kMonolithic;
@@ -119,7 +119,7 @@ struct TestOptions {
   // samples, ~10x cheaper; normal_variate.hpp).
   NormalMethod noise = NormalMethod::kBoxMuller;
   bool record_true_waveforms = false;  // fills ActuatorTruth::i_a.. (costs memory, not time)
-  bool energy_audit = false;  // averaged level only: integrate every power flow over the test
+  bool energy_audit = false;           // averaged level only: integrate every power flow over the test
 };
 // The two plant paths a run selects (docs/plant-model.md "Fast path"):
 //  kReference: the SUNDIALS integrators (kAuto) and Box-Muller noise: what every fast path is
@@ -134,7 +134,6 @@ void apply_plant_path(PlantPath path, TestOptions& options);
 // "reference", "fast" or "fast-reference-noise"; throws std::invalid_argument naming the accepted values.
 PlantPath parse_plant_path(const std::string& name);
 const char* plant_path_name(PlantPath path);
-
 
 // One actuator's acquired channels over the window (sensor chain: LPF, noise, quantization).
 struct AcquisitionWindow {
@@ -155,8 +154,8 @@ struct ActuatorTruth {
   std::array<double, 3> phase_current_rms_a{};  // noise-free, over the window (ripple included)
   double fault_current_rms_a = 0.0;             // shorted-turn loop (inter-turn model)
   double mean_winding_temp_c = 0.0;
-  double mean_rod_force_n = 0.0;                // over the window
-  double rms_position_error_m = 0.0;            // monitored role: LVDT truth vs command
+  double mean_rod_force_n = 0.0;      // over the window
+  double rms_position_error_m = 0.0;  // monitored role: LVDT truth vs command
   double mean_motor_speed_rad_s = 0.0;
   // TestOptions::record_true_waveforms: the noise-free states at every acquisition point (phase
   // currents, shorted-turn loop current, winding temperature), for comparing integrators.
@@ -201,8 +200,8 @@ struct PairTestResult {
 // advance(k) uses the partner's local_output(k)).
 struct Exchange {
   std::uint64_t step = 0;
-  double force_sensor_n = 0.0;   // filtered, quantized load-cell reading
-  double rod_position_m = 0.0;   // rod state, for the partner's surface replica
+  double force_sensor_n = 0.0;  // filtered, quantized load-cell reading
+  double rod_position_m = 0.0;  // rod state, for the partner's surface replica
   double rod_velocity_mps = 0.0;
 };
 

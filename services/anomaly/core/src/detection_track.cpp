@@ -15,12 +15,15 @@ void DetectionConfig::declare(service::Parameters& p) {
   p.add("feature", feature, "the feature the detector runs on").check(feature::check_feature_name, "a feature name");
   processing.declare_store(p);
   processing.declare_inputs(p);
-  p.add_object("detector", [this](const nlohmann::json& j) -> std::string {
-    Result<DetectorConfig> d = detector_config_from_json(j);
-    if (!d) return d.error;
-    detector = *d.value;
-    return "";
-  }, "the detector and its settings (section \"The detector's keys\")", service::keys_of(to_json(DetectorConfig{})));
+  p.add_object(
+      "detector",
+      [this](const nlohmann::json& j) -> std::string {
+        Result<DetectorConfig> d = detector_config_from_json(j);
+        if (!d) return d.error;
+        detector = *d.value;
+        return "";
+      },
+      "the detector and its settings (section \"The detector's keys\")", service::keys_of(to_json(DetectorConfig{})));
   p.alias("--detector", "detector.kind", "'data' (§5.2) or 'pf' (§5.3)");
 }
 
@@ -45,10 +48,12 @@ std::optional<Refusal> DetectionTrack::check(double flight_hours, double value, 
 DetectionTrack::Step DetectionTrack::on_feature(uint64_t test_id, double flight_hours, double value) {
   if (observed_) {
     if (test_id <= last_test_id_) {
-      return Step{std::nullopt, Refusal{test_id == last_test_id_ ? "repeated_test_id" : "out_of_order_test_id",
-                                        "test id " + std::to_string(test_id) + " after " + std::to_string(last_test_id_)}};
+      return Step{std::nullopt,
+                  Refusal{test_id == last_test_id_ ? "repeated_test_id" : "out_of_order_test_id",
+                          "test id " + std::to_string(test_id) + " after " + std::to_string(last_test_id_)}};
     }
-    if (flight_hours < last_flight_hours_) return Step{std::nullopt, Refusal{"time_went_backwards", "flight hours decreased"}};
+    if (flight_hours < last_flight_hours_)
+      return Step{std::nullopt, Refusal{"time_went_backwards", "flight hours decreased"}};
   }
   const AnomalyResult r = detector_->observe(value, flight_hours);
   last_test_id_ = test_id;

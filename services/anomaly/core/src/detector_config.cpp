@@ -10,9 +10,7 @@
 
 namespace phm::anomaly {
 
-std::string_view to_string(DetectorKind kind) {
-  return kind == DetectorKind::kDataDriven ? "data" : "pf";
-}
+std::string_view to_string(DetectorKind kind) { return kind == DetectorKind::kDataDriven ? "data" : "pf"; }
 std::optional<DetectorKind> parse_detector_kind(std::string_view text) {
   if (text == "data") return DetectorKind::kDataDriven;
   if (text == "pf") return DetectorKind::kParticleFilter;
@@ -41,15 +39,16 @@ std::optional<ConfigError> validate_data_driven(const DetectorConfig& c) {
   // The threshold is the j-th smallest baseline value, j = ceil(q (N + 1)); it must exist.
   if (std::ceil(c.threshold_quantile * static_cast<double>(c.baseline_size + 1)) >
       static_cast<double>(c.baseline_size)) {
-    return error(ConfigErrorReason::kThresholdQuantile,
-                 "threshold_quantile " + std::to_string(c.threshold_quantile) +
-                     " needs a baseline larger than " + std::to_string(c.baseline_size));
+    return error(ConfigErrorReason::kThresholdQuantile, "threshold_quantile " + std::to_string(c.threshold_quantile) +
+                                                            " needs a baseline larger than " +
+                                                            std::to_string(c.baseline_size));
   }
   if (c.decision_horizon > 1000000) {
     return error(ConfigErrorReason::kWindowSize, "decision_horizon must be in [0, 1000000]");
   }
-  if (c.decision_horizon > 0 && (c.horizon_runs < 1000 || c.horizon_runs > 10000000 ||
-                                 static_cast<double>(c.horizon_runs) * static_cast<double>(c.decision_horizon) > 1e10)) {
+  if (c.decision_horizon > 0 &&
+      (c.horizon_runs < 1000 || c.horizon_runs > 10000000 ||
+       static_cast<double>(c.horizon_runs) * static_cast<double>(c.decision_horizon) > 1e10)) {
     return error(ConfigErrorReason::kWindowSize,
                  "horizon_runs must be in [1000, 10000000] and horizon_runs * decision_horizon at most 1e10");
   }
@@ -63,10 +62,9 @@ std::optional<ConfigError> validate_data_driven(const DetectorConfig& c) {
                        "); enlarge window_size, shorten the horizon or lower the level");
     }
   } else if (critical_exceedances(c.window_size, c.baseline_size, c.threshold_quantile, c.confidence_level) >
-      c.window_size) {
+             c.window_size) {
     return error(ConfigErrorReason::kUndetectable,
-                 "even " + std::to_string(c.window_size) +
-                     " exceedances out of " + std::to_string(c.window_size) +
+                 "even " + std::to_string(c.window_size) + " exceedances out of " + std::to_string(c.window_size) +
                      " do not reach confidence_level; enlarge window_size or lower the level");
   }
   return std::nullopt;
@@ -114,8 +112,8 @@ SeriesLevelKey series_level_key(const DetectorConfig& c) {
   // A fixed Monte Carlo seed: the law is a property of (W, N, q, H, runs), not of a detector instance (the
   // detector's `seed` is the particle filter's and differs per actuator in some deployments).
   constexpr std::uint64_t kSeriesLevelSeed = 20170101;
-  return SeriesLevelKey{c.window_size, c.baseline_size, c.decision_horizon, c.horizon_runs, c.threshold_quantile,
-                        kSeriesLevelSeed};
+  return SeriesLevelKey{c.window_size,  c.baseline_size,      c.decision_horizon,
+                        c.horizon_runs, c.threshold_quantile, kSeriesLevelSeed};
 }
 
 std::optional<ConfigError> validate(const DetectorConfig& c) {
@@ -180,19 +178,31 @@ std::optional<std::string> read(const nlohmann::json& j, const char* key, bool& 
 Result<DetectorConfig> detector_config_from_json(const nlohmann::json& j) {
   using R = Result<DetectorConfig>;
   if (!j.is_object()) return R::failure("detector configuration must be a JSON object");
-  static const std::set<std::string> kKeys = {
-      "kind", "baseline_size", "confidence_level", "window_size", "threshold_quantile", "tail",
-      "decision_horizon", "horizon_runs",
-      "particle_count", "map", "calibrate_from_baseline", "measurement_noise_scale", "student_t_dof",
-      "p_healthy_to_fault", "p_fault_to_healthy", "onset_max_fault_ratio", "process_noise_std",
-      "max_fault_ratio", "seed"};
+  static const std::set<std::string> kKeys = {"kind",
+                                              "baseline_size",
+                                              "confidence_level",
+                                              "window_size",
+                                              "threshold_quantile",
+                                              "tail",
+                                              "decision_horizon",
+                                              "horizon_runs",
+                                              "particle_count",
+                                              "map",
+                                              "calibrate_from_baseline",
+                                              "measurement_noise_scale",
+                                              "student_t_dof",
+                                              "p_healthy_to_fault",
+                                              "p_fault_to_healthy",
+                                              "onset_max_fault_ratio",
+                                              "process_noise_std",
+                                              "max_fault_ratio",
+                                              "seed"};
   for (const auto& [key, value] : j.items()) {
     if (!kKeys.contains(key)) return R::failure("unknown detector configuration key '" + key + "'");
   }
   DetectorConfig c;
   if (j.contains("kind")) {
-    const auto kind = j["kind"].is_string() ? parse_detector_kind(j["kind"].get<std::string>())
-                                            : std::nullopt;
+    const auto kind = j["kind"].is_string() ? parse_detector_kind(j["kind"].get<std::string>()) : std::nullopt;
     if (!kind) return R::failure("kind must be \"data\" or \"pf\"");
     c.kind = *kind;
   }
@@ -203,20 +213,18 @@ Result<DetectorConfig> detector_config_from_json(const nlohmann::json& j) {
   }
   std::optional<std::string> e;
   if ((e = read_unsigned(j, "baseline_size", c.baseline_size)) ||
-      (e = read(j, "confidence_level", c.confidence_level)) ||
-      (e = read_unsigned(j, "window_size", c.window_size)) ||
+      (e = read(j, "confidence_level", c.confidence_level)) || (e = read_unsigned(j, "window_size", c.window_size)) ||
       (e = read(j, "threshold_quantile", c.threshold_quantile)) ||
       (e = read_unsigned(j, "decision_horizon", c.decision_horizon)) ||
       (e = read_unsigned(j, "horizon_runs", c.horizon_runs)) ||
       (e = read_unsigned(j, "particle_count", c.particle_count)) ||
       (e = read(j, "calibrate_from_baseline", c.calibrate_from_baseline)) ||
       (e = read(j, "measurement_noise_scale", c.measurement_noise_scale)) ||
-      (e = read(j, "student_t_dof", c.student_t_dof)) ||
-      (e = read(j, "p_healthy_to_fault", c.p_healthy_to_fault)) ||
+      (e = read(j, "student_t_dof", c.student_t_dof)) || (e = read(j, "p_healthy_to_fault", c.p_healthy_to_fault)) ||
       (e = read(j, "p_fault_to_healthy", c.p_fault_to_healthy)) ||
       (e = read(j, "onset_max_fault_ratio", c.onset_max_fault_ratio)) ||
-      (e = read(j, "process_noise_std", c.process_noise_std)) ||
-      (e = read(j, "max_fault_ratio", c.max_fault_ratio)) || (e = read_unsigned(j, "seed", c.seed))) {
+      (e = read(j, "process_noise_std", c.process_noise_std)) || (e = read(j, "max_fault_ratio", c.max_fault_ratio)) ||
+      (e = read_unsigned(j, "seed", c.seed))) {
     return R::failure(*e);
   }
   if (j.contains("map")) {

@@ -34,8 +34,7 @@ std::size_t threshold_rank(std::size_t baseline_size, double quantile) {
   return static_cast<std::size_t>(std::clamp(j, 1.0, static_cast<double>(baseline_size)));
 }
 
-double exceedance_confidence(std::size_t k, std::size_t window, std::size_t baseline_size,
-                             double quantile) {
+double exceedance_confidence(std::size_t k, std::size_t window, std::size_t baseline_size, double quantile) {
   if (k == 0) return 0.0;
   const std::size_t j = threshold_rank(baseline_size, quantile);
   const double alpha = static_cast<double>(baseline_size - j + 1);  // U = 1 - F(tau) ~ Beta(N-j+1, j)
@@ -43,8 +42,7 @@ double exceedance_confidence(std::size_t k, std::size_t window, std::size_t base
   return beta_binomial_cdf(k - 1, window, alpha, beta);
 }
 
-std::size_t critical_exceedances(std::size_t window, std::size_t baseline_size, double quantile,
-                                 double level) {
+std::size_t critical_exceedances(std::size_t window, std::size_t baseline_size, double quantile, double level) {
   for (std::size_t k = 1; k <= window; ++k) {
     if (exceedance_confidence(k, window, baseline_size, quantile) >= level) return k;
   }

@@ -16,9 +16,7 @@ namespace phm::anomaly::detail {
 
 // JSON has no NaN: a NaN is written as null and read back as NaN. Finite doubles round-trip exactly
 // (nlohmann writes the shortest representation that parses back to the same value).
-inline nlohmann::json number_or_null(double x) {
-  return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x);
-}
+inline nlohmann::json number_or_null(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
 inline double number_or_nan(const nlohmann::json& j) {
   return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
 }

@@ -11,10 +11,7 @@
 namespace phm::anomaly {
 
 ParticleFilterDetector::ParticleFilterDetector(DetectorConfig config)
-    : config_(std::move(config)),
-      rng_(config_.seed),
-      map_(config_.map),
-      noise_scale_(config_.measurement_noise_scale) {
+    : config_(std::move(config)), rng_(config_.seed), map_(config_.map), noise_scale_(config_.measurement_noise_scale) {
   if (!config_.calibrate_from_baseline) start_filter();
 }
 
@@ -25,12 +22,10 @@ Result<ParticleFilterDetector> ParticleFilterDetector::create(const DetectorConf
   return R::success(ParticleFilterDetector(config));
 }
 
-double ParticleFilterDetector::uniform01() {
-  return static_cast<double>(rng_() >> 11) * 0x1.0p-53;
-}
+double ParticleFilterDetector::uniform01() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
 
 double ParticleFilterDetector::standard_normal() {  // Box-Muller, one value per call, no cache
-  const double u1 = 1.0 - uniform01();  // (0, 1]
+  const double u1 = 1.0 - uniform01();              // (0, 1]
   const double u2 = uniform01();
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
@@ -191,8 +186,8 @@ Result<ParticleFilterDetector> ParticleFilterDetector::deserialize(const std::st
                                        : (modes.empty() && ratios.empty() && weights.empty());
     if (!sizes_ok || d.baseline_.size() > d.config_.baseline_size || !detail::all_finite(d.baseline_) ||
         !detail::all_finite(ratios) || !detail::all_finite(weights) || !std::isfinite(d.noise_scale_) ||
-        !(d.noise_scale_ > 0.0) || !std::isfinite(d.map_.a) || !std::isfinite(d.map_.b) ||
-        !std::isfinite(d.map_.c) || !std::isfinite(d.map_.d)) {
+        !(d.noise_scale_ > 0.0) || !std::isfinite(d.map_.a) || !std::isfinite(d.map_.b) || !std::isfinite(d.map_.c) ||
+        !std::isfinite(d.map_.d)) {
       return R::failure("detector state is inconsistent with its configuration");
     }
     d.particles_.clear();

@@ -41,8 +41,8 @@ nlohmann::json anomaly_point_json(const AnomalyPoint& p) {
   return nlohmann::json::array({p.test_id, p.flight_hours, num(p.confidence), p.detected});
 }
 nlohmann::json rul_point_json(const RulPoint& p) {
-  return nlohmann::json::array({p.test_id, p.flight_hours, num(p.p05_h), num(p.p50_h), num(p.p95_h), p.valid,
-                                num(p.eol_p50_h)});
+  return nlohmann::json::array(
+      {p.test_id, p.flight_hours, num(p.p05_h), num(p.p50_h), num(p.p95_h), p.valid, num(p.eol_p50_h)});
 }
 
 // Prometheus number: the shortest text that reads back as the same double; NaN for none.
@@ -90,10 +90,14 @@ std::string escape_label(const std::string& value) {
   std::string out;
   out.reserve(value.size());
   for (char c : value) {
-    if (c == '\\') out += "\\\\";
-    else if (c == '"') out += "\\\"";
-    else if (c == '\n') out += "\\n";
-    else out += c;
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '"')
+      out += "\\\"";
+    else if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
   }
   return out;
 }
@@ -142,7 +146,8 @@ Applied FleetModel::apply(const phm_FeatureSample& s, Clock::time_point now) {
   ActuatorState* a = actuator(idl::get_string(s.actuator_id), s.flight_hours, out.reason);
   if (!a) return out;
   if (a->feature && s.test_id <= a->feature->test_id) {
-    out.reason = "phm_feature: test id " + std::to_string(s.test_id) + " not after " + std::to_string(a->feature->test_id);
+    out.reason = "phm_feature: test id " + std::to_string(s.test_id) + " not after " +
+                 std::to_string(a->feature->test_id);
     return out;
   }
   FeaturePoint p{s.test_id, s.flight_hours, {}};
@@ -153,7 +158,10 @@ Applied FleetModel::apply(const phm_FeatureSample& s, Clock::time_point now) {
   push(a->features, p);
   out.accepted = true;
   const std::string shown = a->displayed_feature();
-  out.event = {{"kind", "feature"}, {"feature", shown}, {"point", feature_point_json(p, shown)}, {"row", row_json(*a, now)}};
+  out.event = {{"kind", "feature"},
+               {"feature", shown},
+               {"point", feature_point_json(p, shown)},
+               {"row", row_json(*a, now)}};
   return out;
 }
 
@@ -166,7 +174,8 @@ Applied FleetModel::apply(const phm_AnomalyStatus& s, Clock::time_point now) {
     return out;
   }
   if (a->anomaly && s.test_id <= a->anomaly->test_id) {
-    out.reason = "phm_anomaly: test id " + std::to_string(s.test_id) + " not after " + std::to_string(a->anomaly->test_id);
+    out.reason = "phm_anomaly: test id " + std::to_string(s.test_id) + " not after " +
+                 std::to_string(a->anomaly->test_id);
     return out;
   }
   const AnomalyPoint p{s.test_id, s.flight_hours, s.confidence, s.detected};
@@ -195,7 +204,8 @@ Applied FleetModel::apply(const phm_RulEstimate& s, Clock::time_point now) {
     out.reason = "phm_rul: a valid estimate needs finite percentiles p05 <= p50 <= p95";
     return out;
   }
-  const RulPoint p{s.test_id, s.flight_hours, s.rul_p05_h, s.rul_p50_h, s.rul_p95_h, static_cast<bool>(s.valid), s.eol_p50_h};
+  const RulPoint p{s.test_id,  s.flight_hours, s.rul_p05_h, s.rul_p50_h, s.rul_p95_h, static_cast<bool>(s.valid),
+                   s.eol_p50_h};
   a->rul = p;
   a->rul_feature = idl::get_string(s.feature);
   a->threshold = finite(s.threshold);
@@ -220,7 +230,8 @@ Applied FleetModel::apply(const phm_ServiceStatus& s, Clock::time_point now) {
       // Room for a live instance: evict the gone one heard from longest ago.
       auto oldest = services_.end();
       for (auto i = services_.begin(); i != services_.end(); ++i) {
-        if (i->second.gone && (oldest == services_.end() || i->second.last_update < oldest->second.last_update)) oldest = i;
+        if (i->second.gone && (oldest == services_.end() || i->second.last_update < oldest->second.last_update))
+          oldest = i;
       }
       if (oldest == services_.end()) {
         out.reason = "more than max_services (" + std::to_string(options_.max_services) + ") service instances";
@@ -391,49 +402,63 @@ std::string FleetModel::metrics_text(Clock::time_point now, const HttpStats& htt
     return "{service=\"" + escape_label(s.service) + "\",instance=\"" + escape_label(s.instance) + "\"}";
   };
   family("phm_service_up", "gauge", "1 when the instance is ACTIVE and its last heartbeat is recent, else 0");
-  for (const auto& [k, s] : services_) o << "phm_service_up" << svc_labels(s) << ' ' << (service_up(s, now) ? 1 : 0) << '\n';
+  for (const auto& [k, s] : services_)
+    o << "phm_service_up" << svc_labels(s) << ' ' << (service_up(s, now) ? 1 : 0) << '\n';
   family("phm_service_received_total", "counter", "Input samples the instance received (its heartbeat)");
   for (const auto& [k, s] : services_) o << "phm_service_received_total" << svc_labels(s) << ' ' << s.received << '\n';
   family("phm_service_rejected_total", "counter", "Input samples the instance rejected (its heartbeat)");
   for (const auto& [k, s] : services_) o << "phm_service_rejected_total" << svc_labels(s) << ' ' << s.rejected << '\n';
   family("phm_service_published_total", "counter", "Output samples the instance published (its heartbeat)");
-  for (const auto& [k, s] : services_) o << "phm_service_published_total" << svc_labels(s) << ' ' << s.published << '\n';
+  for (const auto& [k, s] : services_)
+    o << "phm_service_published_total" << svc_labels(s) << ' ' << s.published << '\n';
   family("phm_service_heartbeat_age_seconds", "gauge", "Seconds since the instance's last heartbeat");
-  for (const auto& [k, s] : services_) o << "phm_service_heartbeat_age_seconds" << svc_labels(s) << ' ' << prom(age_s(s.last_update, now)) << '\n';
+  for (const auto& [k, s] : services_)
+    o << "phm_service_heartbeat_age_seconds" << svc_labels(s) << ' ' << prom(age_s(s.last_update, now)) << '\n';
 
   const auto rows = actuators_by_urgency();
   auto act = [](const ActuatorState* a) { return "actuator=\"" + escape_label(a->actuator_id) + "\""; };
   // Prometheus names carry base units: flight hours are exposed as seconds of operation (x 3600).
   auto secs = [](double h) { return prom(h * 3600.0); };
-  family("phm_actuator_rul_seconds", "gauge", "Latest valid RUL percentile (5, 50, 95): operating time left, seconds (flight hours x 3600)");
+  family("phm_actuator_rul_seconds", "gauge",
+         "Latest valid RUL percentile (5, 50, 95): operating time left, seconds (flight hours x 3600)");
   for (const ActuatorState* a : rows) {
     if (!(a->rul && a->rul->valid)) continue;
     o << "phm_actuator_rul_seconds{" << act(a) << ",percentile=\"5\"} " << secs(a->rul->p05_h) << '\n';
     o << "phm_actuator_rul_seconds{" << act(a) << ",percentile=\"50\"} " << secs(a->rul->p50_h) << '\n';
     o << "phm_actuator_rul_seconds{" << act(a) << ",percentile=\"95\"} " << secs(a->rul->p95_h) << '\n';
   }
-  family("phm_actuator_end_of_life_operating_seconds", "gauge", "Latest valid projected end of life (median): the actuator's operating time then, seconds (flight hours x 3600)");
+  family(
+      "phm_actuator_end_of_life_operating_seconds", "gauge",
+      "Latest valid projected end of life (median): the actuator's operating time then, seconds (flight hours x 3600)");
   for (const ActuatorState* a : rows) {
-    if (a->rul && a->rul->valid && std::isfinite(a->rul->eol_p50_h)) o << "phm_actuator_end_of_life_operating_seconds{" << act(a) << "} " << secs(a->rul->eol_p50_h) << '\n';
+    if (a->rul && a->rul->valid && std::isfinite(a->rul->eol_p50_h))
+      o << "phm_actuator_end_of_life_operating_seconds{" << act(a) << "} " << secs(a->rul->eol_p50_h) << '\n';
   }
   family("phm_actuator_rul_valid", "gauge", "1 when the latest RUL estimate is valid");
-  for (const ActuatorState* a : rows) o << "phm_actuator_rul_valid{" << act(a) << "} " << (a->rul && a->rul->valid ? 1 : 0) << '\n';
+  for (const ActuatorState* a : rows)
+    o << "phm_actuator_rul_valid{" << act(a) << "} " << (a->rul && a->rul->valid ? 1 : 0) << '\n';
   family("phm_actuator_anomaly_confidence", "gauge", "Latest anomaly confidence in [0, 1]");
   for (const ActuatorState* a : rows) {
     if (a->anomaly) o << "phm_actuator_anomaly_confidence{" << act(a) << "} " << prom(a->anomaly->confidence) << '\n';
   }
   family("phm_actuator_detected", "gauge", "1 once the detector has declared a fault");
-  for (const ActuatorState* a : rows) o << "phm_actuator_detected{" << act(a) << "} " << (a->anomaly && a->anomaly->detected ? 1 : 0) << '\n';
-  family("phm_actuator_operating_seconds", "gauge", "Operating time at the actuator's latest sample, seconds (flight hours x 3600)");
-  for (const ActuatorState* a : rows) o << "phm_actuator_operating_seconds{" << act(a) << "} " << secs(a->flight_hours) << '\n';
+  for (const ActuatorState* a : rows)
+    o << "phm_actuator_detected{" << act(a) << "} " << (a->anomaly && a->anomaly->detected ? 1 : 0) << '\n';
+  family("phm_actuator_operating_seconds", "gauge",
+         "Operating time at the actuator's latest sample, seconds (flight hours x 3600)");
+  for (const ActuatorState* a : rows)
+    o << "phm_actuator_operating_seconds{" << act(a) << "} " << secs(a->flight_hours) << '\n';
   family("phm_actuator_last_update_age_seconds", "gauge", "Seconds since the actuator's latest sample arrived");
-  for (const ActuatorState* a : rows) o << "phm_actuator_last_update_age_seconds{" << act(a) << "} " << prom(age_s(a->last_update, now)) << '\n';
+  for (const ActuatorState* a : rows)
+    o << "phm_actuator_last_update_age_seconds{" << act(a) << "} " << prom(age_s(a->last_update, now)) << '\n';
 
   family("phm_dashboard_http_responses_total", "counter", "HTTP responses of the dashboard by status code");
-  for (const auto& [code, n] : http.responses_by_status) o << "phm_dashboard_http_responses_total{code=\"" << code << "\"} " << n << '\n';
+  for (const auto& [code, n] : http.responses_by_status)
+    o << "phm_dashboard_http_responses_total{code=\"" << code << "\"} " << n << '\n';
   family("phm_dashboard_sse_clients", "gauge", "Open live (Server-Sent Events) connections");
   o << "phm_dashboard_sse_clients " << http.sse_clients << '\n';
-  family("phm_dashboard_sse_clients_dropped_total", "counter", "Live connections closed because their bounded queue was full");
+  family("phm_dashboard_sse_clients_dropped_total", "counter",
+         "Live connections closed because their bounded queue was full");
   o << "phm_dashboard_sse_clients_dropped_total " << http.sse_clients_dropped << '\n';
   family("phm_dashboard_sse_clients_refused_total", "counter", "Live connections refused at max_sse_clients");
   o << "phm_dashboard_sse_clients_refused_total " << http.sse_clients_refused << '\n';

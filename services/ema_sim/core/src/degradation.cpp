@@ -40,7 +40,8 @@ std::string ActuatorHealth::serialize() const {
   j["magnet_health"] = hex(health.magnet_health);
   j["efficiency_factor"] = hex(health.efficiency_factor);
   j["winding_temp_c"] = hex(winding_temp_c);
-  j["applied_through_mission"] = applied_through_mission ? nlohmann::json(*applied_through_mission) : nlohmann::json(nullptr);
+  j["applied_through_mission"] = applied_through_mission ? nlohmann::json(*applied_through_mission)
+                                                         : nlohmann::json(nullptr);
   j["operated_h"] = hex(operated_h);
   j["mean_winding_temp_last_segment_c"] = hex(mean_winding_temp_last_segment_c);
   return j.dump();
@@ -53,7 +54,8 @@ util::Result<ActuatorHealth> ActuatorHealth::deserialize(const std::string& text
   h.health.magnet_health = unhex(j.at("magnet_health"));
   h.health.efficiency_factor = unhex(j.at("efficiency_factor"));
   h.winding_temp_c = unhex(j.at("winding_temp_c"));
-  if (!j.at("applied_through_mission").is_null()) h.applied_through_mission = j.at("applied_through_mission").get<uint32_t>();
+  if (!j.at("applied_through_mission").is_null())
+    h.applied_through_mission = j.at("applied_through_mission").get<uint32_t>();
   h.operated_h = unhex(j.at("operated_h"));
   h.mean_winding_temp_last_segment_c = unhex(j.at("mean_winding_temp_last_segment_c"));
   return h;

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <set>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 
 namespace phm::ema_sim {
 
@@ -100,11 +100,16 @@ Scenario parse_or_throw(const std::string& text, const std::string& src) {
       continue;
     }
     if (key == "fault_phase") {
-      if (value == "a") current->fault_phase = 0;
-      else if (value == "b") current->fault_phase = 1;
-      else if (value == "c") current->fault_phase = 2;
-      else if (value == "none") current->fault_phase.reset();
-      else fail(src, line, "fault_phase must be a, b, c or none, not '" + value + "'");
+      if (value == "a")
+        current->fault_phase = 0;
+      else if (value == "b")
+        current->fault_phase = 1;
+      else if (value == "c")
+        current->fault_phase = 2;
+      else if (value == "none")
+        current->fault_phase.reset();
+      else
+        fail(src, line, "fault_phase must be a, b, c or none, not '" + value + "'");
     } else if (key == "degradation_speed") {
       current->degradation_speed = number(src, line, key, value, 0.0, 100.0);
     } else if (key == "initial_fault_ratio") {

@@ -49,8 +49,7 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
 
   // Eq. 14-16.
   f.rms_a = rms3(w.i_a, w.i_b, w.i_c);
-  const std::array<double, 3> d_rms = {std::abs(f.rms_a[0] - f.rms_a[1]),
-                                       std::abs(f.rms_a[0] - f.rms_a[2]),
+  const std::array<double, 3> d_rms = {std::abs(f.rms_a[0] - f.rms_a[1]), std::abs(f.rms_a[0] - f.rms_a[2]),
                                        std::abs(f.rms_a[1] - f.rms_a[2])};
   f.f1 = (f.rms_a[0] + f.rms_a[1] + f.rms_a[2]) / 3.0;
   f.f2 = (d_rms[0] + d_rms[1] + d_rms[2]) / 3.0;
@@ -76,8 +75,8 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
   f.sequence_status = fund.status;
   f.electrical_cycles = fund.cycles;
   if (fund.status == SequenceStatus::kNoAlternatingSignal) return f;
-  f.fundamental_hz = (fund.forward_rotation ? 1.0 : -1.0) * fund.omega_rad_per_sample *
-                     w.sample_rate_hz / (2.0 * std::numbers::pi);
+  f.fundamental_hz = (fund.forward_rotation ? 1.0 : -1.0) * fund.omega_rad_per_sample * w.sample_rate_hz /
+                     (2.0 * std::numbers::pi);
   if (fund.status != SequenceStatus::kOk) return f;
 
   const SequenceComponents is = sequence_components(fund.phasors, fund.forward_rotation);
@@ -86,8 +85,8 @@ Features compute_features(const WindowView& w, const FeatureOptions& options) {
   f.neg_seq_ratio = f.i_pos_a > 0.0 ? f.i_neg_a / f.i_pos_a : kNaN;
   if (voltages && f.i_neg_a > options.min_neg_seq_current_a) {
     const auto fit = reference ? fit_phasors_reference : fit_phasors;
-    const SequenceComponents vs =
-        sequence_components(fit(w.v_a, w.v_b, w.v_c, fund.omega_rad_per_sample), fund.forward_rotation);
+    const SequenceComponents vs = sequence_components(fit(w.v_a, w.v_b, w.v_c, fund.omega_rad_per_sample),
+                                                      fund.forward_rotation);
     f.z_neg_ohm = std::abs(vs.negative) / f.i_neg_a;
   }
   // Guard the published values: a degenerate fit must read as "not computable", not as a number.

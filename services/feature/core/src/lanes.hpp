@@ -67,7 +67,8 @@ inline __attribute__((always_inline)) v4d term(v4d v) {
 // the loop as in a pass per channel (docs/history/performance-pipeline.md, "Ninth pass"); a channel's sum is the one such
 // a pass gives, to the bit.
 template <Term kTerm>
-inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<const float> x0, std::span<const float> x1,
+inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<const float> x0,
+                                                                    std::span<const float> x1,
                                                                     std::span<const float> x2) {
   v4d a0 = {0.0, 0.0, 0.0, 0.0}, a1 = a0, a2 = a0;
   const std::size_t n = x0.size();
@@ -92,16 +93,18 @@ inline __attribute__((always_inline)) std::array<double, 3> reduce3(std::span<co
   return {total(a0), total(a1), total(a2)};
 }
 
-inline __attribute__((always_inline)) std::array<double, 3> sum3(std::span<const float> x0, std::span<const float> x1, std::span<const float> x2) {
+inline __attribute__((always_inline)) std::array<double, 3> sum3(std::span<const float> x0, std::span<const float> x1,
+                                                                 std::span<const float> x2) {
   return reduce3<Term::kValue>(x0, x1, x2);
 }
-inline __attribute__((always_inline)) std::array<double, 3> sum_of_squares3(std::span<const float> x0, std::span<const float> x1,
-                                             std::span<const float> x2) {
+inline __attribute__((always_inline)) std::array<double, 3> sum_of_squares3(std::span<const float> x0,
+                                                                            std::span<const float> x1,
+                                                                            std::span<const float> x2) {
   return reduce3<Term::kSquare>(x0, x1, x2);
 }
 // sum_k (x_pk - y_pk)^2 of three pairs of channels, all of one length.
-inline __attribute__((always_inline)) std::array<double, 3> sum_of_squared_differences3(const std::span<const float> x[3],
-                                                         const std::span<const float> y[3]) {
+inline __attribute__((always_inline)) std::array<double, 3> sum_of_squared_differences3(
+    const std::span<const float> x[3], const std::span<const float> y[3]) {
   v4d acc[3] = {};
   const std::size_t n = x[0].size();
   std::size_t k = 0;

@@ -38,8 +38,8 @@ struct NormalEquations {
   std::array<Vec3, 3> rhs{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
 };
 
-NormalEquations normal_equations(std::span<const float> a, std::span<const float> b,
-                                 std::span<const float> c, double omega) {
+NormalEquations normal_equations(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                                 double omega) {
   NormalEquations ne;
   const std::size_t n = a.size();
   const double centre = 0.5 * static_cast<double>(n - 1);
@@ -77,8 +77,7 @@ NormalEquations normal_equations(std::span<const float> a, std::span<const float
 }
 
 // Energy explained by the least-squares fit, summed over the phases: sum_p b_p' G^-1 b_p.
-double explained_energy(std::span<const float> a, std::span<const float> b, std::span<const float> c,
-                        double omega) {
+double explained_energy(std::span<const float> a, std::span<const float> b, std::span<const float> c, double omega) {
   const NormalEquations ne = normal_equations(a, b, c, omega);
   const Eigen::LDLT<Mat3> ldlt(ne.gram);
   double e = 0.0;
@@ -98,9 +97,9 @@ constexpr double kAlpha = 2.0 / 3.0;
 constexpr double kBeta = 1.0 / std::numbers::sqrt3;
 
 inline __attribute__((always_inline)) std::array<double, 3> clarke_and_sums_impl(std::span<const float> a,
-                                                                                std::span<const float> b,
-                                                                                std::span<const float> c,
-                                                                                double* alpha0, double* beta0) {
+                                                                                 std::span<const float> b,
+                                                                                 std::span<const float> c,
+                                                                                 double* alpha0, double* beta0) {
   using lanes::load4;
   using lanes::v4d;
   const std::size_t n = a.size();
@@ -139,8 +138,8 @@ PHM_FEATURE_CLONES std::array<double, 3> clarke_and_sums(std::span<const float> 
 // Lag-L autocorrelation of the Clarke space vector of the mean-removed phases:
 // sum_k s[k + L] conj(s[k]), and the energy sum_k |s[k]|^2 of its first n - L samples (four lanes).
 inline __attribute__((always_inline)) Cplx space_vector_lag_impl(const double* alpha0, const double* beta0,
-                                                                 std::size_t n, const double means[3],
-                                                                 std::size_t lag, double* energy) {
+                                                                 std::size_t n, const double means[3], std::size_t lag,
+                                                                 double* energy) {
   using lanes::load4;
   using lanes::v4d;
   const double m_alpha = kAlpha * (means[0] - 0.5 * (means[1] + means[2]));
@@ -372,16 +371,22 @@ double maximise_brent(F&& f, double lo, double hi, double xtol) {
     const double fu = -f(u);
     if (fu <= fx) {
       (u >= x ? lo : hi) = x;
-      v = w; fv = fw;
-      w = x; fw = fx;
-      x = u; fx = fu;
+      v = w;
+      fv = fw;
+      w = x;
+      fw = fx;
+      x = u;
+      fx = fu;
     } else {
       (u < x ? lo : hi) = u;
       if (fu <= fw || w == x) {
-        v = w; fv = fw;
-        w = u; fw = fu;
+        v = w;
+        fv = fw;
+        w = u;
+        fw = fu;
       } else if (fu <= fv || v == x || v == w) {
-        v = u; fv = fu;
+        v = u;
+        fv = fu;
       }
     }
   }
@@ -402,8 +407,8 @@ struct Coarse {
   double w;
   double lo, hi, bin;
 };
-bool coarse_frequency(std::span<const float> a, std::span<const float> b, std::span<const float> c,
-                      double min_cycles, FundamentalFit& fit, Coarse& out) {
+bool coarse_frequency(std::span<const float> a, std::span<const float> b, std::span<const float> c, double min_cycles,
+                      FundamentalFit& fit, Coarse& out) {
   const std::size_t n = a.size();
   assert(b.size() == n && c.size() == n && n >= 4);
   // The Clarke components, kept for the next window of this thread up to kKeptScratch samples; a
@@ -461,8 +466,7 @@ void finish(FundamentalFit& fit, double w, std::size_t n, double min_cycles) {
 // maximisation of the explained energy by Brent's method (golden section safeguarded by successive
 // parabolic interpolation; R. P. Brent, Algorithms for Minimization without Derivatives, 1973,
 // ch. 5), about 10 evaluations of the energy, tolerance 1e-6 of a bin.
-double refine_brent(std::span<const float> a, std::span<const float> b, std::span<const float> c,
-                    const Coarse& k) {
+double refine_brent(std::span<const float> a, std::span<const float> b, std::span<const float> c, const Coarse& k) {
   if (!(k.lo < k.hi)) return k.w;
   return maximise_brent([&](double x) { return explained_energy(a, b, c, x); }, k.lo, k.hi, 1e-6 * k.bin);
 }
@@ -477,8 +481,8 @@ constexpr double kNewtonTol = 1e-9;
 constexpr int kMaxIterations = 10;
 constexpr double kMaxStep = 0.25;
 std::optional<std::pair<double, std::array<Cplx, 3>>> refine_newton(std::span<const float> a, std::span<const float> b,
-                                                                   std::span<const float> c, const Coarse& k,
-                                                                   int* passes) {
+                                                                    std::span<const float> c, const Coarse& k,
+                                                                    int* passes) {
   const std::size_t n = a.size();
   const double dn = static_cast<double>(n);
   // D(2w) is singular at w = pi: leave the last two bins below Nyquist to Brent.
@@ -507,8 +511,8 @@ std::optional<std::pair<double, std::array<Cplx, 3>>> refine_newton(std::span<co
 
 }  // namespace
 
-FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b,
-                                    std::span<const float> c, double min_cycles) {
+FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                                    double min_cycles) {
   FundamentalFit fit;
   Coarse k{};
   if (!coarse_frequency(a, b, c, min_cycles, fit, k)) return fit;
@@ -524,8 +528,8 @@ FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const fl
   return fit;
 }
 
-FundamentalFit estimate_fundamental_brent(std::span<const float> a, std::span<const float> b,
-                                          std::span<const float> c, double min_cycles) {
+FundamentalFit estimate_fundamental_brent(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                                          double min_cycles) {
   FundamentalFit fit;
   Coarse k{};
   if (!coarse_frequency(a, b, c, min_cycles, fit, k)) return fit;
@@ -536,8 +540,7 @@ FundamentalFit estimate_fundamental_brent(std::span<const float> a, std::span<co
 }
 
 std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::span<const float> b,
-                                                std::span<const float> c,
-                                                double omega_rad_per_sample) {
+                                                std::span<const float> c, double omega_rad_per_sample) {
   assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
   const std::span<const float> x[3] = {a, b, c};
   const double dn = static_cast<double>(a.size());
@@ -548,8 +551,7 @@ std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::s
 }
 
 std::array<std::complex<double>, 3> fit_phasors_reference(std::span<const float> a, std::span<const float> b,
-                                                          std::span<const float> c,
-                                                          double omega_rad_per_sample) {
+                                                          std::span<const float> c, double omega_rad_per_sample) {
   assert(b.size() == a.size() && c.size() == a.size() && a.size() >= 4);
   const NormalEquations ne = normal_equations(a, b, c, omega_rad_per_sample);
   const Eigen::LDLT<Mat3> ldlt(ne.gram);
@@ -562,8 +564,7 @@ std::array<std::complex<double>, 3> fit_phasors_reference(std::span<const float>
   return phasors;
 }
 
-SequenceComponents sequence_components(const std::array<std::complex<double>, 3>& x,
-                                       bool forward_rotation) {
+SequenceComponents sequence_components(const std::array<std::complex<double>, 3>& x, bool forward_rotation) {
   const Cplx a = std::polar(1.0, 2.0 * std::numbers::pi / 3.0);
   const Cplx a2 = a * a;
   SequenceComponents s;

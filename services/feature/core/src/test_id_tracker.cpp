@@ -7,8 +7,7 @@
 
 namespace phm::feature {
 
-std::optional<Rejection> TestIdTracker::check(std::string_view actuator_id,
-                                              std::uint64_t test_id) const {
+std::optional<Rejection> TestIdTracker::check(std::string_view actuator_id, std::uint64_t test_id) const {
   const auto it = last_.find(actuator_id);
   if (it == last_.end()) {
     if (last_.size() >= max_actuators_) {
@@ -18,9 +17,8 @@ std::optional<Rejection> TestIdTracker::check(std::string_view actuator_id,
     return std::nullopt;
   }
   if (test_id == it->second) {
-    return Rejection{RejectionReason::kRepeatedTestId,
-                     "test id " + std::to_string(test_id) + " of '" + std::string(actuator_id) +
-                         "' was already processed"};
+    return Rejection{RejectionReason::kRepeatedTestId, "test id " + std::to_string(test_id) + " of '" +
+                                                           std::string(actuator_id) + "' was already processed"};
   }
   if (test_id < it->second) {
     return Rejection{RejectionReason::kOutOfOrderTestId,
@@ -40,8 +38,7 @@ void TestIdTracker::accept(std::string_view actuator_id, std::uint64_t test_id) 
   }
 }
 
-std::optional<Rejection> TestIdTracker::check_and_accept(std::string_view actuator_id,
-                                                         std::uint64_t test_id) {
+std::optional<Rejection> TestIdTracker::check_and_accept(std::string_view actuator_id, std::uint64_t test_id) {
   if (auto r = check(actuator_id, test_id)) return r;
   accept(actuator_id, test_id);
   return std::nullopt;

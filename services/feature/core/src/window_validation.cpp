@@ -35,8 +35,7 @@ namespace {
 Rejection reject(RejectionReason reason, std::string message) { return {reason, std::move(message)}; }
 
 // Either all three channels are empty or all have exactly n samples.
-bool triple_consistent(std::span<const float> x, std::span<const float> y, std::span<const float> z,
-                       std::size_t n) {
+bool triple_consistent(std::span<const float> x, std::span<const float> y, std::span<const float> z, std::size_t n) {
   const bool all_empty = x.empty() && y.empty() && z.empty();
   const bool all_n = x.size() == n && y.size() == n && z.size() == n;
   return all_empty || all_n;
@@ -55,19 +54,17 @@ std::optional<Rejection> first_non_finite(std::span<const float> x, const char* 
 std::optional<Rejection> validate_window(const WindowView& w, const ValidationLimits& limits) {
   if (w.actuator_id.empty()) return reject(RejectionReason::kEmptyActuatorId, "actuator id is empty");
   if (w.actuator_id.size() > limits.max_actuator_id_length) {
-    return reject(RejectionReason::kActuatorIdTooLong,
-                  "actuator id has " + std::to_string(w.actuator_id.size()) + " characters, at most " +
-                      std::to_string(limits.max_actuator_id_length) + " allowed");
+    return reject(RejectionReason::kActuatorIdTooLong, "actuator id has " + std::to_string(w.actuator_id.size()) +
+                                                           " characters, at most " +
+                                                           std::to_string(limits.max_actuator_id_length) + " allowed");
   }
   // Printable ASCII only: the id ends up in logs, file names and database keys.
-  if (!std::all_of(w.actuator_id.begin(), w.actuator_id.end(),
-                   [](char ch) { return ch > 0x20 && ch < 0x7f; })) {
+  if (!std::all_of(w.actuator_id.begin(), w.actuator_id.end(), [](char ch) { return ch > 0x20 && ch < 0x7f; })) {
     return reject(RejectionReason::kActuatorIdNotPrintable,
                   "actuator id contains a space, control or non-ASCII character");
   }
-  if (!limits.allowed_actuators.empty() &&
-      std::find(limits.allowed_actuators.begin(), limits.allowed_actuators.end(), w.actuator_id) ==
-          limits.allowed_actuators.end()) {
+  if (!limits.allowed_actuators.empty() && std::find(limits.allowed_actuators.begin(), limits.allowed_actuators.end(),
+                                                     w.actuator_id) == limits.allowed_actuators.end()) {
     return reject(RejectionReason::kUnknownActuator,
                   "actuator '" + std::string(w.actuator_id) + "' is not in the configured list");
   }
@@ -81,33 +78,35 @@ std::optional<Rejection> validate_window(const WindowView& w, const ValidationLi
   }
   const std::size_t n = w.i_a.size();
   if (w.i_b.size() != n || w.i_c.size() != n) {
-    return reject(RejectionReason::kPhaseLengthMismatch,
-                  "phase lengths differ: i_a " + std::to_string(n) + ", i_b " +
-                      std::to_string(w.i_b.size()) + ", i_c " + std::to_string(w.i_c.size()));
+    return reject(RejectionReason::kPhaseLengthMismatch, "phase lengths differ: i_a " + std::to_string(n) + ", i_b " +
+                                                             std::to_string(w.i_b.size()) + ", i_c " +
+                                                             std::to_string(w.i_c.size()));
   }
   if (n < limits.min_samples) {
-    return reject(RejectionReason::kTooFewSamples, std::to_string(n) + " samples per phase, at least " +
-                                                       std::to_string(limits.min_samples) + " needed");
+    return reject(RejectionReason::kTooFewSamples,
+                  std::to_string(n) + " samples per phase, at least " + std::to_string(limits.min_samples) + " needed");
   }
   if (n > limits.max_samples) {
-    return reject(RejectionReason::kTooManySamples, std::to_string(n) + " samples per phase, at most " +
-                                                        std::to_string(limits.max_samples) + " allowed");
+    return reject(RejectionReason::kTooManySamples,
+                  std::to_string(n) + " samples per phase, at most " + std::to_string(limits.max_samples) + " allowed");
   }
   if (!triple_consistent(w.v_a, w.v_b, w.v_c, n)) {
-    return reject(RejectionReason::kVoltageLengthMismatch,
-                  "voltages must be all empty or all " + std::to_string(n) + " samples: v_a " +
-                      std::to_string(w.v_a.size()) + ", v_b " + std::to_string(w.v_b.size()) +
-                      ", v_c " + std::to_string(w.v_c.size()));
+    return reject(RejectionReason::kVoltageLengthMismatch, "voltages must be all empty or all " + std::to_string(n) +
+                                                               " samples: v_a " + std::to_string(w.v_a.size()) +
+                                                               ", v_b " + std::to_string(w.v_b.size()) + ", v_c " +
+                                                               std::to_string(w.v_c.size()));
   }
   if (!triple_consistent(w.ihat_a, w.ihat_b, w.ihat_c, n)) {
     return reject(RejectionReason::kTheoreticalCurrentLengthMismatch,
-                  "theoretical currents must be all empty or all " + std::to_string(n) +
-                      " samples: ihat_a " + std::to_string(w.ihat_a.size()) + ", ihat_b " +
-                      std::to_string(w.ihat_b.size()) + ", ihat_c " + std::to_string(w.ihat_c.size()));
+                  "theoretical currents must be all empty or all " + std::to_string(n) + " samples: ihat_a " +
+                      std::to_string(w.ihat_a.size()) + ", ihat_b " + std::to_string(w.ihat_b.size()) + ", ihat_c " +
+                      std::to_string(w.ihat_c.size()));
   }
-  const std::pair<std::span<const float>, const char*> channels[] = {
-      {w.i_a, "i_a"}, {w.i_b, "i_b"}, {w.i_c, "i_c"},          {w.v_a, "v_a"},          {w.v_b, "v_b"},
-      {w.v_c, "v_c"}, {w.ihat_a, "ihat_a"}, {w.ihat_b, "ihat_b"}, {w.ihat_c, "ihat_c"}};
+  const std::pair<std::span<const float>, const char*> channels[] = {{w.i_a, "i_a"},       {w.i_b, "i_b"},
+                                                                     {w.i_c, "i_c"},       {w.v_a, "v_a"},
+                                                                     {w.v_b, "v_b"},       {w.v_c, "v_c"},
+                                                                     {w.ihat_a, "ihat_a"}, {w.ihat_b, "ihat_b"},
+                                                                     {w.ihat_c, "ihat_c"}};
   for (const auto& [samples, name] : channels) {
     if (auto r = first_non_finite(samples, name)) return r;
   }

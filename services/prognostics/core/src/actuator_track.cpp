@@ -89,7 +89,8 @@ TrackResult ActuatorTrack::on_test_command(std::uint64_t test_id, std::span<cons
     if (clock_.applied_through_mission && s.mission <= *clock_.applied_through_mission) continue;
     first_new = first_new ? std::min(*first_new, s.mission) : s.mission;
   }
-  if (first_new && *first_new > (clock_.applied_through_mission ? *clock_.applied_through_mission + 1 : 0)) ++out.missing_commands;
+  if (first_new && *first_new > (clock_.applied_through_mission ? *clock_.applied_through_mission + 1 : 0))
+    ++out.missing_commands;
   clock_.apply_missions(config_.exposure.params, config_.exposure.law, segments);
   command_seen_ = test_id;
   command_marks_.emplace_back(test_id, clock_.exposure_h);
@@ -189,13 +190,15 @@ void ActuatorTrack::start(std::uint64_t detection_test_id, TrackResult& out) {
   if (exposure_mode()) {
     // The history joins the window; the filter starts on the whole window at the detection.
     for (const Entry& e : history_) {
-      if (e.test_id <= detection_test_id) (void)exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value, false);
+      if (e.test_id <= detection_test_id)
+        (void)exposure_prognoser_->observe(e.flight_hours, e.exposure_h, e.value, false);
     }
     exposure_prognoser_->start_if_ready();
   } else {
     prognoser_->initialize(before, config_.history_threads);
   }
-  out.outputs.push_back(TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours, predict_now()});
+  out.outputs.push_back(
+      TrackOutput{detection_test_id, before.empty() ? 0.0 : before.back().flight_hours, predict_now()});
   for (const Entry& e : history_) {
     if (e.test_id > detection_test_id) observe(e, out, true);
   }
@@ -264,10 +267,13 @@ std::string ActuatorTrack::serialize() const {
     j["exposure"] = {{"winding_temp_c", hex(clock_.winding_temp_c)},
                      {"exposure_h", hex(clock_.exposure_h)},
                      {"operated_h", hex(clock_.operated_h)},
-                     {"applied_through_mission", clock_.applied_through_mission ? nlohmann::json(*clock_.applied_through_mission) : nlohmann::json()},
+                     {"applied_through_mission", clock_.applied_through_mission
+                                                     ? nlohmann::json(*clock_.applied_through_mission)
+                                                     : nlohmann::json()},
                      {"command_seen", command_seen_},
                      {"marks", marks},
-                     {"prognoser", exposure_prognoser_ ? nlohmann::json(exposure_prognoser_->serialize()) : nlohmann::json()}};
+                     {"prognoser",
+                      exposure_prognoser_ ? nlohmann::json(exposure_prognoser_->serialize()) : nlohmann::json()}};
   }
   return j.dump();
 }
@@ -279,7 +285,8 @@ util::Result<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config
     ActuatorTrack t(config);
     if (!j.at("prognoser").is_null()) {
       const nlohmann::json& p = j.at("prognoser");  // an object since /2, the text of one before
-      util::Result<Prognoser> r = p.is_string() ? Prognoser::deserialize(p.get<std::string>()) : Prognoser::from_json(p);
+      util::Result<Prognoser> r = p.is_string() ? Prognoser::deserialize(p.get<std::string>())
+                                                : Prognoser::from_json(p);
       if (!r) return fail("prognoser: " + r.error);
       t.prognoser_ = std::move(r.value);
     }
@@ -307,7 +314,8 @@ util::Result<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config
     const bool v1 = format == kFormatV1;
     const auto read_entries = [](const nlohmann::json& a, std::deque<Entry>& into) {
       for (const auto& e : a) {
-        into.push_back(Entry{e.at(0).get<std::uint64_t>(), unhex(e.at(1)), unhex(e.at(2)), e.size() > 3 ? unhex(e.at(3)) : 0.0});
+        into.push_back(
+            Entry{e.at(0).get<std::uint64_t>(), unhex(e.at(1)), unhex(e.at(2)), e.size() > 3 ? unhex(e.at(3)) : 0.0});
       }
     };
     if (config.model == ModelKind::kExposure) {
@@ -316,14 +324,16 @@ util::Result<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config
       t.clock_.winding_temp_c = unhex(x.at("winding_temp_c"));
       t.clock_.exposure_h = unhex(x.at("exposure_h"));
       t.clock_.operated_h = unhex(x.at("operated_h"));
-      if (!x.at("applied_through_mission").is_null()) t.clock_.applied_through_mission = x.at("applied_through_mission").get<std::uint32_t>();
+      if (!x.at("applied_through_mission").is_null())
+        t.clock_.applied_through_mission = x.at("applied_through_mission").get<std::uint32_t>();
       t.command_seen_ = x.at("command_seen").get<std::uint64_t>();
       for (const auto& m : x.at("marks")) t.command_marks_.emplace_back(m.at(0).get<std::uint64_t>(), unhex(m.at(1)));
       if (!std::isfinite(t.clock_.winding_temp_c) || !std::isfinite(t.clock_.exposure_h) || t.clock_.exposure_h < 0.0)
         return fail("exposure state not finite");
       if (!x.at("prognoser").is_null()) {
-        util::Result<ExposurePrognoser> r = ExposurePrognoser::deserialize(config.prognoser, config.exposure, config.future,
-                                                                            x.at("prognoser").get<std::string>());
+        util::Result<ExposurePrognoser> r = ExposurePrognoser::deserialize(config.prognoser, config.exposure,
+                                                                           config.future,
+                                                                           x.at("prognoser").get<std::string>());
         if (!r) return fail(r.error);
         t.exposure_prognoser_ = std::move(r.value);
       }
@@ -353,9 +363,11 @@ util::Result<ActuatorTrack> ActuatorTrack::deserialize(const TrackConfig& config
       if (e.test_id <= prev) return fail("history test ids not increasing");
       prev = e.test_id;
     }
-    if (!t.history_.empty() && t.history_.back().test_id != t.last_processed_id_) return fail("history/processed mismatch");
+    if (!t.history_.empty() && t.history_.back().test_id != t.last_processed_id_)
+      return fail("history/processed mismatch");
     for (const Entry& e : t.waiting_) {
-      if (e.test_id <= prev || !std::isfinite(e.value) || !std::isfinite(e.flight_hours)) return fail("bad waiting entry");
+      if (e.test_id <= prev || !std::isfinite(e.value) || !std::isfinite(e.flight_hours))
+        return fail("bad waiting entry");
       prev = e.test_id;
     }
     if (prev > t.last_arrived_id_) return fail("waiting beyond the last arrival");

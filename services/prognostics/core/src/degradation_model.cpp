@@ -75,10 +75,8 @@ FitResult ModelFitter::solve_linear(const double* tau_ptr, const double* y_ptr, 
   const Vec3 hs = h.array() / s.array();
 
   // Exact QP under B ≥ 0, C_r ≥ 0: the optimum is the unconstrained minimiser on one of the four faces.
-  static constexpr std::array<std::array<bool, 3>, 4> kFaces{{{true, true, true},
-                                                              {true, false, true},
-                                                              {true, true, false},
-                                                              {true, false, false}}};
+  static constexpr std::array<std::array<bool, 3>, 4> kFaces{
+      {{true, true, true}, {true, false, true}, {true, true, false}, {true, false, false}}};
   Vec3 best = Vec3::Zero();
   Vec3 free_theta = Vec3::Zero();
   double best_obj = std::numeric_limits<double>::infinity();
@@ -192,8 +190,7 @@ CurveSamples ModelFitter::sample_curves(const double* tau, const double* y, std:
   return out;
 }
 
-FitResult ModelFitter::fit(const double* tau_ptr, const double* y_ptr, std::size_t n, double warm_d,
-                           bool run_grid) {
+FitResult ModelFitter::fit(const double* tau_ptr, const double* y_ptr, std::size_t n, double warm_d, bool run_grid) {
   assert(n >= 5);
   FitResult best;
   if (run_grid || !(warm_d >= d_min_ && warm_d <= d_max_)) {

@@ -83,32 +83,39 @@ std::optional<std::string> ExposureConfig::validate() const {
   if (!std::isfinite(initial_winding_temp_c) || std::abs(initial_winding_temp_c) > 300.0)
     return "exposure.initial_winding_temp_c: must be finite, within ±300 °C";
   const sequencer::MissionProfile& c = climate;
-  const double durations[] = {c.takeoff_h, c.takeoff_spread_h, c.landing_h, c.landing_spread_h, c.cruise_h, c.cruise_spread_h};
+  const double durations[] = {c.takeoff_h,        c.takeoff_spread_h, c.landing_h,
+                              c.landing_spread_h, c.cruise_h,         c.cruise_spread_h};
   for (double d : durations)
-    if (!std::isfinite(d) || d < 0.0 || d > 100.0) return "exposure.climate: durations and spreads must be in [0, 100] h";
+    if (!std::isfinite(d) || d < 0.0 || d > 100.0)
+      return "exposure.climate: durations and spreads must be in [0, 100] h";
   if (!(c.takeoff_h + c.cruise_h + c.landing_h > 0.0)) return "exposure.climate: a mission must last more than 0 h";
-  const double loads[] = {c.takeoff_load, c.takeoff_load_spread, c.cruise_load, c.cruise_load_spread, c.landing_load, c.landing_load_spread};
+  const double loads[] = {c.takeoff_load,       c.takeoff_load_spread, c.cruise_load,
+                          c.cruise_load_spread, c.landing_load,        c.landing_load_spread};
   for (double l : loads)
     if (!std::isfinite(l) || l < 0.0 || l > 1.0) return "exposure.climate: loads and spreads must be in [0, 1]";
   if (!std::isfinite(c.ground_min_c) || !std::isfinite(c.ground_max_c) || c.ground_min_c > c.ground_max_c ||
       c.ground_min_c < -100.0 || c.ground_max_c > 100.0)
     return "exposure.climate.ground_min_c/ground_max_c: need -100 <= min <= max <= 100 °C";
-  if (!std::isfinite(c.cruise_c) || std::abs(c.cruise_c) > 100.0) return "exposure.climate.cruise_c: must be within ±100 °C";
+  if (!std::isfinite(c.cruise_c) || std::abs(c.cruise_c) > 100.0)
+    return "exposure.climate.cruise_c: must be within ±100 °C";
   if (future_paths < 1 || future_paths > 100000) return "exposure.future_paths: must be in [1, 100000]";
   if (future_missions < 1 || future_missions > 100000) return "exposure.future_missions: must be in [1, 100000]";
-  if (future_paths * future_missions > 4'000'000) return "exposure.future_paths × future_missions: at most 4e6 missions";
+  if (future_paths * future_missions > 4'000'000)
+    return "exposure.future_paths × future_missions: at most 4e6 missions";
   if (window_size < 3 || window_size > 10000) return "exposure.window_size: must be in [3, 10000]";
   if (min_fit_points < 3 || min_fit_points > window_size) return "exposure.min_fit_points: must be in [3, window_size]";
   if (!finite_pos(min_noise_std)) return "exposure.min_noise_std: must be > 0";
   if (!std::isfinite(level_noise_per_sqrt_exposure) || level_noise_per_sqrt_exposure < 0.0)
     return "exposure.level_noise_per_sqrt_exposure: must be >= 0";
-  if (!std::isfinite(rate_noise_per_sqrt_exposure) || rate_noise_per_sqrt_exposure < 0.0 || rate_noise_per_sqrt_exposure > 10.0)
+  if (!std::isfinite(rate_noise_per_sqrt_exposure) || rate_noise_per_sqrt_exposure < 0.0 ||
+      rate_noise_per_sqrt_exposure > 10.0)
     return "exposure.rate_noise_per_sqrt_exposure: must be in [0, 10]";
   if (!finite_pos(default_noise_std)) return "exposure.default_noise_std: must be > 0";
   if (!std::isfinite(censor_below_fault_ratio) || censor_below_fault_ratio < 0.0 || censor_below_fault_ratio >= 1.0)
     return "exposure.censor_below_fault_ratio: must be in [0, 1) (0: the health map's first knot)";
   if (!finite_pos(rate_prior_median)) return "exposure.rate_prior_median: must be > 0";
-  if (!finite_pos(rate_prior_log_sd) || rate_prior_log_sd > 10.0) return "exposure.rate_prior_log_sd: must be in (0, 10]";
+  if (!finite_pos(rate_prior_log_sd) || rate_prior_log_sd > 10.0)
+    return "exposure.rate_prior_log_sd: must be in (0, 10]";
   if (start_draws_per_particle < 1 || start_draws_per_particle > 1000)
     return "exposure.start_draws_per_particle: must be in [1, 1000]";
   if (!std::isfinite(kernel_discount) || kernel_discount < 0.5 || kernel_discount > 1.0)
@@ -135,33 +142,52 @@ void parse_climate(const nlohmann::json& j, sequencer::MissionProfile& c, const 
   if (!j.is_object()) throw KeyError{prefix + ": must be an object"};
   for (const auto& [key, v] : j.items()) {
     const std::string k = prefix + "." + key;
-    if (key == "takeoff_h") c.takeoff_h = number(v, k);
-    else if (key == "takeoff_spread_h") c.takeoff_spread_h = number(v, k);
-    else if (key == "landing_h") c.landing_h = number(v, k);
-    else if (key == "landing_spread_h") c.landing_spread_h = number(v, k);
-    else if (key == "cruise_h") c.cruise_h = number(v, k);
-    else if (key == "cruise_spread_h") c.cruise_spread_h = number(v, k);
-    else if (key == "takeoff_load") c.takeoff_load = number(v, k);
-    else if (key == "takeoff_load_spread") c.takeoff_load_spread = number(v, k);
-    else if (key == "cruise_load") c.cruise_load = number(v, k);
-    else if (key == "cruise_load_spread") c.cruise_load_spread = number(v, k);
-    else if (key == "landing_load") c.landing_load = number(v, k);
-    else if (key == "landing_load_spread") c.landing_load_spread = number(v, k);
-    else if (key == "ground_min_c") c.ground_min_c = number(v, k);
-    else if (key == "ground_max_c") c.ground_max_c = number(v, k);
-    else if (key == "cruise_c") c.cruise_c = number(v, k);
-    else if (key == "description") { if (!v.is_string()) throw KeyError{k + ": must be a string"}; }
-    else throw KeyError{k + ": unknown key"};
+    if (key == "takeoff_h")
+      c.takeoff_h = number(v, k);
+    else if (key == "takeoff_spread_h")
+      c.takeoff_spread_h = number(v, k);
+    else if (key == "landing_h")
+      c.landing_h = number(v, k);
+    else if (key == "landing_spread_h")
+      c.landing_spread_h = number(v, k);
+    else if (key == "cruise_h")
+      c.cruise_h = number(v, k);
+    else if (key == "cruise_spread_h")
+      c.cruise_spread_h = number(v, k);
+    else if (key == "takeoff_load")
+      c.takeoff_load = number(v, k);
+    else if (key == "takeoff_load_spread")
+      c.takeoff_load_spread = number(v, k);
+    else if (key == "cruise_load")
+      c.cruise_load = number(v, k);
+    else if (key == "cruise_load_spread")
+      c.cruise_load_spread = number(v, k);
+    else if (key == "landing_load")
+      c.landing_load = number(v, k);
+    else if (key == "landing_load_spread")
+      c.landing_load_spread = number(v, k);
+    else if (key == "ground_min_c")
+      c.ground_min_c = number(v, k);
+    else if (key == "ground_max_c")
+      c.ground_max_c = number(v, k);
+    else if (key == "cruise_c")
+      c.cruise_c = number(v, k);
+    else if (key == "description") {
+      if (!v.is_string()) throw KeyError{k + ": must be a string"};
+    } else
+      throw KeyError{k + ": unknown key"};
   }
 }
 
 nlohmann::json climate_to_json(const sequencer::MissionProfile& c) {
-  return {{"takeoff_h", c.takeoff_h}, {"takeoff_spread_h", c.takeoff_spread_h}, {"landing_h", c.landing_h},
-          {"landing_spread_h", c.landing_spread_h}, {"cruise_h", c.cruise_h}, {"cruise_spread_h", c.cruise_spread_h},
+  return {{"takeoff_h", c.takeoff_h},       {"takeoff_spread_h", c.takeoff_spread_h},
+          {"landing_h", c.landing_h},       {"landing_spread_h", c.landing_spread_h},
+          {"cruise_h", c.cruise_h},         {"cruise_spread_h", c.cruise_spread_h},
           {"takeoff_load", c.takeoff_load}, {"takeoff_load_spread", c.takeoff_load_spread},
-          {"cruise_load", c.cruise_load}, {"cruise_load_spread", c.cruise_load_spread},
+          {"cruise_load", c.cruise_load},   {"cruise_load_spread", c.cruise_load_spread},
           {"landing_load", c.landing_load}, {"landing_load_spread", c.landing_load_spread},
-          {"ground_min_c", c.ground_min_c}, {"ground_max_c", c.ground_max_c}, {"cruise_c", c.cruise_c}};
+          {"ground_min_c", c.ground_min_c}, {"ground_max_c", c.ground_max_c},
+          {"cruise_c", c.cruise_c}};
 }
 
 }  // namespace
@@ -173,34 +199,58 @@ util::Result<ExposureConfig> parse_exposure_config(const nlohmann::json& j) {
     if (!j.is_object()) throw KeyError{"exposure: must be an object"};
     for (const auto& [key, v] : j.items()) {
       const std::string k = "exposure." + key;
-      if (key == "alpha_per_c") c.law.alpha_per_c = number(v, k);
-      else if (key == "reference_temp_c") c.law.reference_temp_c = number(v, k);
-      else if (key == "substeps_per_segment") c.law.substeps_per_segment = static_cast<int>(std::min<std::size_t>(count(v, k), 1u << 20));
-      else if (key == "initial_winding_temp_c") c.initial_winding_temp_c = number(v, k);
-      else if (key == "future_paths") c.future_paths = count(v, k);
-      else if (key == "future_missions") c.future_missions = count(v, k);
-      else if (key == "future_seed") c.future_seed = static_cast<std::uint64_t>(count(v, k));
-      else if (key == "window_size") c.window_size = count(v, k);
-      else if (key == "min_fit_points") c.min_fit_points = count(v, k);
-      else if (key == "min_noise_std") c.min_noise_std = number(v, k);
-      else if (key == "level_noise_per_sqrt_exposure") c.level_noise_per_sqrt_exposure = number(v, k);
-      else if (key == "rate_noise_per_sqrt_exposure") c.rate_noise_per_sqrt_exposure = number(v, k);
-      else if (key == "default_noise_std") c.default_noise_std = number(v, k);
-      else if (key == "censor_below_fault_ratio") c.censor_below_fault_ratio = number(v, k);
-      else if (key == "rate_prior_median") c.rate_prior_median = number(v, k);
-      else if (key == "rate_prior_log_sd") c.rate_prior_log_sd = number(v, k);
-      else if (key == "start_draws_per_particle") c.start_draws_per_particle = count(v, k);
-      else if (key == "kernel_discount") c.kernel_discount = number(v, k);
+      if (key == "alpha_per_c")
+        c.law.alpha_per_c = number(v, k);
+      else if (key == "reference_temp_c")
+        c.law.reference_temp_c = number(v, k);
+      else if (key == "substeps_per_segment")
+        c.law.substeps_per_segment = static_cast<int>(std::min<std::size_t>(count(v, k), 1u << 20));
+      else if (key == "initial_winding_temp_c")
+        c.initial_winding_temp_c = number(v, k);
+      else if (key == "future_paths")
+        c.future_paths = count(v, k);
+      else if (key == "future_missions")
+        c.future_missions = count(v, k);
+      else if (key == "future_seed")
+        c.future_seed = static_cast<std::uint64_t>(count(v, k));
+      else if (key == "window_size")
+        c.window_size = count(v, k);
+      else if (key == "min_fit_points")
+        c.min_fit_points = count(v, k);
+      else if (key == "min_noise_std")
+        c.min_noise_std = number(v, k);
+      else if (key == "level_noise_per_sqrt_exposure")
+        c.level_noise_per_sqrt_exposure = number(v, k);
+      else if (key == "rate_noise_per_sqrt_exposure")
+        c.rate_noise_per_sqrt_exposure = number(v, k);
+      else if (key == "default_noise_std")
+        c.default_noise_std = number(v, k);
+      else if (key == "censor_below_fault_ratio")
+        c.censor_below_fault_ratio = number(v, k);
+      else if (key == "rate_prior_median")
+        c.rate_prior_median = number(v, k);
+      else if (key == "rate_prior_log_sd")
+        c.rate_prior_log_sd = number(v, k);
+      else if (key == "start_draws_per_particle")
+        c.start_draws_per_particle = count(v, k);
+      else if (key == "kernel_discount")
+        c.kernel_discount = number(v, k);
       else if (key == "thermal") {
         if (!v.is_object()) throw KeyError{k + ": must be an object"};
         for (const auto& [tk, tv] : v.items()) {
           const std::string kk = k + "." + tk;
-          if (tk == "conductance_w_per_k") c.params.thermal.conductance_w_per_k = number(tv, kk);
-          else if (tk == "capacitance_j_per_k") c.params.thermal.capacitance_j_per_k = number(tv, kk);
-          else if (tk == "phase_resistance_ohm") c.params.motor.phase_resistance_ohm = number(tv, kk);
-          else if (tk == "resistance_temp_coeff_per_k") c.params.motor.resistance_temp_coeff_per_k = number(tv, kk);
-          else if (tk == "nominal_force_n") c.params.screw.nominal_force_n = number(tv, kk);
-          else throw KeyError{kk + ": unknown key"};
+          if (tk == "conductance_w_per_k")
+            c.params.thermal.conductance_w_per_k = number(tv, kk);
+          else if (tk == "capacitance_j_per_k")
+            c.params.thermal.capacitance_j_per_k = number(tv, kk);
+          else if (tk == "phase_resistance_ohm")
+            c.params.motor.phase_resistance_ohm = number(tv, kk);
+          else if (tk == "resistance_temp_coeff_per_k")
+            c.params.motor.resistance_temp_coeff_per_k = number(tv, kk);
+          else if (tk == "nominal_force_n")
+            c.params.screw.nominal_force_n = number(tv, kk);
+          else
+            throw KeyError{kk + ": unknown key"};
         }
       } else if (key == "climate") {
         parse_climate(v, c.climate, k);
@@ -261,7 +311,8 @@ nlohmann::json exposure_config_to_json(const ExposureConfig& c) {
 
 std::optional<std::string> check_segments(std::span<const plant::ReportedSegment> segments) {
   for (std::size_t i = 0; i < segments.size(); ++i) {
-    if (const char* why = plant::segment_problem(segments[i].flight())) return "segment " + std::to_string(i) + ": " + why;
+    if (const char* why = plant::segment_problem(segments[i].flight()))
+      return "segment " + std::to_string(i) + ": " + why;
   }
   return std::nullopt;
 }
@@ -287,7 +338,8 @@ FutureExposure::FutureExposure(const ExposureConfig& c) {
     for (std::size_t m = 0; m < c.future_missions; ++m) {
       const sequencer::Mission mission = planner.next();
       for (const sequencer::Segment& s : mission.flight) {
-        clock.apply(c.params, c.law, plant::FlightSegment{s.duration_h, s.ambient_start_c, s.ambient_end_c, s.load_fraction});
+        clock.apply(c.params, c.law,
+                    plant::FlightSegment{s.duration_h, s.ambient_start_c, s.ambient_end_c, s.load_fraction});
         h.push_back(clock.operated_h);
         e.push_back(clock.exposure_h);
       }
@@ -303,7 +355,8 @@ double FutureExposure::hours_to(std::size_t k, double exposure_h) const {
   const std::vector<double>& h = hours_[k];
   if (!(exposure_h > 0.0)) return 0.0;
   if (exposure_h >= e.back()) {
-    return tail_rate_[k] > 0.0 ? h.back() + (exposure_h - e.back()) / tail_rate_[k] : std::numeric_limits<double>::infinity();
+    return tail_rate_[k] > 0.0 ? h.back() + (exposure_h - e.back()) / tail_rate_[k]
+                               : std::numeric_limits<double>::infinity();
   }
   const auto it = std::lower_bound(e.begin(), e.end(), exposure_h);
   const std::size_t j = static_cast<std::size_t>(it - e.begin());  // e[j-1] < exposure_h <= e[j], j >= 1
@@ -668,7 +721,9 @@ util::Result<ExposurePrognoser> ExposurePrognoser::deserialize(const PrognoserCo
                                                                const ExposureConfig& exposure,
                                                                std::shared_ptr<const FutureExposure> future,
                                                                const std::string& text) {
-  auto fail = [](const std::string& why) { return util::Result<ExposurePrognoser>::failure("exposure prognoser: " + why); };
+  auto fail = [](const std::string& why) {
+    return util::Result<ExposurePrognoser>::failure("exposure prognoser: " + why);
+  };
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     if (j.at("format").get<std::string>() != kFormat) return fail("format is not " + std::string(kFormat));
@@ -694,7 +749,8 @@ util::Result<ExposurePrognoser> ExposurePrognoser::deserialize(const PrognoserCo
     p.win_y_.assign(wy->begin(), wy->end());
     const std::size_t np = static_cast<std::size_t>(prognoser.filter.particle_count);
     if (p.active_) {
-      if (z->size() != np || r->size() != np || w->size() != np) return fail("particle count is not the configuration's");
+      if (z->size() != np || r->size() != np || w->size() != np)
+        return fail("particle count is not the configuration's");
       double sum = 0.0;
       for (std::size_t i = 0; i < np; ++i) {
         if (!std::isfinite((*z)[i]) || !((*r)[i] > 0.0) || !std::isfinite((*r)[i]) || !((*w)[i] >= 0.0))
@@ -708,7 +764,8 @@ util::Result<ExposurePrognoser> ExposurePrognoser::deserialize(const PrognoserCo
     } else if (!z->empty()) {
       return fail("particles before the start");
     }
-    if (!std::isfinite(p.last_t_) || !std::isfinite(p.last_e_) || !std::isfinite(p.sigma_y_)) return fail("non-finite scalars");
+    if (!std::isfinite(p.last_t_) || !std::isfinite(p.last_e_) || !std::isfinite(p.sigma_y_))
+      return fail("non-finite scalars");
     std::istringstream rng(j.at("rng").get<std::string>());
     rng >> p.rng_;
     if (rng.fail()) return fail("unreadable generator state");

@@ -85,8 +85,8 @@ AlphaLambdaPoint alpha_lambda(std::span<const RulPrediction> predictions, const 
   return out;
 }
 
-PrognosticHorizon prognostic_horizon(std::span<const RulPrediction> predictions, const GroundTruth& truth,
-                                     double alpha, HorizonBand band) {
+PrognosticHorizon prognostic_horizon(std::span<const RulPrediction> predictions, const GroundTruth& truth, double alpha,
+                                     HorizonBand band) {
   PrognosticHorizon out;
   // Scan from the last prediction backwards: t_i is the earliest time of the trailing run of inside ones.
   bool any = false;

@@ -67,7 +67,7 @@ FilterStepStats ParticleFilter::step_from(Source& source, double model_increment
   const double nu = options_.student_t_dof;
   const double inv_scale = 1.0 / (nu * noise_std * noise_std);
   lik_ = 1.0 + (y - level_).square() * inv_scale;  // q_i
-  lik_ /= lik_.minCoeff();                       // q_i / q_min ≥ 1
+  lik_ /= lik_.minCoeff();                         // q_i / q_min ≥ 1
   const int k = static_cast<int>(nu + 1.0);
   if (static_cast<double>(k) == nu + 1.0 && k >= 1 && k <= 64) {
     // Integer ν: (q/q_min)^{−k/2} = s^k with s = (q/q_min)^{−1/2}, by binary powering (sqrt and products,
@@ -100,8 +100,7 @@ FilterStepStats ParticleFilter::step_from(Source& source, double model_increment
 
 template void ParticleFilter::initialize_from<EngineVariates>(EngineVariates&, double, double);
 template void ParticleFilter::initialize_from<detail::VariateReader>(detail::VariateReader&, double, double);
-template FilterStepStats ParticleFilter::step_from<EngineVariates>(EngineVariates&, double, double, double,
-                                                                   double);
+template FilterStepStats ParticleFilter::step_from<EngineVariates>(EngineVariates&, double, double, double, double);
 template FilterStepStats ParticleFilter::step_from<detail::VariateReader>(detail::VariateReader&, double, double,
                                                                           double, double);
 
@@ -138,8 +137,8 @@ std::string ParticleFilter::rng_state() const {
   return os.str();
 }
 
-bool ParticleFilter::restore(const Eigen::ArrayXd& level, const Eigen::ArrayXd& rate,
-                             const Eigen::ArrayXd& weight, const std::string& rng_text) {
+bool ParticleFilter::restore(const Eigen::ArrayXd& level, const Eigen::ArrayXd& rate, const Eigen::ArrayXd& weight,
+                             const std::string& rng_text) {
   const Eigen::Index n = level_.size();
   if (level.size() != n || rate.size() != n || weight.size() != n) return false;
   if (!level.allFinite() || !rate.allFinite() || !weight.allFinite()) return false;

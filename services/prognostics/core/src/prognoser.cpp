@@ -175,8 +175,8 @@ void Prognoser::refit() {
   tau_scratch_.head(n) = (window_t_h_.head(n) - origin_h_) * inv_scale;
   const int every = config_.fit.grid_search_every;
   const bool run_grid = fits_done_ == 0 || (every > 0 && fits_done_ % static_cast<std::size_t>(every) == 0);
-  const FitResult fit =
-      fitter_.fit(tau_scratch_.data(), window_y_.data(), window_count_, model_.parameters().d, run_grid);
+  const FitResult fit = fitter_.fit(tau_scratch_.data(), window_y_.data(), window_count_, model_.parameters().d,
+                                    run_grid);
   model_ = DegradationModel(fit.params, origin_h_, config_.fit.time_scale_h);
   fit_ssr_ = fit.ssr;
   // σ_y: robust scale of the residuals, 1.4826·median|r| (consistent for Gaussian noise; one outlier does
@@ -218,9 +218,9 @@ RulEstimate Prognoser::predict() const {
   const Eigen::Index n = static_cast<Eigen::Index>(window_count_);
   ModelFitter fitter(config_.fit, window_count_);
   const Eigen::ArrayXd tau = (window_t_h_.head(n) - origin_h_) / config_.fit.time_scale_h;
-  const CurveSamples curves = fitter.sample_curves(
-      tau.data(), window_y_.data(), window_count_, residual_rms_, model_.parameters().d, origin_h_,
-      filter_.level().size(), splitmix64(config_.filter.seed ^ splitmix64(accepted_count_)));
+  const CurveSamples curves = fitter.sample_curves(tau.data(), window_y_.data(), window_count_, residual_rms_,
+                                                   model_.parameters().d, origin_h_, filter_.level().size(),
+                                                   splitmix64(config_.filter.seed ^ splitmix64(accepted_count_)));
   const Prediction p = predictor_.predict(curves, last_t_h_, filter_.level(), filter_.rate(), filter_.weight());
   out.failure_probability_now = p.failure_probability_now;
   out.rul_p05_h = p.rul_h.p05;
@@ -246,8 +246,8 @@ nlohmann::json Prognoser::to_json() const {
       {"window_t_h", encode_array(window_t_h_, n)},
       {"window_y", encode_array(window_y_, n)},
       {"started", started_},
-      {"model", {{"a", hex(m.a)}, {"b", hex(m.b)}, {"c_ref", hex(m.c_ref)}, {"d", hex(m.d)},
-                 {"tau_ref", hex(m.tau_ref)}}},
+      {"model",
+       {{"a", hex(m.a)}, {"b", hex(m.b)}, {"c_ref", hex(m.c_ref)}, {"d", hex(m.d)}, {"tau_ref", hex(m.tau_ref)}}},
       {"noise_std", hex(noise_std_)},
       {"residual_rms", hex(residual_rms_)},
       {"fit_ssr", hex(fit_ssr_)},
@@ -309,8 +309,8 @@ util::Result<Prognoser> Prognoser::from_json(const nlohmann::json& j) {
     p.noise_std_ = unhex(j.at("noise_std"));
     p.residual_rms_ = unhex(j.at("residual_rms"));
     p.fit_ssr_ = unhex(j.at("fit_ssr"));
-    if (p.started_ && !(p.noise_std_ > 0.0 && std::isfinite(p.noise_std_) && p.residual_rms_ > 0.0 &&
-                        std::isfinite(p.residual_rms_)))
+    if (p.started_ &&
+        !(p.noise_std_ > 0.0 && std::isfinite(p.noise_std_) && p.residual_rms_ > 0.0 && std::isfinite(p.residual_rms_)))
       return fail("bad noise_std/residual_rms");
     p.fits_done_ = j.at("fits_done").get<std::size_t>();
     p.accepted_count_ = j.at("accepted_count").get<std::size_t>();

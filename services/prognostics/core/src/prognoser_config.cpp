@@ -66,7 +66,8 @@ std::optional<std::string> PrognoserConfig::validate() const {
            (i == 0 || (health_map.feature[i] > health_map.feature[i - 1] &&
                        health_map.fault_ratio[i] > health_map.fault_ratio[i - 1]));
     }
-    if (!ok) bad("health_map", "needs >= 2 knots, feature and fault_ratio of equal size, finite, > 0, strictly increasing");
+    if (!ok)
+      bad("health_map", "needs >= 2 knots, feature and fault_ratio of equal size, finite, > 0, strictly increasing");
     if (scale != FeatureScale::kLog) bad("health_map", "needs feature_scale \"log\"");
   }
   if (scale == FeatureScale::kLog && !(hazard.lower > log_floor))
@@ -83,7 +84,8 @@ std::optional<std::string> PrognoserConfig::validate() const {
 }
 
 nlohmann::json prognoser_config_to_json(const PrognoserConfig& c) {
-  return nlohmann::json{{"repeated_time", c.repeated_time == RepeatedTimePolicy::kReject ? "reject" : "measurement_update"},
+  return nlohmann::json{{"repeated_time",
+                         c.repeated_time == RepeatedTimePolicy::kReject ? "reject" : "measurement_update"},
                         {"feature_scale", c.scale == FeatureScale::kLog ? "log" : "linear"},
                         {"log_floor", c.log_floor},
                         {"health_map", {{"feature", c.health_map.feature}, {"fault_ratio", c.health_map.fault_ratio}}},
@@ -134,17 +136,23 @@ util::Result<PrognoserConfig> parse_prognoser_config(const nlohmann::json& j) {
         if (!v.is_number_integer()) throw std::invalid_argument(key + ": must be an integer");
       };
       if (key == "repeated_time") {
-        if (v == "reject") c.repeated_time = RepeatedTimePolicy::kReject;
-        else if (v == "measurement_update") c.repeated_time = RepeatedTimePolicy::kMeasurementUpdate;
-        else throw std::invalid_argument(key + ": must be \"measurement_update\" or \"reject\"");
-      }
-      else if (key == "feature_scale") {
-        if (v == "log") c.scale = FeatureScale::kLog;
-        else if (v == "linear") c.scale = FeatureScale::kLinear;
-        else throw std::invalid_argument(key + ": must be \"linear\" or \"log\"");
-      }
-      else if (key == "log_floor") { need_number(); c.log_floor = v.get<double>(); }
-      else if (key == "health_map") {
+        if (v == "reject")
+          c.repeated_time = RepeatedTimePolicy::kReject;
+        else if (v == "measurement_update")
+          c.repeated_time = RepeatedTimePolicy::kMeasurementUpdate;
+        else
+          throw std::invalid_argument(key + ": must be \"measurement_update\" or \"reject\"");
+      } else if (key == "feature_scale") {
+        if (v == "log")
+          c.scale = FeatureScale::kLog;
+        else if (v == "linear")
+          c.scale = FeatureScale::kLinear;
+        else
+          throw std::invalid_argument(key + ": must be \"linear\" or \"log\"");
+      } else if (key == "log_floor") {
+        need_number();
+        c.log_floor = v.get<double>();
+      } else if (key == "health_map") {
         if (!v.is_object() || !v.contains("feature") || !v.contains("fault_ratio") || v.size() != 2 ||
             !v.at("feature").is_array() || !v.at("fault_ratio").is_array())
           throw std::invalid_argument(key + ": must be {\"feature\": [...], \"fault_ratio\": [...]}");
@@ -155,32 +163,80 @@ util::Result<PrognoserConfig> parse_prognoser_config(const nlohmann::json& j) {
         }
         c.health_map.feature = v.at("feature").get<std::vector<double>>();
         c.health_map.fault_ratio = v.at("fault_ratio").get<std::vector<double>>();
-      }
-      else if (key == "window_size") { need_unsigned(); c.window_size = v.get<std::size_t>(); }
-      else if (key == "min_fit_points") { need_unsigned(); c.min_fit_points = v.get<std::size_t>(); }
-      else if (key == "min_noise_std") { need_number(); c.min_noise_std = v.get<double>(); }
-      else if (key == "time_scale_h") { need_number(); c.fit.time_scale_h = v.get<double>(); }
-      else if (key == "max_exp_rate_per_h") { need_number(); c.fit.max_exp_rate_per_h = v.get<double>(); }
-      else if (key == "min_exp_rate_per_h") { need_number(); c.fit.min_exp_rate_per_h = v.get<double>(); }
-      else if (key == "ridge") { need_number(); c.fit.ridge = v.get<double>(); }
-      else if (key == "lm_iterations") { need_integer(); c.fit.lm_iterations = v.get<int>(); }
-      else if (key == "grid_points") { need_integer(); c.fit.grid_points = v.get<int>(); }
-      else if (key == "grid_search_every") { need_integer(); c.fit.grid_search_every = v.get<int>(); }
-      else if (key == "particle_count") { need_integer(); c.filter.particle_count = v.get<int>(); }
-      else if (key == "ess_resample_fraction") { need_number(); c.filter.ess_resample_fraction = v.get<double>(); }
-      else if (key == "student_t_dof") { need_number(); c.filter.student_t_dof = v.get<double>(); }
-      else if (key == "level_noise_ratio") { need_number(); c.filter.level_noise_ratio = v.get<double>(); }
-      else if (key == "increment_noise_ratio") { need_number(); c.filter.increment_noise_ratio = v.get<double>(); }
-      else if (key == "rate_noise_per_sqrt_h") { need_number(); c.filter.rate_noise_per_sqrt_h = v.get<double>(); }
-      else if (key == "initial_rate_spread") { need_number(); c.filter.initial_rate_spread = v.get<double>(); }
-      else if (key == "seed") { need_unsigned(); c.filter.seed = v.get<std::uint64_t>(); }
-      else if (key == "failure_threshold") { need_number(); c.with_threshold(v.get<double>()); }
-      else if (key == "hazard_lower") { need_number(); c.hazard.lower = v.get<double>(); }
-      else if (key == "hazard_upper") { need_number(); c.hazard.upper = v.get<double>(); }
-      else if (key == "prediction_step_h") { need_number(); c.prediction.step_h = v.get<double>(); }
-      else if (key == "prediction_resolution_h") { need_number(); c.prediction.resolution_h = v.get<double>(); }
-      else if (key == "prediction_horizon_h") { need_number(); c.prediction.horizon_h = v.get<double>(); }
-      else throw std::invalid_argument(key + ": unknown key");
+      } else if (key == "window_size") {
+        need_unsigned();
+        c.window_size = v.get<std::size_t>();
+      } else if (key == "min_fit_points") {
+        need_unsigned();
+        c.min_fit_points = v.get<std::size_t>();
+      } else if (key == "min_noise_std") {
+        need_number();
+        c.min_noise_std = v.get<double>();
+      } else if (key == "time_scale_h") {
+        need_number();
+        c.fit.time_scale_h = v.get<double>();
+      } else if (key == "max_exp_rate_per_h") {
+        need_number();
+        c.fit.max_exp_rate_per_h = v.get<double>();
+      } else if (key == "min_exp_rate_per_h") {
+        need_number();
+        c.fit.min_exp_rate_per_h = v.get<double>();
+      } else if (key == "ridge") {
+        need_number();
+        c.fit.ridge = v.get<double>();
+      } else if (key == "lm_iterations") {
+        need_integer();
+        c.fit.lm_iterations = v.get<int>();
+      } else if (key == "grid_points") {
+        need_integer();
+        c.fit.grid_points = v.get<int>();
+      } else if (key == "grid_search_every") {
+        need_integer();
+        c.fit.grid_search_every = v.get<int>();
+      } else if (key == "particle_count") {
+        need_integer();
+        c.filter.particle_count = v.get<int>();
+      } else if (key == "ess_resample_fraction") {
+        need_number();
+        c.filter.ess_resample_fraction = v.get<double>();
+      } else if (key == "student_t_dof") {
+        need_number();
+        c.filter.student_t_dof = v.get<double>();
+      } else if (key == "level_noise_ratio") {
+        need_number();
+        c.filter.level_noise_ratio = v.get<double>();
+      } else if (key == "increment_noise_ratio") {
+        need_number();
+        c.filter.increment_noise_ratio = v.get<double>();
+      } else if (key == "rate_noise_per_sqrt_h") {
+        need_number();
+        c.filter.rate_noise_per_sqrt_h = v.get<double>();
+      } else if (key == "initial_rate_spread") {
+        need_number();
+        c.filter.initial_rate_spread = v.get<double>();
+      } else if (key == "seed") {
+        need_unsigned();
+        c.filter.seed = v.get<std::uint64_t>();
+      } else if (key == "failure_threshold") {
+        need_number();
+        c.with_threshold(v.get<double>());
+      } else if (key == "hazard_lower") {
+        need_number();
+        c.hazard.lower = v.get<double>();
+      } else if (key == "hazard_upper") {
+        need_number();
+        c.hazard.upper = v.get<double>();
+      } else if (key == "prediction_step_h") {
+        need_number();
+        c.prediction.step_h = v.get<double>();
+      } else if (key == "prediction_resolution_h") {
+        need_number();
+        c.prediction.resolution_h = v.get<double>();
+      } else if (key == "prediction_horizon_h") {
+        need_number();
+        c.prediction.horizon_h = v.get<double>();
+      } else
+        throw std::invalid_argument(key + ": unknown key");
     }
   } catch (const std::exception& e) {
     out.error = e.what();

@@ -100,12 +100,12 @@ HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> h
   const std::size_t n = history.size();
   std::vector<FilterCall> calls(n);
   std::vector<char> accepted(n, 0);
-  std::mutex model_mu;                       // owns the model chain (every member but filter_) and `done`
-  std::size_t done = 0;                      // samples through advance_model
-  std::atomic<std::size_t> ready{0};         // = done, published after calls[0, done) are written
-  std::atomic<std::size_t> filter_at{0};     // the sample the caller's filter is on
+  std::mutex model_mu;                    // owns the model chain (every member but filter_) and `done`
+  std::size_t done = 0;                   // samples through advance_model
+  std::atomic<std::size_t> ready{0};      // = done, published after calls[0, done) are written
+  std::atomic<std::size_t> filter_at{0};  // the sample the caller's filter is on
   std::atomic<bool> filter_started{false};
-  std::atomic<bool> abandon{false};          // the caller left early (an exception)
+  std::atomic<bool> abandon{false};  // the caller left early (an exception)
   const auto advance_to = [&](std::size_t upto) {
     const std::lock_guard<std::mutex> lock(model_mu);
     for (; done < upto; ++done) {
@@ -143,7 +143,7 @@ HistoryResult Prognoser::initialize_from_stream(std::span<const FeatureSample> h
     while (stream.wait_until_behind()) stream.produce_if_behind();
   };
   using HelperSide = decltype(helper_side);
-  struct Finish {  // on every exit, exceptions included: the helper stops before the locals it uses go
+  struct Finish {                   // on every exit, exceptions included: the helper stops before the locals it uses go
     detail::HistoryHelper* helper;  // null without it, or once finished
     detail::VariateStream& stream;
     std::atomic<bool>& abandon;

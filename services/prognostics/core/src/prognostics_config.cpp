@@ -19,21 +19,27 @@ void PrognosticsConfig::declare(service::Parameters& p) {
   p.add("history_table", history_table, "the two-thread start's variates made at start-up");
   processing.declare_store(p);
   processing.declare_inputs(p);
-  p.add_object("prognoser", [this](const nlohmann::json& j) -> std::string {
-    util::Result<PrognoserConfig> r = parse_prognoser_config(j);
-    if (!r) return r.error;
-    prognoser = *r;
-    hazard_zone_given_ = j.contains("hazard_lower") || j.contains("hazard_upper");
-    return "";
-  }, "the particle filter and its fit (section \"The prognoser's keys\")",
-     service::keys_of(prognoser_config_to_json(PrognoserConfig{}), {"failure_threshold"}));
-  p.add_object("exposure", [this](const nlohmann::json& j) -> std::string {
-    util::Result<ExposureConfig> r = parse_exposure_config(j);
-    if (!r) return r.error;
-    exposure = *r;
-    return "";
-  }, "the exposure model's settings (section \"The exposure model\")",
-     service::keys_of(exposure_config_to_json(ExposureConfig{}), {"climate_file"}));
+  p.add_object(
+      "prognoser",
+      [this](const nlohmann::json& j) -> std::string {
+        util::Result<PrognoserConfig> r = parse_prognoser_config(j);
+        if (!r) return r.error;
+        prognoser = *r;
+        hazard_zone_given_ = j.contains("hazard_lower") || j.contains("hazard_upper");
+        return "";
+      },
+      "the particle filter and its fit (section \"The prognoser's keys\")",
+      service::keys_of(prognoser_config_to_json(PrognoserConfig{}), {"failure_threshold"}));
+  p.add_object(
+      "exposure",
+      [this](const nlohmann::json& j) -> std::string {
+        util::Result<ExposureConfig> r = parse_exposure_config(j);
+        if (!r) return r.error;
+        exposure = *r;
+        return "";
+      },
+      "the exposure model's settings (section \"The exposure model\")",
+      service::keys_of(exposure_config_to_json(ExposureConfig{}), {"climate_file"}));
 }
 
 void PrognosticsConfig::finish(const service::Parameters& p) {
@@ -53,7 +59,8 @@ void PrognosticsConfig::finish(const service::Parameters& p) {
   model = model_key_ == "exposure" ? ModelKind::kExposure : ModelKind::kPaper;
   if (model == ModelKind::kExposure) {
     if (prognoser.health_map.empty() || prognoser.scale != FeatureScale::kLog) {
-      throw service::ConfigError("model: \"exposure\" needs prognoser.health_map (feature to W_f) and feature_scale \"log\"");
+      throw service::ConfigError(
+          "model: \"exposure\" needs prognoser.health_map (feature to W_f) and feature_scale \"log\"");
     }
     if (history_size != 0 && history_size < exposure.min_fit_points) {
       throw service::ConfigError("history_size must be 0 (every feature) or at least exposure.min_fit_points");

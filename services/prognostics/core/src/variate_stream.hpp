@@ -45,18 +45,19 @@
 namespace phm::prognostics::detail {
 
 // Eigen's packet size for double (1 when it does not vectorise): NormalBatch's transform path, see above.
-inline constexpr std::size_t kPacket =
-    Eigen::internal::packet_traits<double>::Vectorizable ? Eigen::internal::packet_traits<double>::size : 1;
+inline constexpr std::size_t kPacket = Eigen::internal::packet_traits<double>::Vectorizable
+                                           ? Eigen::internal::packet_traits<double>::size
+                                           : 1;
 
 // NOLINTNEXTLINE(cppcoreguidelines-pro-type-member-init): fill() writes the arrays, see below
 struct VariateChunk {
   static constexpr std::size_t kWords = 2048;
   // Written by fill() before the chunk is linked (the arrays are not zeroed on allocation). The arrays are
   // aligned for Eigen's packets (fill computes fv over them as NormalBatch does over its own).
-  std::mt19937_64 engine_before;                // the engine before this chunk's first word
-  std::size_t points = 0;                       // accepted words (polar points)
-  bool shared = false;                          // a VariateTable's: never recycled
-  alignas(64) std::array<std::uint64_t, kWords> words;      // its output, in order
+  std::mt19937_64 engine_before;                             // the engine before this chunk's first word
+  std::size_t points = 0;                                    // accepted words (polar points)
+  bool shared = false;                                       // a VariateTable's: never recycled
+  alignas(64) std::array<std::uint64_t, kWords> words;       // its output, in order
   alignas(64) std::array<std::uint32_t, kWords> point_word;  // index of each accepted word
   alignas(64) std::array<double, kWords> u;
   alignas(64) std::array<double, kWords> v;
@@ -165,12 +166,12 @@ class VariateStream {
     return current->next.load(std::memory_order_acquire);
   }
 
-  std::mutex produce_mu_;  // owns engine_, tail_
+  std::mutex produce_mu_;                     // owns engine_, tail_
   std::atomic<bool> produce_mu_busy_{false};  // a helper is producing (the reader waits for it, spinning)
   std::mt19937_64 engine_;
-  VariateChunk* tail_ = nullptr;                    // the last produced chunk (null: none since the table)
-  std::shared_ptr<const VariateTable> table_;        // set by reset() only
-  std::atomic<VariateChunk*> first_own_{nullptr};   // after a table: the first chunk produced
+  VariateChunk* tail_ = nullptr;                   // the last produced chunk (null: none since the table)
+  std::shared_ptr<const VariateTable> table_;      // set by reset() only
+  std::atomic<VariateChunk*> first_own_{nullptr};  // after a table: the first chunk produced
 
   std::mutex mu_;  // owns owned_, free_, produced_, read_, closed_
   std::condition_variable behind_;

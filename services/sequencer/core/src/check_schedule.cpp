@@ -9,7 +9,10 @@
 namespace phm::sequencer {
 
 CheckSchedule::CheckSchedule(ScheduleConfig config)
-    : config_(std::move(config)), planner_(config_.seed), mission_(planner_.next()), next_test_id_(config_.first_test_id) {}
+    : config_(std::move(config)),
+      planner_(config_.seed),
+      mission_(planner_.next()),
+      next_test_id_(config_.first_test_id) {}
 
 uint64_t CheckSchedule::derive_seed(uint64_t test_id) const {
   // splitmix64 of (seed, test id): independent, reproducible variations per test.
@@ -86,21 +89,24 @@ std::string exact(double v) {
   return s.str();
 }
 nlohmann::json segment_json(const Segment& s) {
-  return {{"phase", static_cast<int>(s.phase)}, {"duration_h", exact(s.duration_h)}, {"start_c", exact(s.ambient_start_c)},
-          {"end_c", exact(s.ambient_end_c)}, {"load", exact(s.load_fraction)}, {"mission", s.mission}};
+  return {{"phase", static_cast<int>(s.phase)},  {"duration_h", exact(s.duration_h)},
+          {"start_c", exact(s.ambient_start_c)}, {"end_c", exact(s.ambient_end_c)},
+          {"load", exact(s.load_fraction)},      {"mission", s.mission}};
 }
 Segment segment_from(const nlohmann::json& j) {
-  return Segment{static_cast<Phase>(j.at("phase").get<int>()), std::stod(j.at("duration_h").get<std::string>()),
+  return Segment{static_cast<Phase>(j.at("phase").get<int>()),  std::stod(j.at("duration_h").get<std::string>()),
                  std::stod(j.at("start_c").get<std::string>()), std::stod(j.at("end_c").get<std::string>()),
-                 std::stod(j.at("load").get<std::string>()), j.at("mission").get<uint32_t>()};
+                 std::stod(j.at("load").get<std::string>()),    j.at("mission").get<uint32_t>()};
 }
 }  // namespace
 
 std::string CheckSchedule::serialize() const {
   nlohmann::json j;
   j["planner"] = planner_.serialize();
-  j["mission"] = {{"index", mission_.index}, {"departure_c", exact(mission_.departure_ground_c)},
-                  {"arrival_c", exact(mission_.arrival_ground_c)}, {"flight", nlohmann::json::array()}};
+  j["mission"] = {{"index", mission_.index},
+                  {"departure_c", exact(mission_.departure_ground_c)},
+                  {"arrival_c", exact(mission_.arrival_ground_c)},
+                  {"flight", nlohmann::json::array()}};
   for (const Segment& s : mission_.flight) j["mission"]["flight"].push_back(segment_json(s));
   j["check"] = static_cast<int>(check_);
   j["step"] = step_;
@@ -112,7 +118,8 @@ std::string CheckSchedule::serialize() const {
   j["pending"] = nlohmann::json::array();
   // Segments of a test still in flight are not known to have reached the simulators: keep them.
   std::vector<Segment> pending = pending_segments_;
-  if (outstanding_test_) pending.insert(pending.begin(), outstanding_test_->segments.begin(), outstanding_test_->segments.end());
+  if (outstanding_test_)
+    pending.insert(pending.begin(), outstanding_test_->segments.begin(), outstanding_test_->segments.end());
   for (const Segment& s : pending) j["pending"].push_back(segment_json(s));
   return j.dump();
 }

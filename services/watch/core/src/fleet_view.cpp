@@ -106,8 +106,8 @@ std::vector<ServiceRow> FleetView::services() const {
 std::string FleetView::render_table(Clock::time_point now) const {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-12s %9s %8s %8s %6s %4s %9s %9s %9s %6s\n", "ACTUATOR", "FLIGHT_H", "F1_A",
-                "FV", "CONF", "DET", "RUL05_H", "RUL50_H", "RUL95_H", "AGE_S");
+  std::snprintf(line, sizeof line, "%-12s %9s %8s %8s %6s %4s %9s %9s %9s %6s\n", "ACTUATOR", "FLIGHT_H", "F1_A", "FV",
+                "CONF", "DET", "RUL05_H", "RUL50_H", "RUL95_H", "AGE_S");
   out << line;
   for (const ActuatorRow& r : actuators_by_urgency()) {
     std::snprintf(line, sizeof line, "%-12s %9.1f %8s %8s %6s %4s %9s %9s %9s %6.1f\n", r.actuator_id.c_str(),

@@ -44,7 +44,7 @@ class DataDrivenDetector final : public Detector {
   DetectorConfig config_;
   std::vector<double> baseline_;  // in arrival order, feature units
   std::optional<double> threshold_;
-  std::deque<double> recent_;     // the last window_size values after the baseline
+  std::deque<double> recent_;                                // the last window_size values after the baseline
   std::shared_ptr<const std::vector<double>> series_level_;  // C_H(k) when decision_horizon > 0
   AnomalyResult last_;
   std::uint64_t samples_used_ = 0;

@@ -13,8 +13,8 @@
 namespace phm::anomaly {
 
 struct AnomalyResult {
-  double confidence = 0.0;   // [0, 1]; 0 while the baseline or the first window is being built
-  bool detected = false;     // latched: once a fault is declared it stays declared (prognosis takes over)
+  double confidence = 0.0;  // [0, 1]; 0 while the baseline or the first window is being built
+  bool detected = false;    // latched: once a fault is declared it stays declared (prognosis takes over)
   double detection_flight_hours = std::numeric_limits<double>::quiet_NaN();  // at first detection
   bool baseline_ready = false;
   bool sample_used = false;  // false when the feature was not finite and was ignored
@@ -23,8 +23,8 @@ struct AnomalyResult {
     const bool both_nan = detection_flight_hours != detection_flight_hours &&
                           o.detection_flight_hours != o.detection_flight_hours;
     return confidence == o.confidence && detected == o.detected &&
-           (both_nan || detection_flight_hours == o.detection_flight_hours) &&
-           baseline_ready == o.baseline_ready && sample_used == o.sample_used;
+           (both_nan || detection_flight_hours == o.detection_flight_hours) && baseline_ready == o.baseline_ready &&
+           sample_used == o.sample_used;
   }
 };
 

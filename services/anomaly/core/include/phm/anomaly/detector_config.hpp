@@ -31,8 +31,8 @@ struct DetectorConfig {
   std::size_t baseline_size = 100;
   double confidence_level = 0.95;  // detection when the confidence reaches this
   // Data-driven (§5.2).
-  std::size_t window_size = 50;     // recent values compared with the baseline (trade-off: anomaly.md)
-  double threshold_quantile = 0.95; // the threshold covers this fraction of the baseline distribution
+  std::size_t window_size = 50;      // recent values compared with the baseline (trade-off: anomaly.md)
+  double threshold_quantile = 0.95;  // the threshold covers this fraction of the baseline distribution
   Tail tail = Tail::kUpper;
   // 0: confidence_level is the level of each decision (P_H0 of one window, the paper's "type I fixed at
   // 5 %"). H > 0: the level of a whole healthy series over its first H decisions (exceedance_test.hpp,
@@ -43,15 +43,15 @@ struct DetectorConfig {
   std::size_t horizon_runs = 20000;
   // Particle filter (§5.3).
   std::size_t particle_count = 500;
-  CubicMap map;                            // Eq. 19
-  bool calibrate_from_baseline = true;     // shift d so map(1) = baseline median; noise scale from MAD
-  double measurement_noise_scale = 1.0;    // Student-t scale, feature units (when not calibrated)
-  double student_t_dof = 4.0;              // heavy-tailed (non-Gaussian) feature noise
-  double p_healthy_to_fault = 0.01;        // per sample
-  double p_fault_to_healthy = 0.01;        // per sample
-  double onset_max_fault_ratio = 0.1;      // a new fault starts with W_f ~ U(0, this)
-  double process_noise_std = 0.01;         // random walk of W_f per sample
-  double max_fault_ratio = 0.7;            // W_f is clamped to [0, this]; the map is checked over it
+  CubicMap map;                          // Eq. 19
+  bool calibrate_from_baseline = true;   // shift d so map(1) = baseline median; noise scale from MAD
+  double measurement_noise_scale = 1.0;  // Student-t scale, feature units (when not calibrated)
+  double student_t_dof = 4.0;            // heavy-tailed (non-Gaussian) feature noise
+  double p_healthy_to_fault = 0.01;      // per sample
+  double p_fault_to_healthy = 0.01;      // per sample
+  double onset_max_fault_ratio = 0.1;    // a new fault starts with W_f ~ U(0, this)
+  double process_noise_std = 0.01;       // random walk of W_f per sample
+  double max_fault_ratio = 0.7;          // W_f is clamped to [0, this]; the map is checked over it
   std::uint64_t seed = 1;
 
   bool operator==(const DetectorConfig&) const = default;

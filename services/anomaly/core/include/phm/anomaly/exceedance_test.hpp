@@ -25,12 +25,10 @@ double beta_binomial_cdf(std::size_t k, std::size_t n, double alpha, double beta
 std::size_t threshold_rank(std::size_t baseline_size, double quantile);
 
 // Confidence P_H0(K < k) after k exceedances in a full window of w values.
-double exceedance_confidence(std::size_t k, std::size_t window, std::size_t baseline_size,
-                             double quantile);
+double exceedance_confidence(std::size_t k, std::size_t window, std::size_t baseline_size, double quantile);
 
 // The smallest k whose confidence reaches level, or window + 1 when none does.
-std::size_t critical_exceedances(std::size_t window, std::size_t baseline_size, double quantile,
-                                 double level);
+std::size_t critical_exceedances(std::size_t window, std::size_t baseline_size, double quantile, double level);
 
 // ---- Series level: the false-alarm rate of a whole healthy life, not of one decision ---------------
 //

@@ -130,8 +130,7 @@ class FleetModel {
   // The actuator's row and its bounded histories; `feature` selects the plotted feature (empty: the
   // displayed one), `max_points` keeps the newest points of each series. nullopt: unknown actuator.
   std::optional<nlohmann::json> actuator_json(const std::string& actuator_id, Clock::time_point now,
-                                              const std::string& feature = "",
-                                              std::size_t max_points = SIZE_MAX) const;
+                                              const std::string& feature = "", std::size_t max_points = SIZE_MAX) const;
   // The Prometheus text exposition (version 0.0.4).
   std::string metrics_text(Clock::time_point now, const HttpStats& http) const;
 

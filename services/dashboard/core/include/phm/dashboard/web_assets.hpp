@@ -8,7 +8,7 @@
 namespace phm::dashboard {
 
 struct WebAsset {
-  std::string_view name;          // file name under web/, e.g. "fleet.html"
+  std::string_view name;  // file name under web/, e.g. "fleet.html"
   std::string_view content_type;
   std::string_view body;
 };

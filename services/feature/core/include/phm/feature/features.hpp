@@ -26,9 +26,9 @@ enum class StdKind {
 };
 
 struct FeatureOptions {
-  double v_off_v = 0.1;       // V_off of Eq. 28: keeps the ratio finite at near-zero voltage
+  double v_off_v = 0.1;  // V_off of Eq. 28: keeps the ratio finite at near-zero voltage
   StdKind fv_std = StdKind::kSample;
-  double min_cycles = 1.0;    // fewer electrical cycles: sequence features are NaN
+  double min_cycles = 1.0;              // fewer electrical cycles: sequence features are NaN
   double min_neg_seq_current_a = 1e-9;  // below this |I2|, z_neg is NaN (division by ~0)
   // kBrent: the previous frequency refinement and phasor fit (estimate_fundamental_brent), for
   // comparisons only; the service uses the default.
@@ -36,12 +36,12 @@ struct FeatureOptions {
 };
 
 struct Features {
-  double f1 = 0.0;  // A
-  double f2 = 0.0;  // A
-  double f3 = 0.0;  // A
-  double fv = std::numeric_limits<double>::quiet_NaN();  // dimensionless (A/V scaled); NaN without v, î
-  double i_pos_a = std::numeric_limits<double>::quiet_NaN();  // peak amplitude of the positive sequence
-  double i_neg_a = std::numeric_limits<double>::quiet_NaN();  // peak amplitude of the negative sequence
+  double f1 = 0.0;                                                  // A
+  double f2 = 0.0;                                                  // A
+  double f3 = 0.0;                                                  // A
+  double fv = std::numeric_limits<double>::quiet_NaN();             // dimensionless (A/V scaled); NaN without v, î
+  double i_pos_a = std::numeric_limits<double>::quiet_NaN();        // peak amplitude of the positive sequence
+  double i_neg_a = std::numeric_limits<double>::quiet_NaN();        // peak amplitude of the negative sequence
   double neg_seq_ratio = std::numeric_limits<double>::quiet_NaN();  // i_neg_a / i_pos_a
   double z_neg_ohm = std::numeric_limits<double>::quiet_NaN();      // |V2| / |I2|; NaN without v
   // Diagnostics of the phasor estimate.

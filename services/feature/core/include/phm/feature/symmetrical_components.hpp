@@ -54,14 +54,14 @@ struct FundamentalFit {
 };
 
 // Steps 1-3 on three equal-length phases. Precondition: equal lengths, at least 4 samples.
-FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b,
-                                    std::span<const float> c, double min_cycles);
+FundamentalFit estimate_fundamental(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                                    double min_cycles);
 
 // The same with the previous refinement, Brent's method on E(w) (tolerance 1e-6 of a bin) and the
 // phasors from accumulated normal equations: the reference the Newton refinement is tested and
 // measured against (tests/feature, bench/pipeline/fit_compare).
-FundamentalFit estimate_fundamental_brent(std::span<const float> a, std::span<const float> b,
-                                          std::span<const float> c, double min_cycles);
+FundamentalFit estimate_fundamental_brent(std::span<const float> a, std::span<const float> b, std::span<const float> c,
+                                          double min_cycles);
 
 // Step 3: least-squares phasors (peak amplitude) of three equal-length phases at omega.
 std::array<std::complex<double>, 3> fit_phasors(std::span<const float> a, std::span<const float> b,
@@ -77,7 +77,6 @@ struct SequenceComponents {
 };
 
 // Step 4, with the swap for backward rotation.
-SequenceComponents sequence_components(const std::array<std::complex<double>, 3>& phasors,
-                                       bool forward_rotation);
+SequenceComponents sequence_components(const std::array<std::complex<double>, 3>& phasors, bool forward_rotation);
 
 }  // namespace phm::feature

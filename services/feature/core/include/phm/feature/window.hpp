@@ -28,13 +28,13 @@ struct WindowView {
   std::array<std::span<const float>*, 9> channels() {
     return {&i_a, &i_b, &i_c, &v_a, &v_b, &v_c, &ihat_a, &ihat_b, &ihat_c};
   }
-  std::array<std::span<const float>, 9> channels() const { return {i_a, i_b, i_c, v_a, v_b, v_c, ihat_a, ihat_b, ihat_c}; }
+  std::array<std::span<const float>, 9> channels() const {
+    return {i_a, i_b, i_c, v_a, v_b, v_c, ihat_a, ihat_b, ihat_c};
+  }
 
   std::size_t sample_count() const { return i_a.size(); }
   bool has_voltages() const { return !v_a.empty() || !v_b.empty() || !v_c.empty(); }
-  bool has_theoretical_currents() const {
-    return !ihat_a.empty() || !ihat_b.empty() || !ihat_c.empty();
-  }
+  bool has_theoretical_currents() const { return !ihat_a.empty() || !ihat_b.empty() || !ihat_c.empty(); }
 };
 
 // The view of any window-like object with sample_rate_hz and the nine channels i_a .. ihat_c as
@@ -60,11 +60,11 @@ WindowView make_view(const Window& w, std::string_view actuator_id, std::uint64_
 }
 
 struct ValidationLimits {
-  std::size_t min_samples = 16;                   // per phase; below this RMS and phasors are meaningless
+  std::size_t min_samples = 16;                    // per phase; below this RMS and phasors are meaningless
   std::size_t max_samples = std::size_t{1} << 20;  // per phase; bounds CPU and memory per window
-  std::size_t max_actuator_id_length = 63;        // phm.idl string<kMaxIdLength = 64>
-  std::vector<std::string> allowed_actuators;     // empty: any printable id within the length bound
-  std::size_t max_tracked_actuators = 1024;       // TestIdTracker memory bound
+  std::size_t max_actuator_id_length = 63;         // phm.idl string<kMaxIdLength = 64>
+  std::vector<std::string> allowed_actuators;      // empty: any printable id within the length bound
+  std::size_t max_tracked_actuators = 1024;        // TestIdTracker memory bound
 };
 
 enum class RejectionReason {

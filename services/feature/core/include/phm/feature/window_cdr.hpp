@@ -30,9 +30,9 @@
 namespace phm::feature {
 
 struct CdrWindow {
-  WindowView view;               // actuator id, test id, flight hours, sample rate, the nine channels
+  WindowView view;  // actuator id, test id, flight hours, sample rate, the nine channels
   std::string_view surface_id;
-  std::uint32_t role = 0;        // phm::ActuatorRole
+  std::uint32_t role = 0;  // phm::ActuatorRole
 };
 
 // The window in `bytes` (encapsulation header included); the views alias `bytes`.

@@ -14,9 +14,14 @@ namespace phm::feature {
 // phm_FeatureSample's member of each row of kFeatureTable, in its order (its name is the row's json_key;
 // FeatureSample.MembersAreTheTablesJsonKeys checks them against the IDL's own JSON form).
 inline constexpr std::array<double phm_FeatureSample::*, kFeatureTable.size()> kSampleMembers{
-    &phm_FeatureSample::f1,    &phm_FeatureSample::f2,      &phm_FeatureSample::f3,
-    &phm_FeatureSample::fv,    &phm_FeatureSample::i_pos_a, &phm_FeatureSample::i_neg_a,
-    &phm_FeatureSample::neg_seq_ratio, &phm_FeatureSample::z_neg_ohm};
+    &phm_FeatureSample::f1,
+    &phm_FeatureSample::f2,
+    &phm_FeatureSample::f3,
+    &phm_FeatureSample::fv,
+    &phm_FeatureSample::i_pos_a,
+    &phm_FeatureSample::i_neg_a,
+    &phm_FeatureSample::neg_seq_ratio,
+    &phm_FeatureSample::z_neg_ohm};
 
 // Every feature of `f` into `s`.
 inline void set_features(phm_FeatureSample& s, const Features& f) {

@@ -59,18 +59,18 @@ struct TrackConfig {
                                    // 6 MB per process for the default 200 and 500 particles). false makes
                                    // none, but a start reads one made by anything else in the process
   ModelKind model = ModelKind::kPaper;
-  ExposureConfig exposure{};       // kExposure: the flown exposure and the future missions
+  ExposureConfig exposure{};                     // kExposure: the flown exposure and the future missions
   std::shared_ptr<const FutureExposure> future;  // kExposure: the futures, built once by the owner
 };
 
 enum class TrackReject {
   kNone,
   kNonFiniteFeature,
-  kBadFlightHours,       // not finite, or negative
-  kOutOfOrderTestId,     // test id not above the last one received
-  kTimeWentBackwards,    // flight hours below the last received (equal is allowed: §5.1 checks
-                         // at the same flight hours, the Prognoser's repeated-time policy decides)
-  kFilterRefused,        // the Prognoser refused the sample (its reason in the detail)
+  kBadFlightHours,     // not finite, or negative
+  kOutOfOrderTestId,   // test id not above the last one received
+  kTimeWentBackwards,  // flight hours below the last received (equal is allowed: §5.1 checks
+                       // at the same flight hours, the Prognoser's repeated-time policy decides)
+  kFilterRefused,      // the Prognoser refused the sample (its reason in the detail)
 };
 [[nodiscard]] std::string_view to_string(TrackReject r) noexcept;
 
@@ -106,7 +106,9 @@ class ActuatorTrack {
   // waits until a command with test id >= k has been applied. Ignored under kPaper.
   TrackResult on_test_command(std::uint64_t test_id, std::span<const plant::ReportedSegment> segments);
   [[nodiscard]] const plant::ExposureClock& exposure_clock() const noexcept { return clock_; }
-  [[nodiscard]] const std::optional<ExposurePrognoser>& exposure_prognoser() const noexcept { return exposure_prognoser_; }
+  [[nodiscard]] const std::optional<ExposurePrognoser>& exposure_prognoser() const noexcept {
+    return exposure_prognoser_;
+  }
 
   [[nodiscard]] bool started() const noexcept { return started_; }  // the prognosis is published
   [[nodiscard]] bool streaming() const noexcept { return streaming_; }
@@ -134,7 +136,9 @@ class ActuatorTrack {
     double exposure_h = 0.0;  // kExposure: the exposure at the test (set when the feature is processed)
   };
   [[nodiscard]] bool exposure_mode() const noexcept { return config_.model == ModelKind::kExposure; }
-  [[nodiscard]] bool has_prognoser() const noexcept { return prognoser_.has_value() || exposure_prognoser_.has_value(); }
+  [[nodiscard]] bool has_prognoser() const noexcept {
+    return prognoser_.has_value() || exposure_prognoser_.has_value();
+  }
   void make_prognoser();
   [[nodiscard]] RulEstimate predict_now() const;
   [[nodiscard]] double exposure_at(std::uint64_t test_id) const;
@@ -143,20 +147,21 @@ class ActuatorTrack {
   void start(std::uint64_t detection_test_id, TrackResult& out);
   void observe(const Entry& e, TrackResult& out, bool publish);
   void to_streaming_if_configured();
-  [[nodiscard]] std::vector<FeatureSample> history_up_to(std::uint64_t test_id) const;  // features of history_ with test id <= test_id
+  [[nodiscard]] std::vector<FeatureSample> history_up_to(
+      std::uint64_t test_id) const;  // features of history_ with test id <= test_id
 
   TrackConfig config_;
-  bool streaming_ = false;  // history_size 0 when created (kept across restarts)
-  bool started_ = false;   // the detection was processed: estimates are published
-  std::deque<Entry> history_;  // history mode: processed features before the start (the last history_size)
-  std::deque<Entry> waiting_;  // received, waiting for the anomaly status of their test
+  bool streaming_ = false;              // history_size 0 when created (kept across restarts)
+  bool started_ = false;                // the detection was processed: estimates are published
+  std::deque<Entry> history_;           // history mode: processed features before the start (the last history_size)
+  std::deque<Entry> waiting_;           // received, waiting for the anomaly status of their test
   std::optional<Prognoser> prognoser_;  // streaming: from the first processed feature; history: from the start
   std::optional<std::uint64_t> pending_detection_;  // detection seen, its feature not processed yet
   std::uint64_t detected_at_test_ = 0;
   std::uint64_t anomaly_seen_ = 0;     // highest test id of an anomaly status received
   std::uint64_t last_arrived_id_ = 0;  // highest feature test id received (processed or waiting)
   std::uint64_t last_processed_id_ = 0;
-  double last_arrived_h_ = -1.0;       // flight hours of that feature (-1: none yet)
+  double last_arrived_h_ = -1.0;  // flight hours of that feature (-1: none yet)
   // kExposure.
   std::optional<ExposurePrognoser> exposure_prognoser_;
   plant::ExposureClock clock_;

@@ -77,20 +77,20 @@ class DegradationModel {
 
 // Options of the window fit; part of PrognoserConfig.
 struct ModelFitOptions {
-  double time_scale_h = 100.0;          // T_s
-  double max_exp_rate_per_h = 0.05;     // D_max / T_s: fastest e-folding 20 h
-  double min_exp_rate_per_h = 5e-4;     // D_min / T_s: slowest e-folding 2000 h (≈ linear over the horizon)
-  double ridge = 1e-10;                 // Tikhonov term on the equilibrated normal equations
-  int lm_iterations = 2;                // LM iterations on D per fit (warm start)
-  int grid_points = 32;                 // log-spaced D grid for the initial guess
-  int grid_search_every = 25;           // re-run the grid every k fits (0: only on the first fit)
+  double time_scale_h = 100.0;       // T_s
+  double max_exp_rate_per_h = 0.05;  // D_max / T_s: fastest e-folding 20 h
+  double min_exp_rate_per_h = 5e-4;  // D_min / T_s: slowest e-folding 2000 h (≈ linear over the horizon)
+  double ridge = 1e-10;              // Tikhonov term on the equilibrated normal equations
+  int lm_iterations = 2;             // LM iterations on D per fit (warm start)
+  int grid_points = 32;              // log-spaced D grid for the initial guess
+  int grid_search_every = 25;        // re-run the grid every k fits (0: only on the first fit)
 };
 
 // Result of one fit over the window.
 struct FitResult {
-  ModelParameters params{};  // constrained (B, C_r ≥ 0) least-squares solution
-  double ssr = 0.0;          // sum of squared residuals over the window
-  std::size_t points = 0;    // window size used
+  ModelParameters params{};                              // constrained (B, C_r ≥ 0) least-squares solution
+  double ssr = 0.0;                                      // sum of squared residuals over the window
+  std::size_t points = 0;                                // window size used
   Eigen::Vector3d theta_free = Eigen::Vector3d::Zero();  // unconstrained (A, B, C_r) for this D
   Eigen::Matrix3d cov_unit = Eigen::Matrix3d::Zero();    // (ΦᵀΦ)⁻¹ (regularised): Cov = σ²·cov_unit
 };
@@ -100,9 +100,9 @@ struct FitResult {
 struct CurveSamples {
   Eigen::ArrayXd b;
   Eigen::ArrayXd c_ref;
-  Eigen::ArrayXi hypothesis;     // index into d
-  Eigen::ArrayXd d;              // D of each hypothesis
-  Eigen::ArrayXd probability;    // profile-likelihood probability of each hypothesis
+  Eigen::ArrayXi hypothesis;   // index into d
+  Eigen::ArrayXd d;            // D of each hypothesis
+  Eigen::ArrayXd probability;  // profile-likelihood probability of each hypothesis
   double tau_ref = 0.0;
   double origin_h = 0.0;
   double time_scale_h = 1.0;

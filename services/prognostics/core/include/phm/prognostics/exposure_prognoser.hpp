@@ -56,26 +56,26 @@ namespace phm::prognostics {
 
 // How the flown exposure and the future missions are modelled (prognostics.json "exposure").
 struct ExposureConfig {
-  plant::ArrheniusLaw law{};                                  // nominal α, T_ref, sub-segments
-  plant::PlantParams params = plant::default_params();        // nominal thermal and load-current parameters
-  double initial_winding_temp_c = 20.0;                       // Eq. 4 state before the first segment
-  sequencer::MissionProfile climate{};                        // the future missions' distributions (§5.1)
-  std::size_t future_paths = 128;                             // K sampled futures
-  std::size_t future_missions = 1024;                         // missions per future (then its mean rate)
-  std::uint64_t future_seed = 20170101;                       // seed of the futures (not the sequencer's)
-  std::size_t window_size = 50;                               // samples of the noise scale's line fit
-  std::size_t min_fit_points = 30;                            // samples before the filter starts
-  double min_noise_std = 0.02;                                // floor of σ_y, ln W_f
-  double level_noise_per_sqrt_exposure = 0.0;                 // σ_z, ln W_f per √(exposure hour)
-  double rate_noise_per_sqrt_exposure = 0.02;                 // σ_r, log-rate per √(exposure hour)
-  double default_noise_std = 0.2;                             // σ_y while the window has < 5 uncensored samples
+  plant::ArrheniusLaw law{};                            // nominal α, T_ref, sub-segments
+  plant::PlantParams params = plant::default_params();  // nominal thermal and load-current parameters
+  double initial_winding_temp_c = 20.0;                 // Eq. 4 state before the first segment
+  sequencer::MissionProfile climate{};                  // the future missions' distributions (§5.1)
+  std::size_t future_paths = 128;                       // K sampled futures
+  std::size_t future_missions = 1024;                   // missions per future (then its mean rate)
+  std::uint64_t future_seed = 20170101;                 // seed of the futures (not the sequencer's)
+  std::size_t window_size = 50;                         // samples of the noise scale's line fit
+  std::size_t min_fit_points = 30;                      // samples before the filter starts
+  double min_noise_std = 0.02;                          // floor of σ_y, ln W_f
+  double level_noise_per_sqrt_exposure = 0.0;           // σ_z, ln W_f per √(exposure hour)
+  double rate_noise_per_sqrt_exposure = 0.02;           // σ_r, log-rate per √(exposure hour)
+  double default_noise_std = 0.2;                       // σ_y while the window has < 5 uncensored samples
   // y_c = ln of this fault ratio: observations below are censored. 0: the health map's first knot (none
   // without a map).
   double censor_below_fault_ratio = 0.0;
-  double rate_prior_median = 0.04;                            // r, ln W_f per exposure hour
-  double rate_prior_log_sd = 1.0;                             // spread of ln r
-  std::size_t start_draws_per_particle = 8;                   // importance draws per particle per round
-  double kernel_discount = 0.99;                              // Liu–West δ; 1: no kernel
+  double rate_prior_median = 0.04;           // r, ln W_f per exposure hour
+  double rate_prior_log_sd = 1.0;            // spread of ln r
+  std::size_t start_draws_per_particle = 8;  // importance draws per particle per round
+  double kernel_discount = 0.99;             // Liu–West δ; 1: no kernel
 
   [[nodiscard]] std::optional<std::string> validate() const;  // the first invalid setting, with its key
 };
@@ -109,9 +109,9 @@ class FutureExposure {
 
 // What the exposure prognoser publishes beyond RulEstimate (the filter's state in exposure).
 struct ExposureEstimate {
-  double exposure_h = 0.0;              // E at the last accepted sample
-  double log_fault_ratio = 0.0;         // posterior mean of z = ln W_f
-  double rate_per_exposure_h = 0.0;     // posterior mean of r
+  double exposure_h = 0.0;           // E at the last accepted sample
+  double log_fault_ratio = 0.0;      // posterior mean of z = ln W_f
+  double rate_per_exposure_h = 0.0;  // posterior mean of r
 };
 
 class ExposurePrognoser {
@@ -157,7 +157,7 @@ class ExposurePrognoser {
   bool has_last_ = false;
   bool active_ = false;
   double sigma_y_ = 0.0;
-  double log_eol_ = 0.0;  // ln W_f at the threshold
+  double log_eol_ = 0.0;                                          // ln W_f at the threshold
   double log_censor_ = -std::numeric_limits<double>::infinity();  // y_c
   Eigen::ArrayXd z_, r_, w_;
 };

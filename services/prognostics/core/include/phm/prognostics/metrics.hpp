@@ -26,12 +26,10 @@ struct RulPrediction {
 };
 
 struct GroundTruth {
-  double t_detect_h = 0.0;  // t_D
-  double t_eol_h = 0.0;     // t_EOL > t_D
+  double t_detect_h = 0.0;                                                          // t_D
+  double t_eol_h = 0.0;                                                             // t_EOL > t_D
   [[nodiscard]] double rul_at(double t_h) const noexcept { return t_eol_h - t_h; }  // Eq. 25
-  [[nodiscard]] double lambda_at(double t_h) const noexcept {
-    return (t_h - t_detect_h) / (t_eol_h - t_detect_h);
-  }
+  [[nodiscard]] double lambda_at(double t_h) const noexcept { return (t_h - t_detect_h) / (t_eol_h - t_detect_h); }
   [[nodiscard]] double time_at_lambda(double lambda) const noexcept {
     return t_detect_h + lambda * (t_eol_h - t_detect_h);
   }
@@ -81,13 +79,12 @@ struct AlphaLambdaPoint {
 // cone RUL* ± α·RUL* of the α-λ test.
 enum class HorizonBand { kAlphaTimesEol, kAlphaTimesTrueRul };
 struct PrognosticHorizon {
-  bool reached = false;     // false when the last valid prediction is outside (or there is none)
-  double t_h = 0.0;         // t_i
-  double horizon_h = 0.0;   // t_EOL − t_i (0 when not reached)
+  bool reached = false;    // false when the last valid prediction is outside (or there is none)
+  double t_h = 0.0;        // t_i
+  double horizon_h = 0.0;  // t_EOL − t_i (0 when not reached)
 };
-[[nodiscard]] PrognosticHorizon prognostic_horizon(std::span<const RulPrediction> predictions,
-                                                   const GroundTruth& truth, double alpha,
-                                                   HorizonBand band = HorizonBand::kAlphaTimesEol);
+[[nodiscard]] PrognosticHorizon prognostic_horizon(std::span<const RulPrediction> predictions, const GroundTruth& truth,
+                                                   double alpha, HorizonBand band = HorizonBand::kAlphaTimesEol);
 
 // Coverage of the 5–95 % interval: fraction of valid predictions (t_D ≤ t < t_EOL) with
 // rul_p05_h ≤ RUL* ≤ rul_p95_h. A calibrated 90 % interval gives about 0.9.
@@ -97,7 +94,6 @@ struct IntervalCoverage {
   std::size_t skipped_invalid = 0;
   double fraction = 0.0;  // NaN when total = 0
 };
-[[nodiscard]] IntervalCoverage interval_coverage(std::span<const RulPrediction> predictions,
-                                                 const GroundTruth& truth);
+[[nodiscard]] IntervalCoverage interval_coverage(std::span<const RulPrediction> predictions, const GroundTruth& truth);
 
 }  // namespace phm::prognostics

@@ -47,12 +47,12 @@ namespace phm::prognostics {
 
 struct ParticleFilterOptions {
   int particle_count = 500;
-  double ess_resample_fraction = 0.5;      // resample when ESS < fraction · N
-  double student_t_dof = 4.0;              // ν of the measurement noise
-  double level_noise_ratio = 0.05;         // σ_x per √h, as a fraction of σ_y
-  double increment_noise_ratio = 0.0;      // κ, √h: spread of the growth, relative to its mean (0: none)
-  double rate_noise_per_sqrt_h = 0.01;     // σ_β, log-rate random walk per √h
-  double initial_rate_spread = 0.2;        // std of log β at initialisation
+  double ess_resample_fraction = 0.5;   // resample when ESS < fraction · N
+  double student_t_dof = 4.0;           // ν of the measurement noise
+  double level_noise_ratio = 0.05;      // σ_x per √h, as a fraction of σ_y
+  double increment_noise_ratio = 0.0;   // κ, √h: spread of the growth, relative to its mean (0: none)
+  double rate_noise_per_sqrt_h = 0.01;  // σ_β, log-rate random walk per √h
+  double initial_rate_spread = 0.2;     // std of log β at initialisation
   std::uint64_t seed = 42;
 };
 

@@ -33,7 +33,6 @@
 
 #include <Eigen/Core>
 
-
 namespace phm::prognostics {
 
 struct HazardZone {
@@ -48,9 +47,9 @@ struct HazardZone {
 };
 
 struct PredictorOptions {
-  double step_h = 8.0;        // time grid of the propagation
-  double resolution_h = 0.05; // bisection tolerance of each percentile crossing
-  double horizon_h = 5000.0;  // give up beyond this many hours from t_p
+  double step_h = 8.0;         // time grid of the propagation
+  double resolution_h = 0.05;  // bisection tolerance of each percentile crossing
+  double horizon_h = 5000.0;   // give up beyond this many hours from t_p
 };
 
 enum class PredictionStatus {
@@ -60,16 +59,15 @@ enum class PredictionStatus {
 
 struct Prediction {
   PredictionStatus status = PredictionStatus::kHorizonExceeded;
-  Percentiles rul_h{};                  // hours from t_p (Eq. 25)
+  Percentiles rul_h{};                   // hours from t_p (Eq. 25)
   double failure_probability_now = 0.0;  // P(t_p), Eq. 23
-  int steps = 0;                          // grid steps propagated
-  int evaluations = 0;                    // evaluations of P(t) (grid steps + bisection)
+  int steps = 0;                         // grid steps propagated
+  int evaluations = 0;                   // evaluations of P(t) (grid steps + bisection)
 };
 
 class Predictor {
  public:
-  Predictor(const PredictorOptions& options, const HazardZone& hazard) noexcept
-      : options_(options), hazard_(hazard) {}
+  Predictor(const PredictorOptions& options, const HazardZone& hazard) noexcept : options_(options), hazard_(hazard) {}
 
   // curves: per-particle growth curves (sample_curves); level, rate, weight: the posterior cloud at t_p
   // (weights normalised). Allocates a few arrays of the particle count; no allocation per grid step.

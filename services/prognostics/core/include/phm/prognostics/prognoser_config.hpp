@@ -41,15 +41,15 @@ struct HealthMap {
   std::vector<double> feature;      // strictly increasing, > 0
   std::vector<double> fault_ratio;  // strictly increasing, > 0, same size (>= 2 knots when not empty)
   [[nodiscard]] bool empty() const { return feature.empty(); }
-  [[nodiscard]] double log_fault_ratio(double feature_value) const;  // ln Ŵ_f, feature_value > 0
-  [[nodiscard]] double feature_at_log(double log_fault_ratio) const; // the inverse
+  [[nodiscard]] double log_fault_ratio(double feature_value) const;   // ln Ŵ_f, feature_value > 0
+  [[nodiscard]] double feature_at_log(double log_fault_ratio) const;  // the inverse
 };
 
 struct PrognoserConfig {
   RepeatedTimePolicy repeated_time = RepeatedTimePolicy::kMeasurementUpdate;
   FeatureScale scale = FeatureScale::kLinear;
-  double log_floor = 1e-12;  // kLog: features below are taken at this value (feature units, > 0)
-  HealthMap health_map{};    // kLog only: work on ln Ŵ_f(feature) instead of ln feature
+  double log_floor = 1e-12;         // kLog: features below are taken at this value (feature units, > 0)
+  HealthMap health_map{};           // kLog only: work on ln Ŵ_f(feature) instead of ln feature
   std::size_t window_size = 100;    // N, moving window of the model tuning (§6; §7 discusses 30)
   std::size_t min_fit_points = 30;  // the filter starts once the window holds this many samples
   double min_noise_std = 1e-6;      // floor of σ_y, feature units

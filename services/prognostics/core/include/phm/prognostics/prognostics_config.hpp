@@ -30,7 +30,7 @@ struct PrognosticsConfig {
   ModelKind model = ModelKind::kPaper;
   ExposureConfig exposure{};
   std::shared_ptr<const FutureExposure> future;  // built by finish() for the exposure model
-  std::string feature = "fv";  // the §4.1 selection on our plant (docs/services/feature.md)
+  std::string feature = "fv";                    // the §4.1 selection on our plant (docs/services/feature.md)
   std::size_t history_size = 200;  // N: the last N features before detection; 0: every feature (TrackConfig)
   unsigned history_threads = 2;    // threads of a start's pass over the history: 1 or 2 (TrackConfig)
   bool history_table = true;       // the two-thread start's variates made at start-up (TrackConfig)

@@ -34,7 +34,7 @@ struct PlannedTest {
   std::string monitored, opposing;
   double flight_hours = 0.0;
   double ambient_c = 0.0;
-  uint64_t seed = 0;         // seeds the test's §4.1 variations
+  uint64_t seed = 0;  // seeds the test's §4.1 variations
   uint32_t mission = 0;
   std::vector<Segment> segments;  // flown since the previous check
 };
