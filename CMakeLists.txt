@@ -20,6 +20,12 @@ add_compile_options(-Wall -Wextra)
 if(PHM_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+  # GCC's target_clones dispatch is an ifunc resolver, which the dynamic loader runs while it relocates
+  # the executable, before libtsan is ready; TSan instruments the resolver (__tsan_func_entry) and the
+  # process dies with SIGSEGV before main (GCC 12, also with no_sanitize). So the TSan build compiles the
+  # feature loops for the baseline only (services/feature/core/src/lanes.hpp); that both variants give
+  # the same features is shown in the plain build (feature_isa_identity).
+  add_compile_definitions(PHM_FEATURE_BASELINE_ONLY)
 elseif(PHM_SANITIZE STREQUAL "address" OR PHM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -99,8 +99,18 @@ void load_config(Parameters& p, CommonOptions& options) {
 }
 
 namespace {
+// Held while the default logger is replaced and while the signal thread logs: that thread is started
+// before logging is set up (ShutdownSignals comes first in main), and spdlog reads its default logger
+// without a lock, so without this the two race (ThreadSanitizer found it in phm-feature). Every other
+// thread is started after setup_logging.
+std::mutex& default_logger_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 // The process's default logger: stderr, with the service's name (replacing one of that name).
 std::shared_ptr<spdlog::logger> install_stderr_logger(const std::string& service) {
+  std::lock_guard lock(default_logger_mutex());
   spdlog::drop(service);
   auto logger = spdlog::stderr_color_mt(service);
   logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %n[%P] %^%l%$: %v");
@@ -112,7 +122,9 @@ std::shared_ptr<spdlog::logger> install_stderr_logger(const std::string& service
 void setup_logging(const std::string& service, const std::string& level) {
   const spdlog::level::level_enum lvl = spdlog::level::from_str(level);
   if (lvl == spdlog::level::off && level != "off") throw ConfigError("unknown log level '" + level + "'");
-  install_stderr_logger(service)->set_level(lvl);
+  const std::shared_ptr<spdlog::logger> logger = install_stderr_logger(service);
+  std::lock_guard lock(default_logger_mutex());
+  logger->set_level(lvl);
 }
 
 // --- ShutdownSignals ---------------------------------------------------------------------------
@@ -192,6 +204,7 @@ void ShutdownSignals::loop() {
     if (read(signal_fd_, &info, sizeof info) != static_cast<ssize_t>(sizeof info)) continue;
     const int sig = static_cast<int>(info.ssi_signo);
     if (sig != SIGINT && sig != SIGTERM) {
+      std::lock_guard lock(default_logger_mutex());
       spdlog::info("signal {} from pid {} ignored (only SIGINT and SIGTERM stop the service)", sig, info.ssi_pid);
       continue;
     }

@@ -2,6 +2,7 @@
 #include "ema_sim_node.hpp"
 
 #include "phm/common/idl_util.hpp"
+#include "phm/common/tsan.hpp"
 #include "phm/plant_sim/test_plan.hpp"
 
 #include <cmath>
@@ -158,6 +159,7 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
   idl::set_string(lockstep_->out.surface_id, config_.surface_id);
   force_listener_ = dds_create_listener(this);
   dds_lset_data_available(force_listener_, &EmaSimNode::on_force_available);
+  tsan::release(this);  // everything above is the listener's (Cyclone orders it; TSan cannot see how)
   dds::check(dds_set_listener(force_in_.reader().handle(), force_listener_), "dds_set_listener");
   rt_.on_trigger(commands_.condition(), [this] {
     // Copy the commands out of the loan first: a test takes a while and must not hold the loan.
@@ -175,7 +177,8 @@ EmaSimNode::EmaSimNode(service::ServiceRuntime& runtime, EmaSimConfig config)
 }
 
 EmaSimNode::~EmaSimNode() {
-  (void)dds_set_listener(force_in_.reader().handle(), nullptr);
+  (void)dds_set_listener(force_in_.reader().handle(), nullptr);  // waits for a call in progress
+  tsan::acquire(this);
   dds_delete_listener(force_listener_);
 }
 
@@ -183,19 +186,23 @@ void EmaSimNode::on_force_available(dds_entity_t, void* self) noexcept {
   // On Cyclone's receive thread: nothing may leave it (an exception would end in std::terminate).
   // pump_lockstep turns the plant's failures into the test's abort; what is left (an allocation
   // failure) aborts the test the same way.
+  tsan::acquire(self);
   auto* node = static_cast<EmaSimNode*>(self);
-  std::lock_guard<std::mutex> lock(node->lockstep_->mutex);
-  Lockstep& ls = *node->lockstep_;
-  ++ls.wakeups;
-  try {
-    node->pump_lockstep();
-  } catch (const std::exception& e) {
-    if (ls.error.empty()) ls.error = std::string("lockstep failure: ") + e.what();
-    ls.changed.notify_all();
-  } catch (...) {
-    if (ls.error.empty()) ls.error = "lockstep failure: unknown exception";
-    ls.changed.notify_all();
+  {
+    std::lock_guard<std::mutex> lock(node->lockstep_->mutex);
+    Lockstep& ls = *node->lockstep_;
+    ++ls.wakeups;
+    try {
+      node->pump_lockstep();
+    } catch (const std::exception& e) {
+      if (ls.error.empty()) ls.error = std::string("lockstep failure: ") + e.what();
+      ls.changed.notify_all();
+    } catch (...) {
+      if (ls.error.empty()) ls.error = "lockstep failure: unknown exception";
+      ls.changed.notify_all();
+    }
   }
+  tsan::release(self);  // to the destructor, after dds_set_listener(nullptr)
 }
 
 void EmaSimNode::pump_lockstep() {

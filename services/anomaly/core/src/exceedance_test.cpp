@@ -10,14 +10,20 @@
 namespace phm::anomaly {
 
 namespace {
-double log_beta(double x, double y) { return std::lgamma(x) + std::lgamma(y) - std::lgamma(x + y); }
+// ln Γ(x) through lgamma_r: lgamma writes the process-wide `signgam`, a data race when detectors run
+// on several threads (phm-eval's lives; ThreadSanitizer found it). The same value.
+double log_gamma(double x) {
+  int sign = 0;
+  return ::lgamma_r(x, &sign);
+}
+double log_beta(double x, double y) { return log_gamma(x) + log_gamma(y) - log_gamma(x + y); }
 }  // namespace
 
 double beta_binomial_pmf(std::size_t k, std::size_t n, double alpha, double beta) {
   assert(alpha > 0.0 && beta > 0.0);
   if (k > n) return 0.0;
   const double dn = static_cast<double>(n), dk = static_cast<double>(k);
-  const double log_choose = std::lgamma(dn + 1.0) - std::lgamma(dk + 1.0) - std::lgamma(dn - dk + 1.0);
+  const double log_choose = log_gamma(dn + 1.0) - log_gamma(dk + 1.0) - log_gamma(dn - dk + 1.0);
   return std::exp(log_choose + log_beta(dk + alpha, dn - dk + beta) - log_beta(alpha, beta));
 }
 
