@@ -204,10 +204,7 @@ const ExposureSetup& exposure_setup() {
     ExposureSetup x;
     std::ifstream f(PHM_DEPLOYED_PROGNOSTICS_CONFIG);
     const nlohmann::json j = nlohmann::json::parse(f);
-    auto parsed = parse_prognoser_config(j.at("prognoser"));
-    if (!parsed) throw std::runtime_error(parsed.error);
-    x.pc = *parsed.value;
-    x.pc.with_threshold(j.at("threshold").get<double>());
+    x.pc = deployed_config();
     auto e = phm::prognostics::parse_exposure_config(j.at("exposure"));
     if (!e) throw std::runtime_error(e.error);
     x.ec = *e.value;

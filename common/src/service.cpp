@@ -122,9 +122,7 @@ std::shared_ptr<spdlog::logger> install_stderr_logger(const std::string& service
 void setup_logging(const std::string& service, const std::string& level) {
   const spdlog::level::level_enum lvl = spdlog::level::from_str(level);
   if (lvl == spdlog::level::off && level != "off") throw ConfigError("unknown log level '" + level + "'");
-  const std::shared_ptr<spdlog::logger> logger = install_stderr_logger(service);
-  std::lock_guard lock(default_logger_mutex());
-  logger->set_level(lvl);
+  install_stderr_logger(service)->set_level(lvl);  // the level is an atomic of the logger
 }
 
 // --- ShutdownSignals ---------------------------------------------------------------------------
